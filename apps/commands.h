@@ -1,0 +1,13 @@
+// The sub-commands of the `gouge` binary. Each lives in its own file and adds itself to the CLI.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace gouge::apps {
+
+/// Adds `gouge run` (DEM shear cell from a scene file).
+void AddRunCommand(CLI::App& app);
+/// Adds `gouge check` (validate a scene, print derived numbers and a wall-time estimate).
+void AddCheckCommand(CLI::App& app);
+
+}  // namespace gouge::apps

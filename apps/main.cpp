@@ -1,0 +1,29 @@
+// Entry point of the `gouge` command line. Scene and input errors leave with exit code 2.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "apps/commands.h"
+#include "dem/scene_error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gouge: sheared granular layers, DEM and Cosserat side by side"};
+  app.set_version_flag("--version", GOUGE_VERSION);
+  app.require_subcommand(1);
+  gouge::apps::AddRunCommand(app);
+  gouge::apps::AddCheckCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const gouge::SceneError& e) {
+    std::fprintf(stderr, "gouge: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gouge: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
