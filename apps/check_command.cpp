@@ -1,0 +1,49 @@
+// `gouge check SCENE`: validate a scene, print it resolved with its derived numbers and a wall-time
+// estimate from a few hundred timed steps.
+#include <cstdio>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "apps/commands.h"
+#include "dem/estimate.h"
+#include "dem/run.h"
+#include "dem/scene.h"
+
+namespace gouge::apps {
+
+void AddCheckCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("check", "validate a scene and print the resolved scene and derived numbers");
+  static std::string scene_path;
+  static bool no_estimate = false;
+  static int steps = 300;
+  cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
+  cmd->add_flag("--no-estimate", no_estimate, "skip the timed steps of the wall-time estimate");
+  cmd->add_option("--estimate-steps", steps, "steps timed for the estimate")->check(CLI::Range(10, 100000));
+  cmd->callback([] {
+    const dem::Scene scene = dem::ParseSceneFile(scene_path);
+    std::printf("%s\n", dem::ResolvedSceneToml(scene).c_str());
+    std::printf("%s", dem::DescribeScene(scene).c_str());
+    if (!no_estimate) {
+      const double sec = dem::MeasureSecondsPerStep(scene, steps);
+      double shear_steps = 0.0, compress_steps = 0.0;
+      for (const auto& st : scene.stages) {
+        if (st.type == dem::StageSpec::Type::kShear) {
+          double v_solid = 0.0;
+          const auto counts = dem::GrainsPerClass(scene);
+          for (std::size_t k = 0; k < counts.size(); ++k) v_solid += counts[k] * 4.18879020479 * std::pow(scene.radii[k], 3);
+          shear_steps += dem::ShearStageSteps(scene, st, v_solid / (scene.lx * scene.lz * 0.6));
+        } else {
+          compress_steps += std::min(st.max_time / scene.dt, 1.0e5);
+        }
+      }
+      std::printf("  timed %d steps on a lattice of %d grains at contact: %.4g s/step, %.4g particle-steps/s\n",
+                  steps, scene.count, sec, scene.count / sec);
+      std::printf("  predicted wall time: shear %.4g s, compression up to %.4g s (at most 1e5 steps assumed)\n",
+                  shear_steps * sec, compress_steps * sec);
+    }
+    std::printf("scene OK\n");
+  });
+}
+
+}  // namespace gouge::apps

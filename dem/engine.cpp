@@ -1,0 +1,145 @@
+#include "dem/engine.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gouge::dem {
+
+Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y)
+    : scene_(scene),
+      bottom_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, true),
+      top_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, false),
+      kernel_(MakeForceKernel(scene, bottom_surface_, top_surface_)) {
+  state_.particles = std::move(grains);
+  state_.box = PeriodicBox{scene.lx, scene.lz};
+  state_.bottom.base_y = bottom_base_y;
+  state_.top.base_y = top_base_y;
+  state_.plate_slots.Resize(state_.particles.size(), kernel_->HistorySize());
+  Initialise();
+}
+
+Engine::Engine(const Scene& scene, EngineState state)
+    : scene_(scene),
+      bottom_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, true),
+      top_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, false),
+      kernel_(MakeForceKernel(scene, bottom_surface_, top_surface_)),
+      state_(std::move(state)) {}
+
+void Engine::Initialise() {
+  RebuildLists();
+  // forces of the initial state, needed by the first half kick; the history they write is that of
+  // the first contact instant, exactly as at any later step
+  kernel_->Compute(state_, nullptr);
+  if (scene_.effects.gravity) {
+    for (int i = 0; i < state_.particles.size(); ++i) state_.particles.f.col(i) += state_.particles.m[i] * scene_.gravity;
+  }
+}
+
+void Engine::RebuildLists() {
+  EngineState& s = state_;
+  s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize());
+  const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
+  const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
+  s.near_plates.clear();
+  const Particles& p = s.particles;
+  for (int i = 0; i < p.size(); ++i) {
+    const bool near = p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach;
+    if (near) {
+      s.near_plates.push_back(i);
+    } else {
+      // cannot touch a plate before the next rebuild: forget any plate contact it had
+      for (int k = 0; k < PlateContactSlots::kSlots; ++k) s.plate_slots.key[i * PlateContactSlots::kSlots + k] = -1;
+    }
+  }
+  s.top_base_at_build = s.top.base_y;
+}
+
+void Engine::Step(StepRecord* record) {
+  EngineState& s = state_;
+  Particles& p = s.particles;
+  const double dt = scene_.dt;
+  const double half = 0.5 * dt;
+  const int n = p.size();
+  for (int i = 0; i < n; ++i) {
+    p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+    p.x.col(i) += dt * p.v.col(i);
+    p.theta.col(i) += dt * p.w.col(i);
+    p.Wrap(i, s.box);
+  }
+  s.bottom.x_offset += dt * s.bottom.velocity.x();
+  s.bottom.base_y += dt * s.bottom.velocity.y();
+  s.top.x_offset += dt * s.top.velocity.x();
+  s.top.base_y += dt * s.top.velocity.y();
+
+  const double moved = s.list.MaxDisplacement(p, s.box) + std::abs(s.top.base_y - s.top_base_at_build);
+  if (moved > 0.5 * scene_.skin) RebuildLists();
+
+  kernel_->Compute(s, record);
+  if (scene_.effects.gravity) {
+    for (int i = 0; i < n; ++i) p.f.col(i) += p.m[i] * scene_.gravity;
+  }
+  for (int i = 0; i < n; ++i) {
+    p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+  }
+  if (scene_.effects.gravity) {
+    // work of gravity enters the ledger like plate work (it is external)
+    double power = 0.0;
+    for (int i = 0; i < n; ++i) power += p.m[i] * scene_.gravity.dot(p.v.col(i));
+    s.plate_work += power * dt;
+  }
+  ++s.step;
+  s.time += dt;
+}
+
+double Engine::LayerHeight() const {
+  return top_surface_.MeanHeight(state_.top.base_y) - bottom_surface_.MeanHeight(state_.bottom.base_y);
+}
+
+double Engine::TranslationalEnergy() const {
+  const Particles& p = state_.particles;
+  double e = 0.0;
+  for (int i = 0; i < p.size(); ++i) e += 0.5 * p.m[i] * p.v.col(i).squaredNorm();
+  return e;
+}
+
+double Engine::RotationalEnergy() const {
+  const Particles& p = state_.particles;
+  double e = 0.0;
+  for (int i = 0; i < p.size(); ++i) e += 0.5 * p.inertia[i] * p.w.col(i).squaredNorm();
+  return e;
+}
+
+Snapshot Engine::MakeSnapshot(int stage, double strain, ContactSnapshot contacts) const {
+  const EngineState& s = state_;
+  const Particles& p = s.particles;
+  Snapshot snap;
+  snap.step = s.step;
+  snap.time = s.time;
+  snap.stage = stage;
+  snap.strain = strain;
+  snap.lx = s.box.lx;
+  snap.lz = s.box.lz;
+  snap.y_bottom = bottom_surface_.MeanHeight(s.bottom.base_y);
+  snap.y_top = top_surface_.MeanHeight(s.top.base_y);
+  snap.bottom_plate_velocity = s.bottom.velocity;
+  snap.top_plate_velocity = s.top.velocity;
+  snap.bottom_plate_force = s.bottom.force;
+  snap.top_plate_force = s.top.force;
+  auto& sp = snap.particles;
+  sp.id = p.id;
+  sp.x = p.x;
+  sp.v = p.v;
+  sp.w = p.w;
+  sp.theta = p.theta;
+  sp.unwrapped_x.resize(3, p.size());
+  for (int i = 0; i < p.size(); ++i) sp.unwrapped_x.col(i) = p.Unwrapped(i, s.box);
+  sp.radius = p.r;
+  sp.mass = p.m;
+  sp.inertia = p.inertia;
+  snap.contacts = std::move(contacts);
+  return snap;
+}
+
+}  // namespace gouge::dem

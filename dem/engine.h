@@ -1,0 +1,109 @@
+// The DEM engine: grains between two plates, velocity-Verlet integration (as LIGGGHTS nve/sphere),
+// a force kernel instantiated for exactly the effects the scene enables (kernel_registry.cpp).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/contact/geometry.h"
+#include "dem/neighbor_list.h"
+#include "dem/particles.h"
+#include "dem/plates.h"
+#include "dem/scene.h"
+#include "dem/snapshot.h"
+
+namespace gouge::dem {
+
+/// Contacts of one grain with the plates, kept in a few slots per grain keyed by (plate, feature).
+struct PlateContactSlots {
+  static constexpr int kSlots = 4;
+  std::vector<std::int32_t> key;  ///< n * kSlots; -1 empty, else plate * 65536 + feature
+  std::vector<double> history;    ///< n * kSlots * history_size
+  void Resize(int n, int history_size) {
+    key.assign(static_cast<std::size_t>(n) * kSlots, -1);
+    history.assign(static_cast<std::size_t>(n) * kSlots * history_size, 0.0);
+  }
+};
+
+/// Everything that evolves in time; a restart file stores exactly this.
+struct EngineState {
+  Particles particles;
+  PeriodicBox box;
+  PlateState bottom, top;
+  NeighborList list;
+  std::vector<int> near_plates;  ///< grains that may touch a plate before the next rebuild
+  PlateContactSlots plate_slots;
+  double top_base_at_build = 0.0;
+  std::int64_t step = 0;
+  double time = 0.0;              ///< s
+  DissipationLedger dissipation;  ///< cumulative, J
+  double plate_work = 0.0;        ///< cumulative work of the plates on the grains, J
+};
+
+/// Filled by the force kernel on sampling steps only (the recording instantiation).
+struct StepRecord {
+  int particle_contacts = 0;
+  int plate_contacts = 0;
+  int sliding = 0;
+  int rolling_at_cap = 0;
+  double elastic_energy = 0.0;          ///< J
+  ContactSnapshot* contacts = nullptr;  ///< if set, every contact is appended
+};
+
+/// One instantiated contact kernel; see kernel_registry.cpp for the list of combinations.
+class ForceKernel {
+ public:
+  virtual ~ForceKernel() = default;
+  /// Zeroes and computes all contact forces and torques; fills `record` if given.
+  virtual void Compute(EngineState& state, StepRecord* record) const = 0;
+  virtual int HistorySize() const = 0;
+  virtual std::string Name() const = 0;
+};
+
+/// The kernel for the scene's effects. Throws SceneError if the combination is not registered.
+std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& scene, const PlateSurface& bottom,
+                                             const PlateSurface& top);
+/// The registered combinations, one per line (for error messages and `gouge check`).
+std::string RegisteredKernels();
+
+class Engine {
+ public:
+  /// Takes grains already placed (insertion.h) and the plate positions; computes the first forces.
+  Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y);
+  /// Restores from a saved state (restart.h).
+  Engine(const Scene& scene, EngineState state);
+
+  /// One velocity-Verlet step. If record is given, the recording kernel runs and fills it.
+  void Step(StepRecord* record = nullptr);
+
+  EngineState& state() { return state_; }
+  const EngineState& state() const { return state_; }
+  const Scene& scene() const { return scene_; }
+  const PlateSurface& bottom_surface() const { return bottom_surface_; }
+  const PlateSurface& top_surface() const { return top_surface_; }
+  const ForceKernel& kernel() const { return *kernel_; }
+
+  /// Layer height: distance between the plates' mean surfaces, m.
+  double LayerHeight() const;
+  /// Kinetic energy, translational and rotational, J.
+  double TranslationalEnergy() const;
+  double RotationalEnergy() const;
+  /// The full picture for homogenize/: the grains now, and the contacts recorded by the last
+  /// Step(record) whose record.contacts pointed at `contacts`.
+  Snapshot MakeSnapshot(int stage, double strain, ContactSnapshot contacts) const;
+
+ private:
+  void RebuildLists();
+  void Initialise();
+
+  Scene scene_;
+  PlateSurface bottom_surface_, top_surface_;
+  std::unique_ptr<ForceKernel> kernel_;
+  EngineState state_;
+};
+
+}  // namespace gouge::dem

@@ -1,0 +1,92 @@
+// The one list of supported contact-law combinations: scene effects -> instantiated kernel, chosen
+// once at setup (STYLE.md section 3.5). The rows' order does not matter; a combination that is not
+// listed is a scene error that prints the list.
+#include <functional>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <tuple>
+
+#include "dem/contact/effective.h"
+#include "dem/force_kernel_impl.h"
+#include "dem/scene_error.h"
+
+namespace gouge::dem {
+
+namespace {
+
+enum class RollingKind { kNone, kSpring, kSpringDashpot };
+
+using Key = std::tuple<bool /*damping*/, bool /*tangential*/, RollingKind>;
+using Maker = std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
+
+template <class Damping, class Tangential, class Rolling>
+std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, const PlateSurface& top,
+                                  const char* name) {
+  const double y_star = EffectiveYoungs(s.material.youngs_modulus, s.material.poisson_ratio);
+  const double g_star = EffectiveShear(s.material.youngs_modulus, s.material.poisson_ratio);
+  Damping damping{};
+  if constexpr (Damping::kActive) damping = RestitutionDamping::FromRestitution(s.material.restitution, y_star, g_star);
+  Tangential tangential{};
+  if constexpr (Tangential::kActive) tangential = MindlinTangential{g_star, s.material.friction};
+  Rolling rolling{};
+  if constexpr (Rolling::kActive) rolling = Rolling{s.material.rolling_friction, s.material.rolling_damping};
+  using Law = ContactLaw<HertzNormal, Damping, Tangential, Rolling>;
+  return std::make_unique<ForceKernelImpl<Law>>(Law(HertzNormal{y_star}, damping, tangential, rolling), s.dt,
+                                                bottom, top, name);
+}
+
+#define GOUGE_KERNEL(D, T, R, DAMP, TANG, ROLL, NAME)                                          \
+  {Key{D, T, R}, [](const Scene& s, const PlateSurface& b, const PlateSurface& t) {           \
+     return Make<DAMP, TANG, ROLL>(s, b, t, NAME);                                             \
+   }}
+
+const std::map<Key, Maker>& Registry() {
+  using RK = RollingKind;
+  static const std::map<Key, Maker> registry = {
+      GOUGE_KERNEL(false, false, RK::kNone, NoDamping, NoTangential, NoRolling, "hertz"),
+      GOUGE_KERNEL(false, true, RK::kNone, NoDamping, MindlinTangential, NoRolling, "hertz+mindlin"),
+      GOUGE_KERNEL(false, true, RK::kSpring, NoDamping, MindlinTangential, EpsdRolling<false>,
+                   "hertz+mindlin+epsd-spring"),
+      GOUGE_KERNEL(false, true, RK::kSpringDashpot, NoDamping, MindlinTangential, EpsdRolling<true>,
+                   "hertz+mindlin+epsd-spring-dashpot"),
+      GOUGE_KERNEL(true, false, RK::kNone, RestitutionDamping, NoTangential, NoRolling, "hertz+damping"),
+      GOUGE_KERNEL(true, true, RK::kNone, RestitutionDamping, MindlinTangential, NoRolling,
+                   "hertz+damping+mindlin"),
+      GOUGE_KERNEL(true, true, RK::kSpring, RestitutionDamping, MindlinTangential, EpsdRolling<false>,
+                   "hertz+damping+mindlin+epsd-spring"),
+      GOUGE_KERNEL(true, true, RK::kSpringDashpot, RestitutionDamping, MindlinTangential, EpsdRolling<true>,
+                   "hertz+damping+mindlin+epsd-spring-dashpot"),
+  };
+  return registry;
+}
+#undef GOUGE_KERNEL
+
+}  // namespace
+
+std::string RegisteredKernels() {
+  std::ostringstream o;
+  for (const auto& [key, maker] : Registry()) {
+    const auto& [damping, tangential, rolling] = key;
+    o << "  normal_damping=" << (damping ? "true " : "false") << " tangential_friction="
+      << (tangential ? "true " : "false") << " rolling_resistance="
+      << (rolling != RollingKind::kNone ? "true " : "false") << " rolling_damping="
+      << (rolling == RollingKind::kSpringDashpot ? "true" : "false") << "\n";
+  }
+  return o.str();
+}
+
+std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface& bottom, const PlateSurface& top) {
+  const RollingKind rolling = !s.effects.rolling_resistance ? RollingKind::kNone
+                              : s.effects.rolling_damping   ? RollingKind::kSpringDashpot
+                                                            : RollingKind::kSpring;
+  const Key key{s.effects.normal_damping, s.effects.tangential_friction, rolling};
+  const auto it = Registry().find(key);
+  if (it == Registry().end()) {
+    throw SceneError(s.source, "effects", "(this combination)",
+                     "not a supported combination of effects; supported:\n" + RegisteredKernels());
+  }
+  return it->second(s, bottom, top);
+}
+
+}  // namespace gouge::dem

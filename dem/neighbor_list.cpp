@@ -1,0 +1,132 @@
+#include "dem/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace gouge::dem {
+
+void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin, int history_size) {
+  const int n = p.size();
+  skin_ = skin;
+  const bool carry = history_size == history_size_ && static_cast<int>(offsets_.size()) == n + 1;
+  history_size_ = history_size;
+  old_offsets_.swap(offsets_);
+  old_partners_.swap(partners_);
+  old_history_.swap(history_);
+  offsets_.assign(n + 1, 0);
+  partners_.clear();
+  history_.clear();
+
+  double r_max = 0.0, y_lo = 0.0, y_hi = 0.0;
+  if (n > 0) {
+    y_lo = y_hi = p.x(1, 0);
+    for (int i = 0; i < n; ++i) {
+      r_max = std::max(r_max, p.r[i]);
+      y_lo = std::min(y_lo, p.x(1, i));
+      y_hi = std::max(y_hi, p.x(1, i));
+    }
+  }
+  const double cutoff = 2.0 * r_max + skin;
+  const int ncx = std::max(1, static_cast<int>(std::floor(box.lx / cutoff)));
+  const int ncz = std::max(1, static_cast<int>(std::floor(box.lz / cutoff)));
+  if (ncx < 3 || ncz < 3) throw std::logic_error("NeighborList: periodic box smaller than 3 cells");
+  const int ncy = std::max(1, static_cast<int>(std::ceil((y_hi - y_lo) / cutoff)) + 1);
+  const double csx = box.lx / ncx, csz = box.lz / ncz;
+  const int ncell = ncx * ncy * ncz;
+
+  // counting sort of grains into cells
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const int cx = std::min(ncx - 1, static_cast<int>(p.x(0, i) / csx));
+    const int cy = std::min(ncy - 1, static_cast<int>((p.x(1, i) - y_lo) / cutoff));
+    const int cz = std::min(ncz - 1, static_cast<int>(p.x(2, i) / csz));
+    cell_of_[i] = (cy * ncz + cz) * ncx + cx;
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  sorted_.resize(n);
+  {
+    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (int i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = i;
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const int c = cell_of_[i];
+    const int cx = c % ncx, cz = (c / ncx) % ncz, cy = c / (ncx * ncz);
+    const Eigen::Vector3d xi = p.x.col(i);
+    const int row_begin = static_cast<int>(partners_.size());
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int yy = cy + dy;
+      if (yy < 0 || yy >= ncy) continue;
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int zz = (cz + dz + ncz) % ncz;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = (cx + dx + ncx) % ncx;
+          const int cell = (yy * ncz + zz) * ncx + xx;
+          for (int s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+            const int j = sorted_[s];
+            if (j <= i) continue;
+            const double ddx = PeriodicBox::MinImage(p.x(0, j) - xi.x(), box.lx);
+            const double ddy = p.x(1, j) - xi.y();
+            const double ddz = PeriodicBox::MinImage(p.x(2, j) - xi.z(), box.lz);
+            const double reach = p.r[i] + p.r[j] + skin;
+            if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) partners_.push_back(j);
+          }
+        }
+      }
+    }
+    // sorted rows make the summation order independent of the cell layout
+    std::sort(partners_.begin() + row_begin, partners_.end());
+    offsets_[i + 1] = static_cast<int>(partners_.size());
+  }
+
+  history_.assign(partners_.size() * history_size_, 0.0);
+  if (carry && history_size_ > 0) {
+    for (int i = 0; i < n; ++i) {
+      int o = old_offsets_[i];
+      const int o_end = old_offsets_[i + 1];
+      for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
+        const int j = partners_[s];
+        while (o < o_end && old_partners_[o] < j) ++o;  // both rows are sorted
+        if (o < o_end && old_partners_[o] == j) {
+          std::copy_n(old_history_.begin() + static_cast<long>(o) * history_size_, history_size_,
+                      history_.begin() + static_cast<long>(s) * history_size_);
+        }
+      }
+    }
+  }
+  x_at_build_ = p.x;
+  ++builds_;
+}
+
+double NeighborList::MaxDisplacement(const Particles& p, const PeriodicBox& box) const {
+  if (x_at_build_.cols() != p.size()) return 1e300;
+  double max2 = 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    const double dx = PeriodicBox::MinImage(p.x(0, i) - x_at_build_(0, i), box.lx);
+    const double dy = p.x(1, i) - x_at_build_(1, i);
+    const double dz = PeriodicBox::MinImage(p.x(2, i) - x_at_build_(2, i), box.lz);
+    max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+  }
+  return std::sqrt(max2);
+}
+
+bool NeighborList::NeedsRebuild(const Particles& p, const PeriodicBox& box) const {
+  return MaxDisplacement(p, box) > 0.5 * skin_;
+}
+
+void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
+                           int history_size, double skin, const Eigen::Matrix3Xd& x_at_build,
+                           std::int64_t builds) {
+  offsets_ = std::move(offsets);
+  partners_ = std::move(partners);
+  history_ = std::move(history);
+  history_size_ = history_size;
+  skin_ = skin;
+  x_at_build_ = x_at_build;
+  builds_ = builds;
+}
+
+}  // namespace gouge::dem

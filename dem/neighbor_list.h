@@ -1,0 +1,52 @@
+// Half Verlet list in CSR form (offsets + partner indices) built from a cell list, periodic minimum
+// image in x and z. Contact history lives in a flat array aligned with the partner slots
+// (history_[slot * history_size + k], as LAMMPS pair_granular does) and is carried to the new slots on
+// every rebuild by searching the old row of the same grain: no hash lookup per pair per step.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+#include "dem/particles.h"
+
+namespace gouge::dem {
+
+class NeighborList {
+ public:
+  /// Builds the list for pairs closer than r_i + r_j + skin, moving existing history to the new slots.
+  void Build(const Particles& p, const PeriodicBox& box, double skin, int history_size);
+  /// True once some grain moved more than half the skin since the last build.
+  bool NeedsRebuild(const Particles& p, const PeriodicBox& box) const;
+  /// Largest displacement of a grain since the last build, m.
+  double MaxDisplacement(const Particles& p, const PeriodicBox& box) const;
+
+  const std::vector<int>& offsets() const { return offsets_; }
+  const std::vector<int>& partners() const { return partners_; }
+  std::vector<double>& history() { return history_; }
+  const std::vector<double>& history() const { return history_; }
+  int history_size() const { return history_size_; }
+  std::int64_t builds() const { return builds_; }
+  double skin() const { return skin_; }
+
+  /// Restores a list exactly (restart files).
+  void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
+               int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
+  const Eigen::Matrix3Xd& x_at_build() const { return x_at_build_; }
+
+ private:
+  std::vector<int> offsets_{0};
+  std::vector<int> partners_;
+  std::vector<double> history_;
+  int history_size_ = 0;
+  double skin_ = 0.0;
+  Eigen::Matrix3Xd x_at_build_;
+  std::int64_t builds_ = 0;
+  // scratch kept between builds to avoid reallocation
+  std::vector<int> cell_start_, cell_of_, sorted_;
+  std::vector<int> old_offsets_, old_partners_;
+  std::vector<double> old_history_;
+};
+
+}  // namespace gouge::dem

@@ -1,0 +1,62 @@
+// Running a scene: insertion, the stages in order (compress with the servo, shear with the bottom
+// plate), the run folder (scene.toml, timeseries.csv, restart/), progress lines and the summary.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/engine.h"
+#include "dem/scene.h"
+
+namespace gouge::dem {
+
+struct RunOptions {
+  std::string out_dir;            ///< run folder
+  bool force = false;             ///< overwrite an existing run folder
+  bool progress = true;           ///< print progress lines
+  std::int64_t max_steps = 0;     ///< stop after this many steps in total (0: run all stages)
+};
+
+struct StageSummary {
+  int index = 0;
+  StageSpec spec;
+  std::int64_t steps = 0;
+  double sim_time = 0.0;         ///< s
+  double wall_seconds = 0.0;
+  double strain_reached = 0.0;   ///< shear stages
+  bool completed = false;        ///< reached its strain, or settled (compress)
+  // means and standard deviations over the second half of the stage's output rows
+  double mu_mean = 0.0, mu_std = 0.0;
+  double normal_stress_mean = 0.0, normal_stress_std = 0.0;  ///< Pa
+  double height_mean = 0.0;      ///< m
+  double omega_rms_mean = 0.0;   ///< rad/s
+  double coordination_mean = 0.0;
+  int rows = 0;
+};
+
+struct RunSummary {
+  std::vector<StageSummary> stages;
+  std::int64_t steps = 0;
+  double wall_seconds = 0.0;
+  double particle_steps_per_second = 0.0;
+  std::int64_t neighbor_builds = 0;
+  int grains = 0;
+  std::string kernel;
+};
+
+/// Runs every stage of the scene into options.out_dir. Throws SceneError for input problems (before
+/// anything is written) and std::runtime_error if the state turns non-finite.
+RunSummary RunScene(const Scene& scene, const RunOptions& options);
+
+/// The one-screen summary of a run.
+std::string FormatSummary(const Scene& scene, const RunSummary& summary);
+
+/// The derived numbers of a scene (time-step bounds, kappa, inertial numbers, steps per stage).
+std::string DescribeScene(const Scene& scene);
+
+/// Steps a shear stage takes at layer height h (m).
+double ShearStageSteps(const Scene& scene, const StageSpec& stage, double height);
+
+}  // namespace gouge::dem

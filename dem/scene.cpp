@@ -1,0 +1,641 @@
+// Scene parsing: TOML -> checked key/value map -> resolved Scene. Every problem becomes one SceneError
+// naming the file (and line), the key, the value and what is allowed.
+#include "dem/scene.h"
+
+#include <toml.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "dem/scene_error.h"
+#include "dem/scene_schema.h"
+#include "dem/time_step.h"
+
+namespace gouge::dem {
+
+namespace {
+
+struct Parsed {
+  KeyKind kind = KeyKind::kDouble;
+  double number = 0.0;
+  std::int64_t integer = 0;
+  bool boolean = false;
+  std::string text;
+  std::vector<double> list;
+  std::string written;  // as the user wrote it, for messages
+  std::string where;    // "file:line"
+};
+
+using KeyMap = std::map<std::string, Parsed>;
+
+std::string FormatNumber(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+
+std::string Where(const std::string& source, const toml::value& v) {
+  const auto loc = v.location();
+  if (loc.line() == 0) return source;
+  return source + ":" + std::to_string(loc.line());
+}
+
+std::string Written(const toml::value& v) {
+  std::ostringstream s;
+  s << v;
+  std::string out = s.str();
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), 0);
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string RangeText(const KeyDecl& d) {
+  if (d.kind == KeyKind::kBool) return "allowed: true or false";
+  if (d.kind == KeyKind::kString) {
+    std::string c = d.choices;
+    if (c.empty()) return "allowed: a string";
+    std::replace(c.begin(), c.end(), '|', ',');
+    return "allowed: one of {" + c + "}";
+  }
+  std::string lo = std::isinf(d.min) ? "-inf" : FormatNumber(d.min);
+  std::string hi = std::isinf(d.max) ? "inf" : FormatNumber(d.max);
+  std::string unit = std::string(d.unit).empty() ? "" : std::string(" ") + d.unit;
+  std::string what = d.kind == KeyKind::kInteger      ? "an integer"
+                     : d.kind == KeyKind::kDoubleList ? "a list of numbers, each"
+                                                      : "a number";
+  return "allowed: " + what + " in " + (d.min_open ? "(" : "[") + lo + ", " + hi +
+         (d.max_open ? ")" : "]") + unit;
+}
+
+bool InRange(const KeyDecl& d, double v) {
+  if (!std::isfinite(v)) return false;
+  if (d.min_open ? !(v > d.min) : !(v >= d.min)) return false;
+  if (d.max_open ? !(v < d.max) : !(v <= d.max)) return false;
+  return true;
+}
+
+// Finds the declaration for `key` inside table `table` of `decls`, also through unit aliases.
+const KeyDecl* FindDecl(std::span<const KeyDecl> decls, const std::string& path, double* factor) {
+  for (const auto& d : decls) {
+    if (path == d.path) {
+      *factor = 1.0;
+      return &d;
+    }
+    for (const char* suffix : UnitAliases(d.unit)) {
+      if (path == std::string(d.path) + suffix) {
+        *factor = UnitAliasFactor(d.unit, suffix);
+        return &d;
+      }
+    }
+  }
+  return nullptr;
+}
+
+std::string Suggest(std::span<const KeyDecl> decls, const std::string& path) {
+  std::string best;
+  std::size_t best_d = 4;
+  for (const auto& d : decls) {
+    std::vector<std::string> names{d.path};
+    for (const char* s : UnitAliases(d.unit)) names.push_back(std::string(d.path) + s);
+    for (const auto& n : names) {
+      const std::size_t e = EditDistance(path, n);
+      if (e < best_d) {
+        best_d = e;
+        best = n;
+      }
+    }
+  }
+  return best;
+}
+
+std::string KnownKeysOf(std::span<const KeyDecl> decls, const std::string& table) {
+  std::string out;
+  for (const auto& d : decls) {
+    std::string p = d.path;
+    if (p.rfind(table + ".", 0) == 0) {
+      if (!out.empty()) out += ", ";
+      out += p.substr(table.size() + 1);
+    }
+  }
+  return out;
+}
+
+// Checks and converts one value against its declaration.
+Parsed Convert(const KeyDecl& d, double factor, const toml::value& v, const std::string& source,
+               const std::string& path) {
+  Parsed p;
+  p.kind = d.kind;
+  p.written = Written(v);
+  p.where = Where(source, v);
+  auto fail = [&](const std::string& why) { throw SceneError(p.where, path, p.written, why); };
+  switch (d.kind) {
+    case KeyKind::kBool:
+      if (!v.is_boolean()) fail("wrong type: " + RangeText(d));
+      p.boolean = v.as_boolean();
+      break;
+    case KeyKind::kString: {
+      if (!v.is_string()) fail("wrong type: " + RangeText(d));
+      p.text = v.as_string().str;
+      const std::string choices = d.choices;
+      if (!choices.empty()) {
+        bool ok = false;
+        std::stringstream ss(choices);
+        std::string c;
+        while (std::getline(ss, c, '|')) ok = ok || c == p.text;
+        if (!ok) fail(RangeText(d));
+      }
+      break;
+    }
+    case KeyKind::kInteger: {
+      double x = 0.0;
+      if (v.is_integer()) {
+        x = static_cast<double>(v.as_integer());
+      } else if (v.is_floating() && std::isfinite(v.as_floating()) &&
+                 v.as_floating() == std::floor(v.as_floating())) {
+        x = v.as_floating();
+      } else {
+        fail("wrong type: " + RangeText(d));
+      }
+      if (!InRange(d, x)) fail(RangeText(d));
+      p.integer = static_cast<std::int64_t>(x);
+      p.number = x;
+      break;
+    }
+    case KeyKind::kDouble: {
+      double x = 0.0;
+      if (v.is_integer()) x = static_cast<double>(v.as_integer());
+      else if (v.is_floating()) x = v.as_floating();
+      else fail("wrong type: " + RangeText(d));
+      x *= factor;
+      if (!std::isfinite(x)) fail("not a finite number: " + RangeText(d));
+      if (!InRange(d, x)) fail(RangeText(d) + (factor != 1.0 ? " (after unit conversion)" : ""));
+      p.number = x;
+      break;
+    }
+    case KeyKind::kDoubleList: {
+      if (!v.is_array() || v.as_array().empty()) fail("wrong type: " + RangeText(d));
+      for (const auto& e : v.as_array()) {
+        double x = 0.0;
+        if (e.is_integer()) x = static_cast<double>(e.as_integer());
+        else if (e.is_floating()) x = e.as_floating();
+        else fail("wrong type: " + RangeText(d));
+        x *= factor;
+        if (!InRange(d, x)) fail(RangeText(d));
+        p.list.push_back(x);
+      }
+      break;
+    }
+  }
+  return p;
+}
+
+// Walks one table (top level or a stage entry) and fills `out`; rejects unknown keys.
+void ReadTable(const toml::value& table, const std::string& prefix, std::span<const KeyDecl> decls,
+               const std::string& source, KeyMap& out) {
+  for (const auto& [key, value] : table.as_table()) {
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    if (value.is_table()) {
+      ReadTable(value, path, decls, source, out);
+      continue;
+    }
+    double factor = 1.0;
+    const KeyDecl* d = FindDecl(decls, path, &factor);
+    if (d == nullptr) {
+      const std::string suggestion = Suggest(decls, path);
+      const std::string table_name = path.substr(0, path.rfind('.'));
+      std::string allowed = "unknown key";
+      if (!suggestion.empty()) allowed += "; did you mean '" + suggestion + "'?";
+      const std::string known = KnownKeysOf(decls, table_name);
+      if (!known.empty()) allowed += " Keys of [" + table_name + "]: " + known;
+      throw SceneError(Where(source, value), path, Written(value), allowed);
+    }
+    if (out.count(d->path) != 0) {
+      throw SceneError(Where(source, value), path, Written(value),
+                       std::string("given twice (also as ") + out.at(d->path).written +
+                           "); give one spelling of " + d->path);
+    }
+    out[d->path] = Convert(*d, factor, value, source, path);
+  }
+}
+
+bool Has(const KeyMap& m, const char* k) { return m.count(k) != 0; }
+double Num(const KeyMap& m, const char* k, double dflt) { return Has(m, k) ? m.at(k).number : dflt; }
+std::int64_t Int(const KeyMap& m, const char* k, std::int64_t dflt) {
+  return Has(m, k) ? m.at(k).integer : dflt;
+}
+bool Bool(const KeyMap& m, const char* k, bool dflt) { return Has(m, k) ? m.at(k).boolean : dflt; }
+
+void Require(const KeyMap& m, const char* k, const std::string& source, const std::string& why) {
+  if (!Has(m, k)) throw SceneError(source, k, "(missing)", "required" + why);
+}
+
+// Effect gating: a key that belongs to an effect the scene did not enable is an error.
+void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
+  for (const auto& d : SceneKeys()) {
+    const std::string effect = d.effect;
+    if (effect.empty() || !Has(m, d.path)) continue;
+    const bool on = effect == "normal_damping"        ? e.normal_damping
+                    : effect == "tangential_friction" ? e.tangential_friction
+                    : effect == "rolling_resistance"  ? e.rolling_resistance
+                    : effect == "rolling_damping"     ? e.rolling_damping
+                    : effect == "gravity"             ? e.gravity
+                                                      : true;
+    if (!on) {
+      const Parsed& p = m.at(d.path);
+      throw SceneError(p.where, d.path, p.written,
+                       "belongs to an effect the scene does not enable; set effects." + effect +
+                           " = true or remove the key");
+    }
+  }
+}
+
+StageSpec ReadStage(const toml::value& entry, std::size_t k, const std::string& source,
+                    double previous_stress, double dt_guess) {
+  if (!entry.is_table()) {
+    throw SceneError(Where(source, entry), "stages[" + std::to_string(k) + "]", Written(entry),
+                     "each [[stages]] entry must be a table");
+  }
+  KeyMap m;
+  ReadTable(entry, "stages", StageKeys(), source, m);
+  const std::string name = "stages[" + std::to_string(k) + "]";
+  if (!Has(m, "stages.type")) {
+    throw SceneError(Where(source, entry), name + ".type", "(missing)", "required: compress or shear");
+  }
+  StageSpec s;
+  const std::string type = m.at("stages.type").text;
+  s.type = type == "shear" ? StageSpec::Type::kShear : StageSpec::Type::kCompress;
+  for (const auto& d : StageKeys()) {
+    const std::string gate = d.effect;
+    if (gate.empty() || !Has(m, d.path)) continue;
+    if (gate != type) {
+      const Parsed& p = m.at(d.path);
+      throw SceneError(p.where, name + std::string(d.path).substr(6), p.written,
+                       "only allowed in a " + gate + " stage");
+    }
+  }
+  if (s.type == StageSpec::Type::kCompress) {
+    if (!Has(m, "stages.normal_stress")) {
+      throw SceneError(Where(source, entry), name + ".normal_stress", "(missing)",
+                       "required in a compress stage (Pa, or normal_stress_mpa)");
+    }
+    s.normal_stress = m.at("stages.normal_stress").number;
+    s.tolerance = Num(m, "stages.tolerance", 0.01);
+    s.settle_velocity = Num(m, "stages.settle_velocity", 0.0);  // 0: default filled in by the caller
+    s.max_time = Num(m, "stages.max_time", 4.0e5 * dt_guess);
+  } else {
+    if (previous_stress <= 0.0) {
+      throw SceneError(Where(source, entry), name + ".type", "\"shear\"",
+                       "a shear stage needs a compress stage before it (the servo target comes from it)");
+    }
+    for (const char* req : {"stages.velocity", "stages.strain"}) {
+      if (!Has(m, req)) {
+        throw SceneError(Where(source, entry), name + std::string(req).substr(6), "(missing)",
+                         "required in a shear stage");
+      }
+    }
+    s.velocity = m.at("stages.velocity").number;
+    s.strain = m.at("stages.strain").number;
+    s.normal_stress = Num(m, "stages.normal_stress", previous_stress);
+  }
+  return s;
+}
+
+}  // namespace
+
+double Scene::r_max() const { return *std::max_element(radii.begin(), radii.end()); }
+double Scene::r_min() const { return *std::min_element(radii.begin(), radii.end()); }
+
+double Scene::d50() const {
+  // median by mass: sort classes by radius and find where the cumulative mass fraction crosses 1/2
+  std::vector<std::size_t> order(radii.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return radii[a] < radii[b]; });
+  double cum = 0.0;
+  for (auto k : order) {
+    cum += mass_fractions[k];
+    if (cum >= 0.5 - 1e-12) return 2.0 * radii[k];
+  }
+  return 2.0 * r_max();
+}
+
+std::vector<int> GrainsPerClass(const Scene& scene) {
+  const std::size_t n = scene.radii.size();
+  std::vector<double> weight(n);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    weight[k] = scene.mass_fractions[k] / std::pow(scene.radii[k], 3);
+    sum += weight[k];
+  }
+  std::vector<int> counts(n);
+  std::vector<std::pair<double, std::size_t>> remainders;
+  int assigned = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double exact = scene.count * weight[k] / sum;
+    counts[k] = static_cast<int>(std::floor(exact));
+    assigned += counts[k];
+    remainders.push_back({exact - counts[k], k});
+  }
+  std::sort(remainders.rbegin(), remainders.rend());  // largest remainder first
+  for (std::size_t i = 0; assigned < scene.count; ++i, ++assigned) counts[remainders[i % n].second]++;
+  return counts;
+}
+
+Scene ParseSceneText(const std::string& text, const std::string& source) {
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, source);
+  } catch (const toml::syntax_error& e) {
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    throw SceneError(source, "(syntax)", "", "not valid TOML: " + msg);
+  } catch (const std::exception& e) {
+    throw SceneError(source, "(syntax)", "", std::string("not valid TOML: ") + e.what());
+  }
+  if (!root.is_table()) throw SceneError(source, "(document)", "", "a TOML table is expected");
+
+  KeyMap m;
+  const toml::value* stages = nullptr;
+  for (const auto& [key, value] : root.as_table()) {
+    if (key == "stages") {
+      if (!value.is_array()) {
+        throw SceneError(Where(source, value), "stages", Written(value),
+                         "must be an array of tables ([[stages]] entries)");
+      }
+      stages = &value;
+      continue;
+    }
+    if (!value.is_table()) {
+      const std::string s = Suggest(SceneKeys(), key);
+      throw SceneError(Where(source, value), key, Written(value),
+                       "keys belong in tables ([scene], [effects], [box], [particles], [material], "
+                       "[gravity], [plates], [servo], [time], [neighbor], [output], [[stages]])" +
+                           (s.empty() ? std::string() : "; did you mean '" + s + "'?"));
+    }
+    ReadTable(value, key, SceneKeys(), source, m);
+  }
+
+  Scene s;
+  s.source = source;
+  s.name = Has(m, "scene.name") ? m.at("scene.name").text : std::filesystem::path(source).stem().string();
+  s.seed = static_cast<std::uint64_t>(Int(m, "scene.seed", 1));
+
+  s.effects.normal_damping = Bool(m, "effects.normal_damping", false);
+  s.effects.tangential_friction = Bool(m, "effects.tangential_friction", true);
+  s.effects.rolling_resistance = Bool(m, "effects.rolling_resistance", false);
+  s.effects.rolling_damping = Bool(m, "effects.rolling_damping", false);
+  s.effects.gravity = Bool(m, "effects.gravity", false);
+  if (s.effects.rolling_damping && !s.effects.rolling_resistance) {
+    throw SceneError(m.at("effects.rolling_damping").where, "effects.rolling_damping", "true",
+                     "the rolling dashpot belongs to the rolling spring: needs effects.rolling_resistance = true");
+  }
+  CheckGates(m, s.effects, source);
+
+  for (const char* k : {"box.lx", "box.ly", "box.lz", "particles.count", "particles.radii",
+                        "particles.mass_fractions", "material.youngs_modulus", "material.poisson_ratio",
+                        "material.density"}) {
+    Require(m, k, source, "");
+  }
+  s.lx = m.at("box.lx").number;
+  s.ly = m.at("box.ly").number;
+  s.lz = m.at("box.lz").number;
+  s.count = static_cast<int>(m.at("particles.count").integer);
+  s.radii = m.at("particles.radii").list;
+  s.mass_fractions = m.at("particles.mass_fractions").list;
+  if (s.radii.size() != s.mass_fractions.size()) {
+    throw SceneError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
+                     m.at("particles.mass_fractions").written,
+                     "needs one entry per radius (" + std::to_string(s.radii.size()) + " radii given)");
+  }
+  const double fsum = std::accumulate(s.mass_fractions.begin(), s.mass_fractions.end(), 0.0);
+  if (std::abs(fsum - 1.0) > 1e-6) {
+    throw SceneError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
+                     m.at("particles.mass_fractions").written,
+                     "must sum to 1 (they sum to " + FormatNumber(fsum) + ")");
+  }
+
+  s.material.youngs_modulus = m.at("material.youngs_modulus").number;
+  s.material.poisson_ratio = m.at("material.poisson_ratio").number;
+  s.material.density = m.at("material.density").number;
+  if (s.effects.normal_damping) {
+    Require(m, "material.restitution", source, " when effects.normal_damping = true");
+    s.material.restitution = m.at("material.restitution").number;
+  }
+  if (s.effects.tangential_friction) {
+    Require(m, "material.friction", source, " when effects.tangential_friction = true");
+    s.material.friction = m.at("material.friction").number;
+  }
+  if (s.effects.rolling_resistance) {
+    Require(m, "material.rolling_friction", source, " when effects.rolling_resistance = true");
+    s.material.rolling_friction = m.at("material.rolling_friction").number;
+  }
+  if (s.effects.rolling_damping) {
+    Require(m, "material.rolling_damping", source, " when effects.rolling_damping = true");
+    s.material.rolling_damping = m.at("material.rolling_damping").number;
+  }
+  if (s.effects.gravity && Has(m, "gravity.acceleration")) {
+    const auto& g = m.at("gravity.acceleration");
+    if (g.list.size() != 3) {
+      throw SceneError(g.where, "gravity.acceleration", g.written, "needs three components [gx, gy, gz]");
+    }
+    s.gravity = Eigen::Vector3d(g.list[0], g.list[1], g.list[2]);
+  }
+
+  // plates
+  s.roughness = Has(m, "plates.roughness") && m.at("plates.roughness").text == "flat" ? Roughness::kFlat
+                                                                                      : Roughness::kSawtooth;
+  if (s.roughness == Roughness::kFlat) {
+    for (const char* k : {"plates.tooth_width", "plates.tooth_height"}) {
+      if (Has(m, k)) {
+        throw SceneError(m.at(k).where, k, m.at(k).written, "only for plates.roughness = \"sawtooth\"");
+      }
+    }
+  } else {
+    const double dmax = 2.0 * s.r_max();
+    const double n_default = std::max(1.0, std::round(s.lx / (1.5 * dmax)));
+    s.tooth_width = Num(m, "plates.tooth_width", s.lx / n_default);
+    const double n_teeth = s.lx / s.tooth_width;
+    if (std::abs(n_teeth - std::round(n_teeth)) > 1e-6 * n_teeth || std::round(n_teeth) < 1) {
+      throw SceneError(m.at("plates.tooth_width").where, "plates.tooth_width", m.at("plates.tooth_width").written,
+                       "the teeth must tile box.lx = " + FormatNumber(s.lx) + " m: allowed lx / n, e.g. " +
+                           FormatNumber(s.lx / std::max(1.0, std::round(n_teeth))) + " m");
+    }
+    s.tooth_height = Num(m, "plates.tooth_height", s.tooth_width * std::sqrt(3.0) / 2.0);
+    if (s.tooth_height > 0.5 * s.ly) {
+      throw SceneError(m.count("plates.tooth_height") ? m.at("plates.tooth_height").where : source,
+                       "plates.tooth_height", FormatNumber(s.tooth_height),
+                       "allowed: at most half of box.ly (" + FormatNumber(0.5 * s.ly) + " m)");
+    }
+  }
+
+  s.servo_gain = Num(m, "servo.gain", 0.05);
+  s.servo_max_velocity = Num(m, "servo.max_velocity", 0.5);
+
+  // time step
+  const bool has_dt = Has(m, "time.dt"), has_frac = Has(m, "time.dt_rayleigh_fraction");
+  if (has_dt == has_frac) {
+    throw SceneError(source, "time.dt", has_dt ? m.at("time.dt").written : "(missing)",
+                     "give exactly one of time.dt (s) and time.dt_rayleigh_fraction");
+  }
+  const double dt_r = RayleighTimeStep(s.r_min(), s.material);
+  s.dt = has_dt ? m.at("time.dt").number : m.at("time.dt_rayleigh_fraction").number * dt_r;
+  s.dt_rayleigh_fraction = s.dt / dt_r;
+  s.allow_unstable = Bool(m, "time.allow_unstable", false);
+  if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
+    const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
+    throw SceneError(m.at(key).where, key, m.at(key).written,
+                     "the step is " + FormatNumber(s.dt_rayleigh_fraction) +
+                         " of the Rayleigh step (" + FormatNumber(dt_r) + " s); allowed at most " +
+                         FormatNumber(kRayleighHardLimit) + " of it (" + FormatNumber(kRayleighHardLimit * dt_r) +
+                         " s), or set time.allow_unstable = true");
+  }
+
+  s.skin = Num(m, "neighbor.skin", 0.25 * s.r_min());
+  s.timeseries_strain = Num(m, "output.timeseries_strain", 0.002);
+  s.compress_output_steps = Int(m, "output.compress_every_steps", 1000);
+  s.restart_every_steps = Int(m, "output.restart_every_steps", 0);
+  s.progress_seconds = Num(m, "output.progress_seconds", 5.0);
+
+  // geometry checks that need the grains
+  const double cutoff = 2.0 * s.r_max() + s.skin;
+  for (auto [key, len] : {std::pair<const char*, double>{"box.lx", s.lx}, {"box.lz", s.lz}}) {
+    if (len < 3.0 * cutoff) {
+      throw SceneError(m.at(key).where, key, m.at(key).written,
+                       "too small for the grains: the periodic cell needs at least 3 neighbour cells, "
+                       "allowed >= " + FormatNumber(3.0 * cutoff) + " m (3 * (2 r_max + skin))");
+    }
+  }
+  if (s.ly < 4.0 * s.r_max()) {
+    throw SceneError(m.at("box.ly").where, "box.ly", m.at("box.ly").written,
+                     "too small for the grains: allowed >= " + FormatNumber(4.0 * s.r_max()) + " m");
+  }
+  double solid = 0.0;
+  const auto counts = GrainsPerClass(s);
+  for (std::size_t k = 0; k < counts.size(); ++k) solid += counts[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
+  const double free_volume = s.lx * s.lz * (s.ly - 2.0 * s.r_max());
+  const double fill = solid / free_volume;
+  if (fill > kMaxInsertionFraction) {
+    throw SceneError(m.at("particles.count").where, "particles.count", m.at("particles.count").written,
+                     "more grains than fit: they would fill " + FormatNumber(fill) +
+                         " of the insertion gap; random insertion allows at most " +
+                         FormatNumber(kMaxInsertionFraction) + " (at most about " +
+                         std::to_string(static_cast<long>(s.count * kMaxInsertionFraction / fill)) +
+                         " grains, or a larger box.ly)");
+  }
+
+  // stages
+  if (stages == nullptr || stages->as_array().empty()) {
+    throw SceneError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
+  }
+  double previous_stress = 0.0;
+  std::size_t k = 0;
+  for (const auto& e : stages->as_array()) {
+    StageSpec st = ReadStage(e, k++, source, previous_stress, s.dt);
+    previous_stress = st.normal_stress;
+    s.stages.push_back(st);
+  }
+  // default settle speed of a compress stage: a tenth of the next shear stage's plate speed
+  for (std::size_t i = 0; i < s.stages.size(); ++i) {
+    auto& st = s.stages[i];
+    if (st.type != StageSpec::Type::kCompress || st.settle_velocity > 0.0) continue;
+    st.settle_velocity = 1e-4;
+    for (std::size_t j = i + 1; j < s.stages.size(); ++j) {
+      if (s.stages[j].type == StageSpec::Type::kShear) {
+        st.settle_velocity = 0.1 * s.stages[j].velocity;
+        break;
+      }
+    }
+  }
+  return s;
+}
+
+Scene ParseSceneFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw SceneError(path, "", "", "no such file");
+  if (std::filesystem::is_directory(path, ec)) throw SceneError(path, "", "", "is a folder, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path, "", "", "cannot be read (permissions?)");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  if (in.bad()) throw SceneError(path, "", "", "cannot be read");
+  return ParseSceneText(buf.str(), path);
+}
+
+std::string ResolvedSceneToml(const Scene& s) {
+  std::ostringstream o;
+  o.precision(12);
+  auto b = [](bool v) { return v ? "true" : "false"; };
+  auto list = [&](const std::vector<double>& v) {
+    std::ostringstream l;
+    l.precision(12);
+    l << "[";
+    for (std::size_t i = 0; i < v.size(); ++i) l << (i ? ", " : "") << v[i];
+    l << "]";
+    return l.str();
+  };
+  o << "# resolved scene: every default filled in, SI units (unit in the comment)\n";
+  o << "# source: " << s.source << "\n\n";
+  o << "[scene]\nname = \"" << s.name << "\"\nseed = " << s.seed << "\n\n";
+  o << "[effects]\nnormal_damping = " << b(s.effects.normal_damping)
+    << "\ntangential_friction = " << b(s.effects.tangential_friction)
+    << "\nrolling_resistance = " << b(s.effects.rolling_resistance)
+    << "\nrolling_damping = " << b(s.effects.rolling_damping) << "\ngravity = " << b(s.effects.gravity) << "\n\n";
+  o << "[box]\nlx = " << s.lx << "  # m\nly = " << s.ly << "  # m\nlz = " << s.lz << "  # m\n\n";
+  o << "[particles]\ncount = " << s.count << "\nradii = " << list(s.radii)
+    << "  # m\nmass_fractions = " << list(s.mass_fractions) << "\n\n";
+  o << "[material]\nyoungs_modulus = " << s.material.youngs_modulus << "  # Pa\npoisson_ratio = "
+    << s.material.poisson_ratio << "\ndensity = " << s.material.density << "  # kg/m^3\n";
+  if (s.effects.normal_damping) o << "restitution = " << s.material.restitution << "\n";
+  if (s.effects.tangential_friction) o << "friction = " << s.material.friction << "\n";
+  if (s.effects.rolling_resistance) o << "rolling_friction = " << s.material.rolling_friction << "\n";
+  if (s.effects.rolling_damping) o << "rolling_damping = " << s.material.rolling_damping << "\n";
+  o << "\n";
+  if (s.effects.gravity) {
+    o << "[gravity]\nacceleration = [" << s.gravity.x() << ", " << s.gravity.y() << ", " << s.gravity.z()
+      << "]  # m/s^2\n\n";
+  }
+  o << "[plates]\nroughness = \"" << (s.roughness == Roughness::kFlat ? "flat" : "sawtooth") << "\"\n";
+  if (s.roughness == Roughness::kSawtooth) {
+    o << "tooth_width = " << s.tooth_width << "  # m\ntooth_height = " << s.tooth_height << "  # m\n";
+  }
+  o << "\n[servo]\ngain = " << s.servo_gain << "  # m/s\nmax_velocity = " << s.servo_max_velocity << "  # m/s\n\n";
+  o << "[time]\ndt = " << s.dt << "  # s (" << s.dt_rayleigh_fraction << " of the Rayleigh step)\n"
+    << "allow_unstable = " << b(s.allow_unstable) << "\n\n";
+  o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";
+  o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\ncompress_every_steps = "
+    << s.compress_output_steps << "\nrestart_every_steps = " << s.restart_every_steps
+    << "\nprogress_seconds = " << s.progress_seconds << "  # s\n";
+  for (const auto& st : s.stages) {
+    o << "\n[[stages]]\n";
+    if (st.type == StageSpec::Type::kCompress) {
+      o << "type = \"compress\"\nnormal_stress = " << st.normal_stress << "  # Pa\ntolerance = " << st.tolerance
+        << "\nsettle_velocity = " << st.settle_velocity << "  # m/s\nmax_time = " << st.max_time << "  # s\n";
+    } else {
+      o << "type = \"shear\"\nnormal_stress = " << st.normal_stress << "  # Pa\nvelocity = " << st.velocity
+        << "  # m/s\nstrain = " << st.strain << "\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace gouge::dem

@@ -1,0 +1,104 @@
+// The scene: everything a run needs, resolved (every default filled in), in SI units.
+// Parsed from TOML by ParseSceneFile (scene.cpp) against the key table of scene_schema.cpp.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gouge::dem {
+
+/// The effects a scene enables; the contact kernel is built from exactly these (kernel_registry.cpp).
+struct Effects {
+  bool normal_damping = false;       ///< viscous normal and tangential damping from the restitution e
+  bool tangential_friction = true;   ///< Mindlin spring with Coulomb cap
+  bool rolling_resistance = false;   ///< elastic-plastic rolling spring (EPSD)
+  bool rolling_damping = false;      ///< rolling viscous dashpot, off at the plastic cap (EPSD)
+  bool gravity = false;              ///< body force m g
+};
+
+enum class Roughness { kSawtooth, kFlat };
+
+/// How the rolling dashpot is integrated (issue 5 adds a stable alternative).
+enum class RollingDashpotScheme { kExplicit };
+
+struct Material {
+  double youngs_modulus = 0.0;  ///< Y, Pa
+  double poisson_ratio = 0.0;   ///< nu
+  double density = 0.0;         ///< rho, kg/m^3
+  double restitution = 1.0;     ///< e (only with normal_damping)
+  double friction = 0.0;        ///< mu_p (only with tangential_friction)
+  double rolling_friction = 0.0;  ///< mu_r (only with rolling_resistance)
+  double rolling_damping = 0.0;   ///< eta_r (only with rolling_damping)
+};
+
+struct StageSpec {
+  enum class Type { kCompress, kShear };
+  Type type = Type::kCompress;
+  double normal_stress = 0.0;     ///< target normal stress held by the servo, Pa
+  double velocity = 0.0;          ///< bottom-plate velocity in +x (shear), m/s
+  double strain = 0.0;            ///< shear strain to reach in this stage (shear)
+  double tolerance = 0.01;        ///< compress: relative stress error that counts as reached
+  double settle_velocity = 0.0;   ///< compress: rms grain speed that counts as settled, m/s
+  double max_time = 0.0;          ///< compress: give up settling after this physical time, s
+};
+
+struct Scene {
+  std::string source;   ///< the file it came from
+  std::string name;
+  std::uint64_t seed = 1;
+  Effects effects;
+
+  // box: x shear direction (periodic), y across the layer, z periodic
+  double lx = 0.0, ly = 0.0, lz = 0.0;  ///< m; ly is the initial free gap between the plates' tooth tips
+
+  int count = 0;                      ///< number of grains
+  std::vector<double> radii;          ///< m, one per size class
+  std::vector<double> mass_fractions; ///< one per size class, sum 1
+
+  Material material;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, -9.81, 0.0);  ///< m/s^2 (only with effects.gravity)
+
+  Roughness roughness = Roughness::kSawtooth;
+  double tooth_width = 0.0;   ///< m, tiles lx
+  double tooth_height = 0.0;  ///< m
+
+  double servo_gain = 0.0;          ///< plate speed at 100 % stress error, m/s
+  double servo_max_velocity = 0.0;  ///< hard cap on the plate speed, m/s
+
+  double dt = 0.0;                  ///< time step, s (resolved from dt or dt_rayleigh_fraction)
+  double dt_rayleigh_fraction = 0.0;  ///< dt / Rayleigh step (resolved either way)
+  bool allow_unstable = false;      ///< run even when dt violates a hard bound
+  RollingDashpotScheme rolling_dashpot_scheme = RollingDashpotScheme::kExplicit;
+
+  double skin = 0.0;  ///< Verlet skin, m
+
+  std::vector<StageSpec> stages;
+
+  double timeseries_strain = 0.0;       ///< output spacing in shear stages (strain)
+  std::int64_t compress_output_steps = 0;  ///< output spacing in compress stages (steps)
+  std::int64_t restart_every_steps = 0;    ///< 0: restart files at stage ends only
+  double progress_seconds = 0.0;           ///< wall time between progress lines
+
+  // derived
+  double r_max() const;
+  double r_min() const;
+  double d50() const;  ///< median diameter by mass, m
+};
+
+/// Reads, validates and resolves a scene file. Throws gouge::SceneError naming file, key, value and
+/// the allowed range for any problem; nothing is written.
+Scene ParseSceneFile(const std::string& path);
+
+/// Same, from TOML text (source names it in messages).
+Scene ParseSceneText(const std::string& text, const std::string& source);
+
+/// The resolved scene as TOML with every default filled in and the unit of each value as a comment.
+std::string ResolvedSceneToml(const Scene& scene);
+
+/// Numbers of grains per size class from the mass fractions (rounded, summing to count).
+std::vector<int> GrainsPerClass(const Scene& scene);
+
+}  // namespace gouge::dem

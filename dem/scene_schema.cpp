@@ -1,0 +1,129 @@
+#include "dem/scene_schema.h"
+
+#include <array>
+#include <limits>
+
+namespace gouge::dem {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr bool kOpen = true;
+constexpr bool kClosed = false;
+
+using K = KeyKind;
+
+// The order of rows is the order of the resolved scene file.
+constexpr KeyDecl kSceneKeys[] = {
+    {"scene.name", K::kString, "", 0, 0, kClosed, kClosed, "", "", "a name for the run"},
+    {"scene.seed", K::kInteger, "", 0, 9.0e15, kClosed, kClosed, "", "",
+     "random seed of the grain insertion (same seed, same packing)"},
+
+    {"effects.normal_damping", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "viscous normal/tangential damping from material.restitution (off = elastic, e = 1)"},
+    {"effects.tangential_friction", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "Mindlin tangential spring with Coulomb cap material.friction"},
+    {"effects.rolling_resistance", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "elastic-plastic rolling spring (EPSD) with cap material.rolling_friction"},
+    {"effects.rolling_damping", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "rolling viscous dashpot material.rolling_damping, switched off at the plastic cap"},
+    {"effects.gravity", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "body force gravity.acceleration"},
+
+    {"box.lx", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "", "periodic length along the shear direction x"},
+    {"box.ly", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
+     "initial free gap between the two plates' tooth tips, where grains are inserted"},
+    {"box.lz", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "", "periodic length along z"},
+
+    {"particles.count", K::kInteger, "", 1, 1.0e8, kClosed, kClosed, "", "", "number of grains"},
+    {"particles.radii", K::kDoubleList, "m", 0, kInf, kOpen, kOpen, "", "", "radius of each size class"},
+    {"particles.mass_fractions", K::kDoubleList, "", 0, 1, kOpen, kClosed, "", "",
+     "mass fraction of each size class (sum 1)"},
+
+    {"material.youngs_modulus", K::kDouble, "Pa", 0, kInf, kOpen, kOpen, "", "", "Young's modulus Y"},
+    {"material.poisson_ratio", K::kDouble, "", 0, 0.5, kClosed, kOpen, "", "", "Poisson ratio nu"},
+    {"material.density", K::kDouble, "kg/m^3", 0, kInf, kOpen, kOpen, "", "",
+     "grain density rho (density scaling: give the scaled value)"},
+    {"material.restitution", K::kDouble, "", 0, 1, kOpen, kOpen, "", "normal_damping",
+     "coefficient of restitution e"},
+    {"material.friction", K::kDouble, "", 0, 10, kOpen, kClosed, "", "tangential_friction",
+     "particle friction coefficient mu_p"},
+    {"material.rolling_friction", K::kDouble, "", 0, 10, kOpen, kClosed, "", "rolling_resistance",
+     "rolling friction coefficient mu_r"},
+    {"material.rolling_damping", K::kDouble, "", 0, 100, kOpen, kClosed, "", "rolling_damping",
+     "rolling viscous damping ratio eta_r"},
+
+    {"gravity.acceleration", K::kDoubleList, "m/s^2", -1.0e6, 1.0e6, kClosed, kClosed, "", "gravity",
+     "gravitational acceleration vector [gx, gy, gz]"},
+
+    {"plates.roughness", K::kString, "", 0, 0, kClosed, kClosed, "sawtooth|flat", "",
+     "plate surface: sawtooth ridges along z, or flat"},
+    {"plates.tooth_width", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
+     "sawtooth period along x (must tile box.lx); default lx / round(lx / (1.5 d_max))"},
+    {"plates.tooth_height", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
+     "sawtooth height; default that of an equilateral tooth, width * sqrt(3) / 2"},
+
+    {"servo.gain", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "",
+     "top-plate speed at 100 % normal-stress error (speed = gain * error, capped)"},
+    {"servo.max_velocity", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "",
+     "hard cap on the top-plate speed"},
+
+    {"time.dt", K::kDouble, "s", 0, kInf, kOpen, kOpen, "", "", "time step (or give time.dt_rayleigh_fraction)"},
+    {"time.dt_rayleigh_fraction", K::kDouble, "", 0, 10, kOpen, kClosed, "", "",
+     "time step as a fraction of the Rayleigh step of the smallest grain"},
+    {"time.allow_unstable", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "run even if the time step exceeds a hard stability bound (flagged, not refused)"},
+
+    {"neighbor.skin", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
+     "Verlet skin; default 0.25 r_min (lists are rebuilt when a grain moved half of it)"},
+
+    {"output.timeseries_strain", K::kDouble, "", 0, 1, kOpen, kClosed, "", "",
+     "time-series spacing in shear stages, in shear strain"},
+    {"output.compress_every_steps", K::kInteger, "", 1, 1.0e12, kClosed, kClosed, "", "",
+     "time-series spacing in compress stages, in steps"},
+    {"output.restart_every_steps", K::kInteger, "", 0, 1.0e15, kClosed, kClosed, "", "",
+     "restart-file period in steps (0: only at stage ends)"},
+    {"output.progress_seconds", K::kDouble, "s", 0, 1.0e6, kOpen, kClosed, "", "",
+     "wall time between progress lines"},
+};
+
+constexpr KeyDecl kStageKeys[] = {
+    {"stages.type", K::kString, "", 0, 0, kClosed, kClosed, "compress|shear", "",
+     "compress: servo the top plate to normal_stress; shear: drive the bottom plate"},
+    {"stages.normal_stress", K::kDouble, "Pa", 0, kInf, kOpen, kOpen, "", "",
+     "normal stress held by the top plate (shear stages default to the previous stage's)"},
+    {"stages.velocity", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "shear",
+     "bottom-plate velocity along +x"},
+    {"stages.strain", K::kDouble, "", 0, 1000, kOpen, kClosed, "", "shear",
+     "shear strain (bottom-plate displacement / layer height) to reach"},
+    {"stages.tolerance", K::kDouble, "", 0, 0.5, kOpen, kClosed, "", "compress",
+     "relative normal-stress error that counts as reached"},
+    {"stages.settle_velocity", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "compress",
+     "rms grain speed below which the packing counts as settled"},
+    {"stages.max_time", K::kDouble, "s", 0, kInf, kOpen, kOpen, "", "compress",
+     "physical time after which settling stops with a warning"},
+};
+
+constexpr std::array<const char*, 1> kLengthAliases = {"_mm"};
+constexpr std::array<const char*, 2> kVelocityAliases = {"_um_per_s", "_mm_per_s"};
+constexpr std::array<const char*, 2> kStressAliases = {"_mpa", "_gpa"};
+}  // namespace
+
+std::span<const KeyDecl> SceneKeys() { return kSceneKeys; }
+std::span<const KeyDecl> StageKeys() { return kStageKeys; }
+
+double UnitAliasFactor(const std::string& unit, const std::string& suffix) {
+  if (unit == "m" && suffix == "_mm") return 1e-3;
+  if (unit == "m/s" && suffix == "_um_per_s") return 1e-6;
+  if (unit == "m/s" && suffix == "_mm_per_s") return 1e-3;
+  if (unit == "Pa" && suffix == "_mpa") return 1e6;
+  if (unit == "Pa" && suffix == "_gpa") return 1e9;
+  return 0.0;
+}
+
+std::span<const char* const> UnitAliases(const std::string& unit) {
+  if (unit == "m") return kLengthAliases;
+  if (unit == "m/s") return kVelocityAliases;
+  if (unit == "Pa") return kStressAliases;
+  return {};
+}
+
+}  // namespace gouge::dem

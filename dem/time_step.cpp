@@ -1,0 +1,59 @@
+#include "dem/time_step.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/contact/effective.h"
+
+namespace gouge::dem {
+
+double RayleighTimeStep(double r_min, const Material& m) {
+  const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+  return M_PI * r_min * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
+}
+
+StepBounds ComputeStepBounds(const Scene& s) {
+  StepBounds b;
+  b.rayleigh = RayleighTimeStep(s.r_min(), s.material);
+  double p_max = 0.0, v_max = 0.0;
+  for (const auto& st : s.stages) {
+    p_max = std::max(p_max, st.normal_stress);
+    v_max = std::max(v_max, st.velocity);
+  }
+  const double nu = s.material.poisson_ratio;
+  b.kappa = p_max > 0.0 ? std::pow(s.material.youngs_modulus / (p_max * (1.0 - nu * nu)), 2.0 / 3.0) : 0.0;
+
+  // Mean contact force from the Love-Weber stress of a packing, p = Z phi f / (pi d^2), with Z = 5
+  // contacts per grain and solid fraction 0.6 for the small grains (they carry the least mass, so
+  // their pair has the fastest oscillation).
+  const double r = s.r_min(), d = 2.0 * r;
+  const double z = 5.0, phi = 0.6;
+  b.expected_force = M_PI * d * d * p_max / (z * phi);
+  const double y_star = EffectiveYoungs(s.material.youngs_modulus, nu);
+  const double mass = s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+  const double m_eff = 0.5 * mass, r_eff = 0.5 * r;
+  // Hertz: f = (4/3) Y* sqrt(R*) delta^(3/2); tangent stiffness 2 Y* sqrt(R* delta)
+  const double f_peak = 3.0 * b.expected_force;
+  const double delta = f_peak > 0.0 ? std::pow(f_peak / (4.0 / 3.0 * y_star * std::sqrt(r_eff)), 2.0 / 3.0) : 0.0;
+  const double k_tangent = 2.0 * y_star * std::sqrt(r_eff * delta);
+  b.hertz_period = k_tangent > 0.0 ? 2.0 * M_PI * std::sqrt(m_eff / k_tangent) : 0.0;
+  // collision duration 2.87 (m*^2 / (R* Y*^2 v))^(1/5) at the largest plate speed (LIGGGHTS dt_H)
+  const double v = std::max(v_max, 1e-6);
+  b.hertz_duration = 2.87 * std::pow(m_eff * m_eff / (r_eff * y_star * y_star * v), 0.2);
+
+  if (s.effects.rolling_resistance && delta > 0.0) {
+    const double k_n = 4.0 / 3.0 * y_star * std::sqrt(r_eff * delta);
+    const double k_r = 2.25 * k_n * std::pow(s.material.rolling_friction * r_eff, 2);
+    const double inertia = 0.4 * mass * r * r;
+    const double i_rel = 0.5 * inertia;  // relative spin of two equal grains
+    b.rolling_spring_period = 2.0 * M_PI * std::sqrt(i_rel / k_r);
+    if (s.effects.rolling_damping) {
+      const double i_star = 0.5 * (inertia + mass * r * r);
+      const double c_r = 2.0 * s.material.rolling_damping * std::sqrt(i_star * k_r);
+      b.rolling_dashpot_limit = 2.0 * i_rel / (z * c_r);
+    }
+  }
+  return b;
+}
+
+}  // namespace gouge::dem

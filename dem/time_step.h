@@ -1,0 +1,30 @@
+// Time-step bounds of the explicit scheme for a scene (reported by `gouge check` and every run).
+#pragma once
+
+#include "dem/scene.h"
+
+namespace gouge::dem {
+
+/// A step above this fraction of the Rayleigh step is refused unless time.allow_unstable is set.
+inline constexpr double kRayleighHardLimit = 1.0;
+/// Random sequential insertion jams near 0.38 solid fraction; refuse scenes that ask for more than this.
+inline constexpr double kMaxInsertionFraction = 0.35;
+
+/// Rayleigh step of the smallest grain: pi r sqrt(rho / G) / (0.1631 nu + 0.8766), G = Y / (2 (1 + nu))
+/// (the rule of LIGGGHTS' fix check/timestep/gran), s.
+double RayleighTimeStep(double r_min, const Material& material);
+
+struct StepBounds {
+  double rayleigh = 0.0;             ///< s
+  double expected_force = 0.0;       ///< mean contact force at the scene's largest normal stress, N
+  double hertz_period = 0.0;         ///< 2 pi / omega_n of a small-grain pair at 3x the mean force, s
+  double hertz_duration = 0.0;       ///< Hertz collision time of two small grains at the largest shear speed, s
+  double rolling_spring_period = 0.0;  ///< 2 pi sqrt(I_rel / k_r) for a small-grain pair, s (0 if no rolling)
+  double rolling_dashpot_limit = 0.0;  ///< explicit dashpot estimate 2 I_rel / (Z C_r), s (0 if no dashpot)
+  double kappa = 0.0;                ///< contact-stiffness number (Y / (P (1 - nu^2)))^(2/3)
+};
+
+/// The bounds above for the scene's grains, material and largest normal stress.
+StepBounds ComputeStepBounds(const Scene& scene);
+
+}  // namespace gouge::dem
