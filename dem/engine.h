@@ -42,6 +42,7 @@ struct EngineState {
   double time = 0.0;              ///< s
   DissipationLedger dissipation;  ///< cumulative, J
   double plate_work = 0.0;        ///< cumulative work of the plates on the grains, J
+  double servo_integral = 0.0;    ///< integral part of the top-plate servo velocity, m/s
 };
 
 /// Filled by the force kernel on sampling steps only (the recording instantiation).

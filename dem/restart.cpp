@@ -137,6 +137,7 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Pod(s.time);
     w.Pod(s.dissipation);
     w.Pod(s.plate_work);
+    w.Pod(s.servo_integral);
     out.flush();
     if (!out) throw std::runtime_error("write failed: " + tmp);
   }
@@ -196,6 +197,7 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Pod(s.time);
   r.Pod(s.dissipation);
   r.Pod(s.plate_work);
+  r.Pod(s.servo_integral);
 }
 
 }  // namespace gouge::dem

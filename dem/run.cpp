@@ -155,9 +155,10 @@ class StageRunner {
     const StageSpec& st = scene_.stages[k];
     EngineState& s = engine.state();
     const double area = scene_.lx * scene_.lz;
-    Servo servo(scene_.servo_gain, scene_.servo_max_velocity);
+    Servo servo(scene_.servo_gain, scene_.servo_max_velocity, scene_.servo_integral_time, scene_.dt);
     servo.set_target(st.normal_stress * area);
     const bool shear = st.type == StageSpec::Type::kShear;
+    if (!shear) s.servo_integral = 0.0;  // a new compression target: forget the learnt dilation rate
     s.bottom.velocity = Eigen::Vector3d(shear ? st.velocity : 0.0, 0.0, 0.0);
 
     StageSummary out;
@@ -171,6 +172,8 @@ class StageRunner {
     Eigen::Vector3d top_sum = Eigen::Vector3d::Zero(), bottom_sum = Eigen::Vector3d::Zero();
     std::int64_t sum_steps = 0;
     const double max_steps_stage = shear ? 0.0 : st.max_time / scene_.dt;
+    constexpr std::size_t kSettleRows = 5;
+    std::vector<double> settle_errors, settle_heights;
     progress.next_output = shear ? scene_.timeseries_strain : static_cast<double>(scene_.compress_output_steps);
 
     while (true) {
@@ -182,7 +185,7 @@ class StageRunner {
                                 : stage_steps >= static_cast<std::int64_t>(progress.next_output);
       StepRecord record;
       engine.Step(output ? &record : nullptr);
-      s.top.velocity.y() = servo.Velocity(s.top.force.y());
+      s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
       top_sum += s.top.force;
       bottom_sum += s.bottom.force;
       ++sum_steps;
@@ -203,9 +206,19 @@ class StageRunner {
           while (progress.next_output <= progress.stage_strain + 1e-12) progress.next_output += scene_.timeseries_strain;
         } else {
           progress.next_output += static_cast<double>(scene_.compress_output_steps);
-          const bool reached = std::abs(row.servo_error) < st.tolerance;
+          // settled: the last kSettleRows rows all within the stress tolerance, the grains' rms speed
+          // below settle_velocity and the height steady to 1e-4 over those rows
           const double v_rms = std::sqrt(2.0 * row.ke_translational / TotalMass(engine));
-          if (reached && v_rms < st.settle_velocity) {
+          settle_errors.push_back(std::abs(row.servo_error));
+          settle_heights.push_back(row.height);
+          bool settled = settle_errors.size() >= kSettleRows && v_rms < st.settle_velocity;
+          for (std::size_t i = settle_errors.size() - std::min(settle_errors.size(), kSettleRows);
+               settled && i < settle_errors.size(); ++i) {
+            settled = settle_errors[i] < st.tolerance &&
+                      std::abs(settle_heights[i] - row.height) < 1e-4 * row.height;
+          }
+          out.final_rms_velocity = v_rms;
+          if (settled) {
             done = true;
             out.completed = true;
           } else if (static_cast<double>(stage_steps) >= max_steps_stage) {
@@ -388,9 +401,15 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   o << buf;
   for (const auto& st : s.stages) {
     if (!st.completed) {
-      o << "WARNING: stage " << st.index
-        << (st.spec.type == StageSpec::Type::kCompress ? " did not settle within its max_time" : " did not reach its strain")
-        << "\n";
+      if (st.spec.type == StageSpec::Type::kCompress) {
+        std::snprintf(buf, sizeof buf,
+                      "WARNING: stage %d did not settle within its max_time (rms grain speed %.3g m/s, "
+                      "allowed %.3g): grains still rattle or spin-jitter; see the time-step bounds above\n",
+                      st.index, st.final_rms_velocity, st.spec.settle_velocity);
+        o << buf;
+      } else {
+        o << "WARNING: stage " << st.index << " did not reach its strain\n";
+      }
     }
   }
   return o.str();
@@ -427,6 +446,13 @@ std::string DescribeScene(const Scene& scene) {
     std::snprintf(buf, sizeof buf, "  rolling dashpot explicit-stability estimate %.4g s (dt is %.2f of it)\n",
                   b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
     o << buf;
+    if (scene.dt > b.rolling_dashpot_limit) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: the time step exceeds the explicit rolling-dashpot estimate: expect grains to "
+                    "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s to avoid it\n",
+                    b.rolling_dashpot_limit);
+      o << buf;
+    }
   }
   std::snprintf(buf, sizeof buf, "  contact-stiffness number kappa = %.4g\n", b.kappa);
   o << buf;

@@ -33,6 +33,7 @@ struct StageSummary {
   double height_mean = 0.0;      ///< m
   double omega_rms_mean = 0.0;   ///< rad/s
   double coordination_mean = 0.0;
+  double final_rms_velocity = 0.0;  ///< compress: rms grain speed at the last check, m/s
   int rows = 0;
 };
 

@@ -488,8 +488,12 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     }
   }
 
-  s.servo_gain = Num(m, "servo.gain", 0.05);
-  s.servo_max_velocity = Num(m, "servo.max_velocity", 0.5);
+  // Servo defaults: the LIGGGHTS shear-cell input (0.05 m/s at 100 % error, cap 0.5 m/s for Y = 70 GPa,
+  // rho = 2e6), scaled with the elastic wave speed sqrt(Y / rho) so that density-scaled scenes keep the
+  // same servo response per time step.
+  const double wave_speed = std::sqrt(s.material.youngs_modulus / s.material.density);
+  s.servo_gain = Num(m, "servo.gain", 2.67e-4 * wave_speed);
+  s.servo_max_velocity = Num(m, "servo.max_velocity", 2.67e-3 * wave_speed);
 
   // time step
   const bool has_dt = Has(m, "time.dt"), has_frac = Has(m, "time.dt_rayleigh_fraction");
@@ -510,6 +514,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
                          " s), or set time.allow_unstable = true");
   }
 
+  s.servo_integral_time = Num(m, "servo.integral_time", 5000.0 * s.dt);
   s.skin = Num(m, "neighbor.skin", 0.25 * s.r_min());
   s.timeseries_strain = Num(m, "output.timeseries_strain", 0.002);
   s.compress_output_steps = Int(m, "output.compress_every_steps", 1000);
@@ -554,16 +559,12 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     previous_stress = st.normal_stress;
     s.stages.push_back(st);
   }
-  // default settle speed of a compress stage: a tenth of the next shear stage's plate speed
-  for (std::size_t i = 0; i < s.stages.size(); ++i) {
-    auto& st = s.stages[i];
-    if (st.type != StageSpec::Type::kCompress || st.settle_velocity > 0.0) continue;
-    st.settle_velocity = 1e-4;
-    for (std::size_t j = i + 1; j < s.stages.size(); ++j) {
-      if (s.stages[j].type == StageSpec::Type::kShear) {
-        st.settle_velocity = 0.1 * s.stages[j].velocity;
-        break;
-      }
+  // default settle speed of a compress stage: the rms grain speed whose kinetic stress rho v^2 is
+  // 1e-4 of the target stress. Elastic grains (e = 1) rattle for a long time after compaction; below
+  // this the rattling carries a negligible share of the stress.
+  for (auto& st : s.stages) {
+    if (st.type == StageSpec::Type::kCompress && st.settle_velocity <= 0.0) {
+      st.settle_velocity = 1e-2 * std::sqrt(st.normal_stress / s.material.density);
     }
   }
   return s;
@@ -618,7 +619,8 @@ std::string ResolvedSceneToml(const Scene& s) {
   if (s.roughness == Roughness::kSawtooth) {
     o << "tooth_width = " << s.tooth_width << "  # m\ntooth_height = " << s.tooth_height << "  # m\n";
   }
-  o << "\n[servo]\ngain = " << s.servo_gain << "  # m/s\nmax_velocity = " << s.servo_max_velocity << "  # m/s\n\n";
+  o << "\n[servo]\ngain = " << s.servo_gain << "  # m/s\nmax_velocity = " << s.servo_max_velocity
+    << "  # m/s\nintegral_time = " << s.servo_integral_time << "  # s\n\n";
   o << "[time]\ndt = " << s.dt << "  # s (" << s.dt_rayleigh_fraction << " of the Rayleigh step)\n"
     << "allow_unstable = " << b(s.allow_unstable) << "\n\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";

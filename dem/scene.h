@@ -67,6 +67,7 @@ struct Scene {
 
   double servo_gain = 0.0;          ///< plate speed at 100 % stress error, m/s
   double servo_max_velocity = 0.0;  ///< hard cap on the plate speed, m/s
+  double servo_integral_time = 0.0;  ///< integral time of the PI servo, s (0: proportional only)
 
   double dt = 0.0;                  ///< time step, s (resolved from dt or dt_rayleigh_fraction)
   double dt_rayleigh_fraction = 0.0;  ///< dt / Rayleigh step (resolved either way)

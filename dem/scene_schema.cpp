@@ -62,9 +62,13 @@ constexpr KeyDecl kSceneKeys[] = {
      "sawtooth height; default that of an equilateral tooth, width * sqrt(3) / 2"},
 
     {"servo.gain", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "",
-     "top-plate speed at 100 % normal-stress error (speed = gain * error, capped)"},
+     "top-plate speed at 100 % normal-stress error (speed = gain * error, capped); default 2.67e-4 sqrt(Y / rho)"},
     {"servo.max_velocity", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "",
-     "hard cap on the top-plate speed"},
+     "hard cap on the top-plate speed; default 2.67e-3 sqrt(Y / rho)"},
+
+    {"servo.integral_time", K::kDouble, "s", 0, kInf, kClosed, kOpen, "", "",
+     "integral time of the PI servo (removes the stress lag while the layer dilates); 0 = off; "
+     "default 5000 time steps"},
 
     {"time.dt", K::kDouble, "s", 0, kInf, kOpen, kOpen, "", "", "time step (or give time.dt_rayleigh_fraction)"},
     {"time.dt_rayleigh_fraction", K::kDouble, "", 0, 10, kOpen, kClosed, "", "",
@@ -97,7 +101,7 @@ constexpr KeyDecl kStageKeys[] = {
     {"stages.tolerance", K::kDouble, "", 0, 0.5, kOpen, kClosed, "", "compress",
      "relative normal-stress error that counts as reached"},
     {"stages.settle_velocity", K::kDouble, "m/s", 0, kInf, kOpen, kOpen, "", "compress",
-     "rms grain speed below which the packing counts as settled"},
+     "rms grain speed below which the packing counts as settled; default 0.01 sqrt(P / rho)"},
     {"stages.max_time", K::kDouble, "s", 0, kInf, kOpen, kOpen, "", "compress",
      "physical time after which settling stops with a warning"},
 };

@@ -1,0 +1,8 @@
+gouge_add_test(test_dem_scene SOURCES test_scene.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_contact SOURCES test_contact_law.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_plates SOURCES test_plates.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_neighbor SOURCES test_neighbor_list.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_collisions SOURCES test_collisions.cpp LIBS gouge_dem LABELS physics)
+gouge_add_test(test_dem_rolling SOURCES test_rolling.cpp LIBS gouge_dem LABELS physics)
+gouge_add_test(test_dem_shear_cell SOURCES test_shear_cell.cpp LIBS gouge_dem LABELS physics e2e)
+gouge_add_test(test_dem_cli SOURCES test_cli.cpp LIBS gouge_dem LABELS e2e)

@@ -1,0 +1,104 @@
+// The cell-list Verlet list against a brute-force O(N^2) list (as Cabana's tstNeighborList), and the
+// history carried over a rebuild and across the periodic boundary.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <utility>
+
+#include "dem/insertion.h"
+#include "dem/neighbor_list.h"
+#include "tests/dem/scene_fixture.h"
+
+namespace gouge::dem {
+namespace {
+
+std::set<std::pair<int, int>> BruteForce(const Particles& p, const PeriodicBox& box, double skin) {
+  std::set<std::pair<int, int>> out;
+  for (int i = 0; i < p.size(); ++i) {
+    for (int j = i + 1; j < p.size(); ++j) {
+      const double dx = PeriodicBox::MinImage(p.x(0, j) - p.x(0, i), box.lx);
+      const double dy = p.x(1, j) - p.x(1, i);
+      const double dz = PeriodicBox::MinImage(p.x(2, j) - p.x(2, i), box.lz);
+      const double reach = p.r[i] + p.r[j] + skin;
+      if (dx * dx + dy * dy + dz * dz < reach * reach) out.insert({i, j});
+    }
+  }
+  return out;
+}
+
+std::set<std::pair<int, int>> Listed(const NeighborList& l) {
+  std::set<std::pair<int, int>> out;
+  for (int i = 0; i + 1 < static_cast<int>(l.offsets().size()); ++i) {
+    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) out.insert({i, l.partners()[s]});
+  }
+  return out;
+}
+
+Particles RandomGrains(int n, const PeriodicBox& box, double height, std::uint64_t seed) {
+  Random rng(seed);
+  Particles p;
+  p.Resize(n);
+  for (int i = 0; i < n; ++i) {
+    p.x.col(i) = Eigen::Vector3d(rng.Uniform() * box.lx, rng.Uniform() * height, rng.Uniform() * box.lz);
+    p.SetGrain(i, 1e-4 * (1.0 + rng.Uniform()), 2500.0, 0);
+  }
+  return p;
+}
+
+TEST(NeighborList, MatchesBruteForceIncludingPeriodicImages) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  const Particles p = RandomGrains(800, box, 2e-3, 11);
+  NeighborList l;
+  l.Build(p, box, 3e-5, 0);
+  const auto expected = BruteForce(p, box, 3e-5);
+  EXPECT_EQ(Listed(l), expected);
+  // periodic pairs exist in this set, so the minimum image was exercised
+  int wrapped = 0;
+  for (auto [i, j] : expected) wrapped += std::abs(p.x(0, j) - p.x(0, i)) > 0.5 * box.lx ? 1 : 0;
+  EXPECT_GT(wrapped, 0);
+}
+
+TEST(NeighborList, HistoryFollowsThePairAcrossRebuildsAndTheBoundary) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(400, box, 2e-3, 5);
+  NeighborList l;
+  const int hs = 6;
+  l.Build(p, box, 3e-5, hs);
+  // tag every pair's history with its identity
+  auto tag = [](int i, int j, int k) { return i * 1000.0 + j + 0.001 * k; };
+  for (int i = 0; i < p.size(); ++i) {
+    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) {
+      for (int k = 0; k < hs; ++k) l.history()[s * hs + k] = tag(i, l.partners()[s], k);
+    }
+  }
+  // translate every grain rigidly by half the box along x: all pairs survive, many cross x = lx
+  for (int i = 0; i < p.size(); ++i) {
+    p.x(0, i) += 0.5 * box.lx + 1e-6;
+    p.Wrap(i, box);
+  }
+  l.Build(p, box, 3e-5, hs);
+  int checked = 0;
+  for (int i = 0; i < p.size(); ++i) {
+    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) {
+      for (int k = 0; k < hs; ++k) ASSERT_EQ(l.history()[s * hs + k], tag(i, l.partners()[s], k));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_EQ(l.builds(), 2);
+}
+
+TEST(NeighborList, RebuildIsRequestedAfterHalfTheSkin) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(50, box, 2e-3, 3);
+  NeighborList l;
+  l.Build(p, box, 4e-5, 0);
+  p.x(1, 7) += 1.9e-5;
+  EXPECT_FALSE(l.NeedsRebuild(p, box));
+  p.x(1, 7) += 0.2e-5;
+  EXPECT_TRUE(l.NeedsRebuild(p, box));
+}
+
+}  // namespace
+}  // namespace gouge::dem
