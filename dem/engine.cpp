@@ -27,9 +27,9 @@ Engine::Engine(const Scene& scene, EngineState state)
 
 void Engine::Initialise() {
   RebuildLists();
-  // forces of the initial state, needed by the first half kick; the history they write is that of
-  // the first contact instant, exactly as at any later step
-  kernel_->Compute(state_, nullptr);
+  // forces of the initial state, needed by the first half kick; the springs are not advanced here
+  // (they will be by the first step), as LAMMPS and LIGGGHTS do in their set-up pass
+  kernel_->Compute(state_, nullptr, /*update_history=*/false);
   if (scene_.effects.gravity) {
     for (int i = 0; i < state_.particles.size(); ++i) state_.particles.f.col(i) += state_.particles.m[i] * scene_.gravity;
   }

@@ -59,8 +59,10 @@ struct StepRecord {
 class ForceKernel {
  public:
   virtual ~ForceKernel() = default;
-  /// Zeroes and computes all contact forces and torques; fills `record` if given.
-  virtual void Compute(EngineState& state, StepRecord* record) const = 0;
+  /// Zeroes and computes all contact forces and torques; fills `record` if given. With
+  /// update_history = false (the set-up evaluation, as LAMMPS' shearupdate = 0) the springs are read
+  /// but not advanced and nothing is added to the energy ledger.
+  virtual void Compute(EngineState& state, StepRecord* record, bool update_history = true) const = 0;
   virtual int HistorySize() const = 0;
   virtual std::string Name() const = 0;
 };

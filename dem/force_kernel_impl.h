@@ -20,11 +20,13 @@ class ForceKernelImpl final : public ForceKernel {
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
       : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)) {}
 
-  void Compute(EngineState& s, StepRecord* record) const override {
-    if (record != nullptr) {
-      Run<true>(s, record);
+  void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
+    if (!update_history) {
+      Run<false, false>(s, nullptr);
+    } else if (record != nullptr) {
+      Run<true, true>(s, record);
     } else {
-      Run<false>(s, nullptr);
+      Run<false, true>(s, nullptr);
     }
   }
   int HistorySize() const override { return Law::kHistorySize; }
@@ -62,7 +64,19 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  template <bool kRecord>
+  // Evaluates the law on the stored history, or (set-up) on a copy of it that is thrown away.
+  template <bool kRecord, bool kUpdate>
+  double EvaluateOn(const ContactGeometry& g, double* history, ContactResult& out, DissipationLedger& ledger) const {
+    if constexpr (kUpdate || Law::kHistorySize == 0) {
+      return law_.template Evaluate<kRecord>(g, dt_, history, out, ledger);
+    } else {
+      double scratch[Law::kHistorySize];
+      for (int k = 0; k < Law::kHistorySize; ++k) scratch[k] = history[k];
+      return law_.template Evaluate<kRecord>(g, dt_, scratch, out, ledger);
+    }
+  }
+
+  template <bool kRecord, bool kUpdate>
   void Run(EngineState& s, StepRecord* rec) const {
     Particles& p = s.particles;
     const int n = p.size();
@@ -108,7 +122,7 @@ class ForceKernelImpl final : public ForceKernel {
           const double ii = p.inertia[i] + p.m[i] * ri * ri, ij = p.inertia[j] + p.m[j] * rj * rj;
           g.i_eff = ii * ij / (ii + ij);
         }
-        const double energy = law_.template Evaluate<kRecord>(g, dt_, hist + slot * kH, out, ledger);
+        const double energy = EvaluateOn<kRecord, kUpdate>(g, hist + slot * kH, out, ledger);
         p.f.col(i) += out.force_i;
         p.f.col(j) -= out.force_i;
         if constexpr (Law::kHasTangential || Law::kHasRolling) {
@@ -160,7 +174,7 @@ class ForceKernelImpl final : public ForceKernel {
             g.i_eff = p.inertia[i] + p.m[i] * ri * ri;
           }
           double* h = slots.history.data() + (i * PlateContactSlots::kSlots + slot) * kH;
-          const double energy = law_.template Evaluate<kRecord>(g, dt_, h, out, ledger);
+          const double energy = EvaluateOn<kRecord, kUpdate>(g, h, out, ledger);
           p.f.col(i) += out.force_i;
           if constexpr (Law::kHasTangential || Law::kHasRolling) {
             p.t.col(i) += dist * nrm.cross(out.tangential) + out.moment_i;
@@ -176,8 +190,10 @@ class ForceKernelImpl final : public ForceKernel {
         if (!touched[k]) slots.key[i * PlateContactSlots::kSlots + k] = -1;  // separated
       }
     }
-    s.plate_work += plate_power * dt_;
-    s.dissipation += ledger;
+    if constexpr (kUpdate) {
+      s.plate_work += plate_power * dt_;
+      s.dissipation += ledger;
+    }
   }
 
   Law law_;

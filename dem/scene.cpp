@@ -46,11 +46,18 @@ std::string Where(const std::string& source, const toml::value& v) {
   return source + ":" + std::to_string(loc.line());
 }
 
+// The value as the user wrote it, on one line (toml11 prints arrays over several lines).
 std::string Written(const toml::value& v) {
+  if (v.is_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < v.as_array().size(); ++i) out += (i ? ", " : "") + Written(v.as_array()[i]);
+    return out + "]";
+  }
   std::ostringstream s;
   s << v;
   std::string out = s.str();
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  std::replace(out.begin(), out.end(), '\n', ' ');
+  while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
 }
 

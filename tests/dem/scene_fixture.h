@@ -58,15 +58,17 @@ inline std::string Replace(std::string text, const std::string& from, const std:
   return text.replace(pos, from.size(), to);
 }
 
-/// An engine with grains of radius r at given positions and velocities; plates at y_bottom / y_top.
+/// An engine with grains of radius r at given positions, velocities and angular velocities (set
+/// before the set-up force evaluation); plates at y_bottom / y_top.
 inline Engine MakeEngine(const Scene& scene, const std::vector<Eigen::Vector3d>& x,
                          const std::vector<Eigen::Vector3d>& v, double r, double y_bottom, double y_top,
-                         const std::vector<double>& radii = {}) {
+                         const std::vector<double>& radii = {}, const std::vector<Eigen::Vector3d>& w = {}) {
   Particles p;
   p.Resize(static_cast<int>(x.size()));
   for (std::size_t i = 0; i < x.size(); ++i) {
     p.x.col(i) = x[i];
     p.v.col(i) = v[i];
+    if (!w.empty()) p.w.col(i) = w[i];
     p.SetGrain(static_cast<int>(i), radii.empty() ? r : radii[i], scene.material.density, 0);
   }
   return Engine(scene, std::move(p), y_bottom, y_top);

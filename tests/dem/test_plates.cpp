@@ -84,8 +84,9 @@ TEST(Plates, TopPlateMirrorsTheBottomPlate) {
   PlateSurface bottom(Roughness::kSawtooth, kLx, kW, kH, true);
   PlateSurface top(Roughness::kSawtooth, kLx, kW, kH, false);
   const double base = 3e-3, r = 1e-4;
-  const auto a = Hits(bottom, 1.1e-4, 0.9e-4, 0.0, 0.0, r);
-  const auto b = Hits(top, 1.1e-4, base - 0.9e-4, base, 0.0, r);
+  const Eigen::Vector2d c = 0.3 * Eigen::Vector2d(kW / 2, kH) + 0.9e-4 * Eigen::Vector2d(-kH, kW / 2).normalized();
+  const auto a = Hits(bottom, c.x(), c.y(), 0.0, 0.0, r);
+  const auto b = Hits(top, c.x(), base - c.y(), base, 0.0, r);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_FALSE(a.empty());
   EXPECT_NEAR(a[0].dist, b[0].dist, 1e-15);
@@ -102,7 +103,7 @@ TEST(Plates, EngineForceOnAGrainOnAFacetIsHertzAlongTheNormal) {
   const double w = s.tooth_width, h = s.tooth_height, r = 1e-3;
   const Eigen::Vector2d t(w / 2, h), nrm = Eigen::Vector2d(-h, w / 2).normalized();
   const double overlap = 2e-7;
-  const Eigen::Vector2d c = 0.5 * t + (r - overlap) * nrm;
+  const Eigen::Vector2d c = 0.8 * t + (r - overlap) * nrm;  // high on the facet, clear of the valley and the tip
   Engine e = testing::MakeEngine(s, {Eigen::Vector3d(c.x(), c.y(), 0.005)}, {Eigen::Vector3d::Zero()}, r, 0.0, 0.05);
   const Eigen::Vector3d f = e.state().particles.f.col(0);
   const double y_star = 70e9 / (2 * 0.91);

@@ -83,8 +83,8 @@ Rocking Rock(double eta_r) {
   // start rolling without slip at 10 % of the rolling cap's angular amplitude
   const double theta_cap = kMuR * kR * m * 9.81 / k_r;
   const double w0 = 0.1 * theta_cap * out.rigid_omega;
-  Engine e = MakeEngine(s, {Eigen::Vector3d(5e-3, kR - delta, 5e-3)}, {Eigen::Vector3d(-kR * w0, 0, 0)}, kR, 0.0, 0.05);
-  e.state().particles.w(2, 0) = w0;
+  Engine e = MakeEngine(s, {Eigen::Vector3d(5e-3, kR - delta, 5e-3)}, {Eigen::Vector3d(-kR * w0, 0, 0)}, kR, 0.0, 0.05,
+                        {}, {Eigen::Vector3d(0, 0, w0)});
   const double period_guess = 2 * M_PI / out.expected.omega;
   std::vector<double> crossings, peaks;
   double prev = w0, peak = 0.0;
@@ -139,9 +139,7 @@ TEST(Rolling, PairRotatingAsARigidBodyFeelsNoRollingMoment) {
   // true rigid body the free grains follow it to second order in time, so the test runs 20 steps
   const Eigen::Vector3d omega(300.0, 0.0, 500.0);  // rad/s
   const Eigen::Vector3d a = c - Eigen::Vector3d(0, kR - 0.5 * overlap, 0), b = c + Eigen::Vector3d(0, kR - 0.5 * overlap, 0);
-  Engine e = MakeEngine(s, {a, b}, {omega.cross(a - c), omega.cross(b - c)}, kR, 0.0, 0.05);
-  e.state().particles.w.col(0) = omega;
-  e.state().particles.w.col(1) = omega;
+  Engine e = MakeEngine(s, {a, b}, {omega.cross(a - c), omega.cross(b - c)}, kR, 0.0, 0.05, {}, {omega, omega});
   ContactSnapshot contacts;
   StepRecord rec;
   for (int k = 0; k < 20; ++k) {

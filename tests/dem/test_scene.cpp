@@ -148,8 +148,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"missing required key", "lx = 0.01\n", "", "box.lx", "required"},
         BadCase{"integer count not whole", "count = 2", "count = 2.5", "particles.count", "wrong type"},
         BadCase{"syntax error", "[box]", "[box", "(syntax)", "not valid TOML"}),
-    [](const auto& info) {
-      std::string n = info.param.name;
+    [](const auto& param_info) {
+      std::string n = param_info.param.name;
       for (char& ch : n) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
       return n;
     });
