@@ -9,5 +9,7 @@ namespace gouge::apps {
 void AddRunCommand(CLI::App& app);
 /// Adds `gouge check` (validate a scene, print derived numbers and a wall-time estimate).
 void AddCheckCommand(CLI::App& app);
+/// Adds `gouge keys` (the scene schema).
+void AddKeysCommand(CLI::App& app);
 
 }  // namespace gouge::apps

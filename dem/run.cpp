@@ -159,6 +159,7 @@ class StageRunner {
     servo.set_target(st.normal_stress * area);
     const bool shear = st.type == StageSpec::Type::kShear;
     if (!shear) s.servo_integral = 0.0;  // a new compression target: forget the learnt dilation rate
+    servo.set_approach(!shear);
     s.bottom.velocity = Eigen::Vector3d(shear ? st.velocity : 0.0, 0.0, 0.0);
 
     StageSummary out;

@@ -22,10 +22,16 @@ class Servo {
   void set_target(double force) { target_ = force; }
   double target() const { return target_; }
 
+  /// Approach mode (compress stages): while the grains push the plate with less than
+  /// kApproachFraction of the target, the plate closes in at max_velocity (LIGGGHTS' shear-cell input
+  /// runs its first compaction phase at 4x the later gain for the same reason).
+  void set_approach(bool on) { approach_ = on; }
+
   /// Plate velocity along y for the measured force (positive: away from the grains); advances the
   /// integral state held in `integral` (m/s), which the caller keeps with the engine state.
   double Velocity(double measured_force, double& integral) const {
     if (target_ <= 0.0) return 0.0;
+    if (approach_ && measured_force < kApproachFraction * target_) return -max_velocity_;
     const double error = (measured_force - target_) / target_;
     const double v = gain_ * error + integral;
     if (integral_time_ > 0.0 && std::abs(error) < kIntegralBand && std::abs(v) < max_velocity_) {
@@ -36,6 +42,8 @@ class Servo {
 
  private:
   static constexpr double kIntegralBand = 0.2;
+  static constexpr double kApproachFraction = 0.05;
+  bool approach_ = false;
   double gain_;           // m/s per unit relative error
   double max_velocity_;   // m/s
   double integral_time_;  // s
