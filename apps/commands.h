@@ -11,5 +11,7 @@ void AddRunCommand(CLI::App& app);
 void AddCheckCommand(CLI::App& app);
 /// Adds `gouge keys` (the scene schema).
 void AddKeysCommand(CLI::App& app);
+/// Adds `gouge bench throughput` (timed shear steps after compaction).
+void AddBenchCommand(CLI::App& app);
 
 }  // namespace gouge::apps

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddRunCommand(app);
   gouge::apps::AddCheckCommand(app);
   gouge::apps::AddKeysCommand(app);
+  gouge::apps::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

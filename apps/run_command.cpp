@@ -27,6 +27,7 @@ void AddRunCommand(CLI::App& app) {
     options.force = force;
     options.progress = !quiet;
     options.max_steps = max_steps;
+    options.command_line = "gouge run " + scene_path + " --out " + out_dir;
     const dem::RunSummary summary = dem::RunScene(scene, options);
     std::printf("%s", dem::FormatSummary(scene, summary).c_str());
     std::printf("run folder: %s\n", out_dir.c_str());

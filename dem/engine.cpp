@@ -139,6 +139,10 @@ Snapshot Engine::MakeSnapshot(int stage, double strain, ContactSnapshot contacts
   sp.mass = p.m;
   sp.inertia = p.inertia;
   snap.contacts = std::move(contacts);
+  const auto n_contacts = static_cast<Eigen::Index>(snap.contacts.p.size());
+  for (auto* m : {&snap.contacts.force, &snap.contacts.moment, &snap.contacts.point, &snap.contacts.branch}) {
+    m->conservativeResize(3, n_contacts);
+  }
   return snap;
 }
 

@@ -53,7 +53,9 @@ class ForceKernelImpl final : public ForceKernel {
       c->p.push_back(p);
       c->q.push_back(q);
       c->partner.push_back(kind);
-      for (auto* m : {&c->force, &c->moment, &c->point, &c->branch}) m->conservativeResize(3, k + 1);
+      if (k >= c->force.cols()) {  // grow geometrically; Engine::MakeSnapshot trims to the count
+        for (auto* m : {&c->force, &c->moment, &c->point, &c->branch}) m->conservativeResize(3, 2 * k + 64);
+      }
       c->force.col(k) = out.force_i;
       c->moment.col(k) = out.moment_i;
       c->point.col(k) = point;

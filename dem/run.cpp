@@ -17,6 +17,7 @@
 #include "dem/servo.h"
 #include "dem/time_step.h"
 #include "dem/timeseries.h"
+#include "dem/writers/run_h5.h"
 
 namespace gouge::dem {
 
@@ -67,8 +68,9 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
                        "run folder exists and is not empty: choose another folder or pass --force to overwrite");
     }
     if (o.force) {
-      for (const char* f : {"timeseries.csv", "scene.toml", "summary.txt"}) fs::remove(dir / f, ec);
+      for (const char* f : {"timeseries.csv", "scene.toml", "summary.txt", "run.h5"}) fs::remove(dir / f, ec);
       fs::remove_all(dir / "restart", ec);
+      fs::remove_all(dir / "snapshots", ec);
     }
   }
   fs::create_directories(dir / "restart", ec);
@@ -124,6 +126,7 @@ class StageRunner {
     InsertedLayer layer = InsertGrains(scene_);
     Engine engine(scene_, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
     TimeseriesWriter ts((dir / "timeseries.csv").string(), false);
+    if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir.string(), scene_text_, options_.command_line, false);
     RunProgress progress;
     progress.scene_hash = HashText(scene_text_);
 
@@ -140,6 +143,7 @@ class StageRunner {
       WriteRestart((dir / "restart" / ("stage_" + std::to_string(k) + ".restart")).string(), engine.state(),
                    progress);
       if (options_.max_steps > 0 && engine.state().step >= options_.max_steps) break;
+      if (options_.last_stage >= 0 && static_cast<int>(k) >= options_.last_stage) break;
     }
     summary.wall_seconds = Seconds(t0, Clock::now());
     summary.steps = engine.state().step;
@@ -176,6 +180,8 @@ class StageRunner {
     constexpr std::size_t kSettleRows = 5;
     std::vector<double> settle_errors, settle_heights;
     progress.next_output = shear ? scene_.timeseries_strain : static_cast<double>(scene_.compress_output_steps);
+    double next_snapshot = scene_.snapshot_strain;
+    ContactSnapshot contacts;
 
     while (true) {
       const double height = engine.LayerHeight();
@@ -184,8 +190,17 @@ class StageRunner {
       const bool last = shear ? progress.stage_strain + dgamma >= st.strain - 1e-12 : false;
       const bool output = shear ? (progress.stage_strain + dgamma >= progress.next_output - 1e-12 || last)
                                 : stage_steps >= static_cast<std::int64_t>(progress.next_output);
+      // shear: snapshots every snapshot_strain; compress: the contacts of every output step are kept and
+      // the last one is written when the stage has settled
+      const bool snapshot = h5_ && (shear ? scene_.snapshot_strain > 0.0 &&
+                                                (progress.stage_strain + dgamma >= next_snapshot - 1e-12 || last)
+                                          : output);
       StepRecord record;
-      engine.Step(output ? &record : nullptr);
+      if (snapshot) {
+        contacts = ContactSnapshot{};
+        record.contacts = &contacts;
+      }
+      engine.Step(output || snapshot ? &record : nullptr);
       s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
       top_sum += s.top.force;
       bottom_sum += s.bottom.force;
@@ -194,10 +209,15 @@ class StageRunner {
       progress.strain += dgamma;
 
       bool done = last;
+      if (snapshot && shear) {
+        h5_->WriteSnapshot(engine.MakeSnapshot(k, progress.strain, std::move(contacts)));
+        while (next_snapshot <= progress.stage_strain + 1e-12) next_snapshot += scene_.snapshot_strain;
+      }
       if (output) {
         const TimeseriesRow row = MakeRow(engine, record, top_sum / sum_steps, bottom_sum / sum_steps, progress,
                                           servo.target(), k);
         ts.Write(row);
+        if (h5_) h5_->AppendTimeseries(row);
         stats.Add(row);
         top_sum.setZero();
         bottom_sum.setZero();
@@ -237,7 +257,11 @@ class StageRunner {
         PrintProgress(engine, st, k, progress, s.step - start_step, expected_steps, Seconds(t0, now));
       }
       if (options_.max_steps > 0 && s.step >= options_.max_steps) done = true;
-      if (done) break;
+      if (shear && options_.max_shear_stage_steps > 0 && s.step - start_step >= options_.max_shear_stage_steps) done = true;
+      if (done) {
+        if (snapshot && !shear) h5_->WriteSnapshot(engine.MakeSnapshot(k, progress.strain, std::move(contacts)));
+        break;
+      }
     }
     if (shear) out.completed = progress.stage_strain >= st.strain - 1e-9;
     out.steps = s.step - start_step;
@@ -365,6 +389,7 @@ class StageRunner {
   const Scene& scene_;
   const RunOptions& options_;
   std::string scene_text_;
+  std::unique_ptr<RunH5Writer> h5_;
   bool is_tty_ = isatty(STDERR_FILENO) != 0;
 };
 

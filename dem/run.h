@@ -17,6 +17,9 @@ struct RunOptions {
   bool force = false;             ///< overwrite an existing run folder
   bool progress = true;           ///< print progress lines
   std::int64_t max_steps = 0;     ///< stop after this many steps in total (0: run all stages)
+  int last_stage = -1;            ///< stop after this stage (-1: run all stages)
+  std::int64_t max_shear_stage_steps = 0;  ///< cut every shear stage after this many steps (0: no cut)
+  std::string command_line;       ///< stored in run.h5
 };
 
 struct StageSummary {

@@ -525,6 +525,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.skin = Num(m, "neighbor.skin", 0.25 * s.r_min());
   s.timeseries_strain = Num(m, "output.timeseries_strain", 0.002);
   s.compress_output_steps = Int(m, "output.compress_every_steps", 1000);
+  s.output_hdf5 = Bool(m, "output.hdf5", true);
+  s.snapshot_strain = Num(m, "output.snapshot_strain", 0.05);
+  if (!s.output_hdf5 && Has(m, "output.snapshot_strain") && s.snapshot_strain > 0.0) {
+    throw SceneError(m.at("output.snapshot_strain").where, "output.snapshot_strain",
+                     m.at("output.snapshot_strain").written, "snapshots go to run.h5: needs output.hdf5 = true");
+  }
+  if (!s.output_hdf5) s.snapshot_strain = 0.0;
   s.restart_every_steps = Int(m, "output.restart_every_steps", 0);
   s.progress_seconds = Num(m, "output.progress_seconds", 5.0);
 
@@ -631,7 +638,8 @@ std::string ResolvedSceneToml(const Scene& s) {
   o << "[time]\ndt = " << s.dt << "  # s (" << s.dt_rayleigh_fraction << " of the Rayleigh step)\n"
     << "allow_unstable = " << b(s.allow_unstable) << "\n\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";
-  o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\ncompress_every_steps = "
+  o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\nhdf5 = " << b(s.output_hdf5)
+    << "\nsnapshot_strain = " << s.snapshot_strain << "\ncompress_every_steps = "
     << s.compress_output_steps << "\nrestart_every_steps = " << s.restart_every_steps
     << "\nprogress_seconds = " << s.progress_seconds << "  # s\n";
   for (const auto& st : s.stages) {

@@ -79,6 +79,8 @@ struct Scene {
   std::vector<StageSpec> stages;
 
   double timeseries_strain = 0.0;       ///< output spacing in shear stages (strain)
+  bool output_hdf5 = true;              ///< write run.h5 (time series and snapshots)
+  double snapshot_strain = 0.0;         ///< snapshot spacing in shear stages (strain); 0: none
   std::int64_t compress_output_steps = 0;  ///< output spacing in compress stages (steps)
   std::int64_t restart_every_steps = 0;    ///< 0: restart files at stage ends only
   double progress_seconds = 0.0;           ///< wall time between progress lines

@@ -81,6 +81,10 @@ constexpr KeyDecl kSceneKeys[] = {
 
     {"output.timeseries_strain", K::kDouble, "", 0, 1, kOpen, kClosed, "", "",
      "time-series spacing in shear stages, in shear strain"},
+    {"output.hdf5", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "write run.h5: the time series and the snapshots (grains and contacts) that homogenize reads"},
+    {"output.snapshot_strain", K::kDouble, "", 0, 1000, kClosed, kClosed, "", "",
+     "snapshot spacing in shear stages, in shear strain (0: none; one more at the end of each compress stage)"},
     {"output.compress_every_steps", K::kInteger, "", 1, 1.0e12, kClosed, kClosed, "", "",
      "time-series spacing in compress stages, in steps"},
     {"output.restart_every_steps", K::kInteger, "", 0, 1.0e15, kClosed, kClosed, "", "",

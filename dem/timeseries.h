@@ -35,13 +35,24 @@ struct TimeseriesRow {
   std::int64_t neighbor_builds = 0;
 };
 
-inline constexpr std::array<const char*, 33> kTimeseriesColumns = {
+inline constexpr std::size_t kTimeseriesColumnCount = 34;
+
+/// Column names, in file order.
+inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesColumns = {
     "step", "time", "stage", "strain", "stage_strain", "height", "top_fx", "top_fy", "top_fz", "bottom_fx",
     "bottom_fy", "bottom_fz", "mu", "normal_stress", "shear_stress", "servo_error", "ke_translational",
     "ke_rotational", "omega_z_mean", "omega_abs_mean", "omega_rms", "coordination", "sliding_fraction",
     "rolling_fraction", "plate_work", "elastic_energy", "dissipated_sliding", "dissipated_rolling_plastic",
     "dissipated_rolling_viscous", "dissipated_normal_viscous", "dissipated_tangential_viscous",
-    "energy_residual", "energy_residual_rel"};
+    "energy_residual", "energy_residual_rel", "neighbor_builds"};
+
+/// SI unit of each column ("1" for dimensionless, counts and ids).
+inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesUnits = {
+    "1", "s", "1", "1", "1", "m", "N", "N", "N", "N", "N", "N", "1", "Pa", "Pa", "1", "J", "J", "rad/s", "rad/s",
+    "rad/s", "1", "1", "1", "J", "J", "J", "J", "J", "J", "J", "J", "1", "1"};
+
+/// The row's values in column order.
+std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& row);
 
 class TimeseriesWriter {
  public:

@@ -1,0 +1,305 @@
+#include "dem/writers/run_h5.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "dem/scene_error.h"
+
+namespace gouge::dem {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void Check(herr_t status, const char* what) {
+  if (status < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+}
+hid_t CheckId(hid_t id, const char* what) {
+  if (id < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+  return id;
+}
+
+void StringAttribute(hid_t obj, const char* name, const std::string& value) {
+  const hid_t type = CheckId(H5Tcopy(H5T_C_S1), "type");
+  H5Tset_size(type, std::max<std::size_t>(1, value.size()));
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t attr = CheckId(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name);
+  Check(H5Awrite(attr, type, value.c_str()), name);
+  H5Aclose(attr);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+template <class T>
+void ScalarAttribute(hid_t obj, const char* name, hid_t type, T value) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t attr = CheckId(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name);
+  Check(H5Awrite(attr, type, &value), name);
+  H5Aclose(attr);
+  H5Sclose(space);
+}
+
+template <class T>
+T ReadScalarAttribute(hid_t obj, const char* name, hid_t type) {
+  T value{};
+  const hid_t attr = CheckId(H5Aopen(obj, name, H5P_DEFAULT), name);
+  Check(H5Aread(attr, type, &value), name);
+  H5Aclose(attr);
+  return value;
+}
+
+// rows x cols dataset from contiguous row-major data (an Eigen 3xN matrix is N x 3 row-major)
+void WriteArray(hid_t group, const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols,
+                const char* unit) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
+  hid_t plist = H5P_DEFAULT;
+  if (rows > 0) {
+    plist = H5Pcreate(H5P_DATASET_CREATE);
+    const hsize_t chunk[2] = {std::min<hsize_t>(rows, 65536), cols};
+    H5Pset_chunk(plist, cols > 1 ? 2 : 1, chunk);
+    H5Pset_deflate(plist, 1);
+  }
+  const hid_t ds = CheckId(H5Dcreate2(group, name, type, space, H5P_DEFAULT, plist, H5P_DEFAULT), name);
+  if (rows > 0) Check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  if (unit != nullptr) StringAttribute(ds, "unit", unit);
+  H5Dclose(ds);
+  if (plist != H5P_DEFAULT) H5Pclose(plist);
+  H5Sclose(space);
+}
+
+void WriteMatrix(hid_t g, const char* name, const Eigen::Matrix3Xd& m, const char* unit) {
+  WriteArray(g, name, H5T_NATIVE_DOUBLE, m.data(), static_cast<hsize_t>(m.cols()), 3, unit);
+}
+template <class T>
+void WriteVector(hid_t g, const char* name, hid_t type, const std::vector<T>& v, const char* unit) {
+  WriteArray(g, name, type, v.data(), v.size(), 1, unit);
+}
+
+hsize_t Rows(hid_t ds) {
+  const hid_t space = H5Dget_space(ds);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  H5Sclose(space);
+  return dims[0];
+}
+
+void ReadMatrix(hid_t g, const char* name, Eigen::Matrix3Xd& m) {
+  const hid_t ds = CheckId(H5Dopen2(g, name, H5P_DEFAULT), name);
+  m.resize(3, static_cast<Eigen::Index>(Rows(ds)));
+  if (m.cols() > 0) Check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()), name);
+  H5Dclose(ds);
+}
+template <class T>
+void ReadVector(hid_t g, const char* name, hid_t type, std::vector<T>& v) {
+  const hid_t ds = CheckId(H5Dopen2(g, name, H5P_DEFAULT), name);
+  v.resize(Rows(ds));
+  if (!v.empty()) Check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), name);
+  H5Dclose(ds);
+}
+
+void WriteVector3(hid_t g, const char* name, const Eigen::Vector3d& v, const char* unit) {
+  WriteArray(g, name, H5T_NATIVE_DOUBLE, v.data(), 3, 1, unit);
+}
+Eigen::Vector3d ReadVector3(hid_t g, const char* name) {
+  std::vector<double> v;
+  ReadVector(g, name, H5T_NATIVE_DOUBLE, v);
+  if (v.size() != 3) throw std::runtime_error(std::string("HDF5: ") + name + " is not a 3-vector");
+  return {v[0], v[1], v[2]};
+}
+
+std::string SnapshotName(int k) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", k);
+  return buf;
+}
+
+}  // namespace
+
+RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_toml,
+                         const std::string& command_line, bool append)
+    : dir_(run_dir) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not printed
+  fs::create_directories(fs::path(dir_) / "snapshots");
+  const std::string path = (fs::path(dir_) / "run.h5").string();
+  if (append && fs::exists(path)) {
+    file_ = CheckId(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "open run.h5");
+    const hid_t g = CheckId(H5Gopen2(file_, "timeseries", H5P_DEFAULT), "open /timeseries");
+    for (const char* c : kTimeseriesColumns) columns_.push_back(CheckId(H5Dopen2(g, c, H5P_DEFAULT), c));
+    H5Gclose(g);
+    rows_ = Rows(columns_.front());
+    snapshots_ = static_cast<int>(ListSnapshots(dir_).size());
+    return;
+  }
+  file_ = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create run.h5");
+  StringAttribute(file_, "scene", scene_toml);
+  StringAttribute(file_, "gouge_version", GOUGE_VERSION_STRING);
+  StringAttribute(file_, "command_line", command_line);
+  const hid_t g = CheckId(H5Gcreate2(file_, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/timeseries");
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = 1024;
+  for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
+    const hid_t space = H5Screate_simple(1, &zero, &unlimited);
+    const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(plist, 1, &chunk);
+    const hid_t ds = CheckId(H5Dcreate2(g, kTimeseriesColumns[k], H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, plist,
+                                        H5P_DEFAULT), kTimeseriesColumns[k]);
+    StringAttribute(ds, "unit", kTimeseriesUnits[k]);
+    columns_.push_back(ds);
+    H5Pclose(plist);
+    H5Sclose(space);
+  }
+  H5Gclose(g);
+  H5Gclose(CheckId(H5Gcreate2(file_, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/snapshots"));
+  Flush();
+}
+
+RunH5Writer::~RunH5Writer() {
+  for (hid_t ds : columns_) H5Dclose(ds);
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+void RunH5Writer::AppendTimeseries(const TimeseriesRow& row) {
+  const auto values = RowValues(row);
+  const hsize_t new_size = rows_ + 1, one = 1;
+  for (std::size_t k = 0; k < columns_.size(); ++k) {
+    Check(H5Dset_extent(columns_[k], &new_size), "extend time series");
+    const hid_t space = H5Dget_space(columns_[k]);
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, &rows_, nullptr, &one, nullptr);
+    const hid_t mem = H5Screate_simple(1, &one, nullptr);
+    Check(H5Dwrite(columns_[k], H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, &values[k]), "append time series");
+    H5Sclose(mem);
+    H5Sclose(space);
+  }
+  rows_ = new_size;
+}
+
+int RunH5Writer::WriteSnapshot(const Snapshot& s) {
+  const int k = snapshots_;
+  const std::string name = SnapshotName(k);
+  const fs::path final_path = fs::path(dir_) / "snapshots" / (name + ".h5");
+  const fs::path tmp = final_path.string() + ".tmp";
+  const hid_t f = CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create snapshot");
+  ScalarAttribute(f, "step", H5T_NATIVE_INT64, static_cast<std::int64_t>(s.step));
+  ScalarAttribute(f, "time", H5T_NATIVE_DOUBLE, s.time);
+  ScalarAttribute(f, "stage", H5T_NATIVE_INT, s.stage);
+  ScalarAttribute(f, "strain", H5T_NATIVE_DOUBLE, s.strain);
+  ScalarAttribute(f, "lx", H5T_NATIVE_DOUBLE, s.lx);
+  ScalarAttribute(f, "lz", H5T_NATIVE_DOUBLE, s.lz);
+  ScalarAttribute(f, "y_bottom", H5T_NATIVE_DOUBLE, s.y_bottom);
+  ScalarAttribute(f, "y_top", H5T_NATIVE_DOUBLE, s.y_top);
+  const hid_t plates = H5Gcreate2(f, "plates", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  WriteVector3(plates, "bottom_velocity", s.bottom_plate_velocity, "m/s");
+  WriteVector3(plates, "top_velocity", s.top_plate_velocity, "m/s");
+  WriteVector3(plates, "bottom_force", s.bottom_plate_force, "N");
+  WriteVector3(plates, "top_force", s.top_plate_force, "N");
+  H5Gclose(plates);
+  const hid_t pg = H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const auto& p = s.particles;
+  WriteVector(pg, "id", H5T_NATIVE_INT64, p.id, "1");
+  WriteMatrix(pg, "x", p.x, "m");
+  WriteMatrix(pg, "v", p.v, "m/s");
+  WriteMatrix(pg, "w", p.w, "rad/s");
+  WriteMatrix(pg, "theta", p.theta, "rad");
+  WriteMatrix(pg, "unwrapped_x", p.unwrapped_x, "m");
+  WriteVector(pg, "radius", H5T_NATIVE_DOUBLE, p.radius, "m");
+  WriteVector(pg, "mass", H5T_NATIVE_DOUBLE, p.mass, "kg");
+  WriteVector(pg, "inertia", H5T_NATIVE_DOUBLE, p.inertia, "kg m^2");
+  H5Gclose(pg);
+  const hid_t cg = H5Gcreate2(f, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const auto& c = s.contacts;
+  std::vector<std::int8_t> partner(c.partner.size());
+  std::transform(c.partner.begin(), c.partner.end(), partner.begin(), [](PartnerKind kind) { return static_cast<std::int8_t>(kind); });
+  WriteVector(cg, "p", H5T_NATIVE_INT32, c.p, "1");
+  WriteVector(cg, "q", H5T_NATIVE_INT32, c.q, "1");
+  WriteVector(cg, "partner", H5T_NATIVE_INT8, partner, "0 particle, 1 bottom plate, 2 top plate");
+  WriteMatrix(cg, "force", c.force, "N");
+  WriteMatrix(cg, "moment", c.moment, "N m");
+  WriteMatrix(cg, "point", c.point, "m");
+  WriteMatrix(cg, "branch", c.branch, "m");
+  WriteVector(cg, "normal_force", H5T_NATIVE_DOUBLE, c.normal_force, "N");
+  WriteVector(cg, "sliding", H5T_NATIVE_UINT8, c.sliding, "1");
+  WriteVector(cg, "rolling_at_cap", H5T_NATIVE_UINT8, c.rolling_at_cap, "1");
+  H5Gclose(cg);
+  Check(H5Fclose(f), "close snapshot");
+  fs::rename(tmp, final_path);
+  const std::string link = "/snapshots/" + name;
+  const std::string target = "snapshots/" + name + ".h5";
+  Check(H5Lcreate_external(target.c_str(), "/", file_, link.c_str(), H5P_DEFAULT, H5P_DEFAULT), "link snapshot");
+  ++snapshots_;
+  Flush();
+  return k;
+}
+
+void RunH5Writer::Flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+std::vector<std::string> ListSnapshots(const std::string& run_dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(run_dir) / "snapshots", ec)) {
+    if (e.path().extension() == ".h5") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string path = (fs::path(run_dir) / "snapshots" / (name + ".h5")).string();
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw SceneError(path, "", "", "not a readable snapshot file");
+  Snapshot s;
+  try {
+    s.step = ReadScalarAttribute<std::int64_t>(f, "step", H5T_NATIVE_INT64);
+    s.time = ReadScalarAttribute<double>(f, "time", H5T_NATIVE_DOUBLE);
+    s.stage = ReadScalarAttribute<int>(f, "stage", H5T_NATIVE_INT);
+    s.strain = ReadScalarAttribute<double>(f, "strain", H5T_NATIVE_DOUBLE);
+    s.lx = ReadScalarAttribute<double>(f, "lx", H5T_NATIVE_DOUBLE);
+    s.lz = ReadScalarAttribute<double>(f, "lz", H5T_NATIVE_DOUBLE);
+    s.y_bottom = ReadScalarAttribute<double>(f, "y_bottom", H5T_NATIVE_DOUBLE);
+    s.y_top = ReadScalarAttribute<double>(f, "y_top", H5T_NATIVE_DOUBLE);
+    const hid_t plates = CheckId(H5Gopen2(f, "plates", H5P_DEFAULT), "plates");
+    s.bottom_plate_velocity = ReadVector3(plates, "bottom_velocity");
+    s.top_plate_velocity = ReadVector3(plates, "top_velocity");
+    s.bottom_plate_force = ReadVector3(plates, "bottom_force");
+    s.top_plate_force = ReadVector3(plates, "top_force");
+    H5Gclose(plates);
+    const hid_t pg = CheckId(H5Gopen2(f, "particles", H5P_DEFAULT), "particles");
+    auto& p = s.particles;
+    ReadVector(pg, "id", H5T_NATIVE_INT64, p.id);
+    ReadMatrix(pg, "x", p.x);
+    ReadMatrix(pg, "v", p.v);
+    ReadMatrix(pg, "w", p.w);
+    ReadMatrix(pg, "theta", p.theta);
+    ReadMatrix(pg, "unwrapped_x", p.unwrapped_x);
+    ReadVector(pg, "radius", H5T_NATIVE_DOUBLE, p.radius);
+    ReadVector(pg, "mass", H5T_NATIVE_DOUBLE, p.mass);
+    ReadVector(pg, "inertia", H5T_NATIVE_DOUBLE, p.inertia);
+    H5Gclose(pg);
+    const hid_t cg = CheckId(H5Gopen2(f, "contacts", H5P_DEFAULT), "contacts");
+    auto& c = s.contacts;
+    std::vector<std::int8_t> partner;
+    ReadVector(cg, "p", H5T_NATIVE_INT32, c.p);
+    ReadVector(cg, "q", H5T_NATIVE_INT32, c.q);
+    ReadVector(cg, "partner", H5T_NATIVE_INT8, partner);
+    c.partner.resize(partner.size());
+    std::transform(partner.begin(), partner.end(), c.partner.begin(), [](std::int8_t k) { return static_cast<PartnerKind>(k); });
+    ReadMatrix(cg, "force", c.force);
+    ReadMatrix(cg, "moment", c.moment);
+    ReadMatrix(cg, "point", c.point);
+    ReadMatrix(cg, "branch", c.branch);
+    ReadVector(cg, "normal_force", H5T_NATIVE_DOUBLE, c.normal_force);
+    ReadVector(cg, "sliding", H5T_NATIVE_UINT8, c.sliding);
+    ReadVector(cg, "rolling_at_cap", H5T_NATIVE_UINT8, c.rolling_at_cap);
+    H5Gclose(cg);
+  } catch (const std::exception& e) {
+    H5Fclose(f);
+    throw SceneError(path, "", "", std::string("incomplete snapshot: ") + e.what());
+  }
+  H5Fclose(f);
+  return s;
+}
+
+}  // namespace gouge::dem

@@ -1,0 +1,96 @@
+// run.h5 and snapshot files: a snapshot written and read back is the same, and the time series is
+// appended with units; external links make the snapshots visible inside run.h5.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "dem/scene_error.h"
+#include "dem/writers/run_h5.h"
+
+namespace gouge::dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+Snapshot Sample() {
+  Snapshot s;
+  s.step = 123456789012LL;
+  s.time = 1.25;
+  s.stage = 2;
+  s.strain = 0.375;
+  s.lx = 4e-3;
+  s.lz = 2.4e-3;
+  s.y_bottom = 2.5e-4;
+  s.y_top = 3.1e-3;
+  s.bottom_plate_velocity = Eigen::Vector3d(1e-4, 0, 0);
+  s.top_plate_force = Eigen::Vector3d(-3.5, 96.0, 0.25);
+  auto& p = s.particles;
+  const int n = 5;
+  p.id = {4, 3, 2, 1, 0};
+  for (auto* m : {&p.x, &p.v, &p.w, &p.theta, &p.unwrapped_x}) m->setRandom(3, n);
+  p.radius = {1e-4, 2e-4, 1.5e-4, 1e-4, 1e-4};
+  p.mass = {1, 2, 3, 4, 5};
+  p.inertia = {0.1, 0.2, 0.3, 0.4, 0.5};
+  auto& c = s.contacts;
+  c.p = {0, 1, 2};
+  c.q = {1, -1, -1};
+  c.partner = {PartnerKind::kParticle, PartnerKind::kBottomPlate, PartnerKind::kTopPlate};
+  for (auto* m : {&c.force, &c.moment, &c.point, &c.branch}) m->setRandom(3, 3);
+  c.normal_force = {1.0, 2.0, 3.0};
+  c.sliding = {0, 1, 0};
+  c.rolling_at_cap = {1, 0, 0};
+  return s;
+}
+
+TEST(RunH5, SnapshotRoundTripIsExact) {
+  const fs::path dir = fs::temp_directory_path() / ("gouge_h5_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Snapshot a = Sample();
+  {
+    RunH5Writer w(dir.string(), "[scene]\nname = \"x\"\n", "gouge run test", false);
+    TimeseriesRow row;
+    row.step = 10;
+    row.mu = 0.5;
+    w.AppendTimeseries(row);
+    w.AppendTimeseries(row);
+    EXPECT_EQ(w.WriteSnapshot(a), 0);
+    EXPECT_EQ(w.WriteSnapshot(a), 1);
+  }
+  EXPECT_EQ(ListSnapshots(dir.string()), (std::vector<std::string>{"000000", "000001"}));
+  const Snapshot b = ReadSnapshot(dir.string(), "000001");
+  EXPECT_EQ(b.step, a.step);
+  EXPECT_EQ(b.time, a.time);
+  EXPECT_EQ(b.stage, a.stage);
+  EXPECT_EQ(b.strain, a.strain);
+  EXPECT_EQ(b.y_top, a.y_top);
+  EXPECT_EQ(b.top_plate_force, a.top_plate_force);
+  EXPECT_EQ(b.bottom_plate_velocity, a.bottom_plate_velocity);
+  EXPECT_EQ(b.particles.id, a.particles.id);
+  EXPECT_EQ(b.particles.x, a.particles.x);
+  EXPECT_EQ(b.particles.theta, a.particles.theta);
+  EXPECT_EQ(b.particles.unwrapped_x, a.particles.unwrapped_x);
+  EXPECT_EQ(b.particles.inertia, a.particles.inertia);
+  EXPECT_EQ(b.contacts.p, a.contacts.p);
+  EXPECT_EQ(b.contacts.q, a.contacts.q);
+  EXPECT_EQ(b.contacts.partner, a.contacts.partner);
+  EXPECT_EQ(b.contacts.force, a.contacts.force);
+  EXPECT_EQ(b.contacts.branch, a.contacts.branch);
+  EXPECT_EQ(b.contacts.sliding, a.contacts.sliding);
+  EXPECT_EQ(b.contacts.rolling_at_cap, a.contacts.rolling_at_cap);
+  fs::remove_all(dir);
+}
+
+TEST(RunH5, UnreadableSnapshotIsASceneError) {
+  const fs::path dir = fs::temp_directory_path() / ("gouge_h5_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "snapshots");
+  std::ofstream(dir / "snapshots" / "000000.h5") << "not hdf5";
+  EXPECT_THROW(ReadSnapshot(dir.string(), "000000"), SceneError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gouge::dem
