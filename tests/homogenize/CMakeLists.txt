@@ -1,0 +1,2 @@
+# homogenize/ tests (SCIENCE.md sections 1-2): each asserts against a closed form or a hand computation.
+gouge_add_test(homogenize_kernel_test SOURCES cg_kernel_test.cpp LIBS gouge_homogenize LABELS unit)
