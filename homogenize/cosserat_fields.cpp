@@ -19,6 +19,7 @@ void CosseratFields::Resize(Eigen::Index n) {
     a->setZero(n);
   }
   for (Array3X* a : {&j, &spin, &spin_volume, &d_j, &d_spin, &d_spin_volume, &d_sigma_c_y, &d_mu_c_y,
+                     &d_k_y, &d_iwv_y,
                      &plate_force, &plate_couple, &force_density, &torque_density}) {
     a->setZero(3, n);
   }
@@ -42,6 +43,8 @@ void CosseratFields::AddParticle(Eigen::Index g, const ParticleWeight& wt, const
     d_spin_volume(i, g) += p.volume * p.w(i) * wt.dphi;
     force_density(i, g) += p.force(i) * wt.phi;
     torque_density(i, g) += p.torque(i) * wt.phi;
+    d_k_y(i, g) += p.mass * p.v(i) * p.v(1) * wt.dphi;
+    d_iwv_y(i, g) += p.inertia * p.w(i) * p.v(1) * wt.dphi;
     for (int jj = 0; jj < 3; ++jj) {
       k(Tij(i, jj), g) += p.mass * p.v(i) * p.v(jj) * wt.phi;
       iwv(Tij(i, jj), g) += p.inertia * p.w(i) * p.v(jj) * wt.phi;
@@ -95,9 +98,20 @@ void Profile::ForEachField(
   f("macro_rotation_rate", "rad/s", macro_rotation_rate);
   f("relative_rotation_rate", "rad/s", relative_rotation_rate);
   f("cosserat_strain_rate", "1/s", cosserat_strain_rate);
+  f("d_sigma_y", "Pa/m", d_sigma_y);
+  f("d_mu_y", "Pa", d_mu_y);
+  f("momentum_balance", "N/m^3", momentum_balance);
+  f("moment_balance", "N/m^2", moment_balance);
   f("curvature_rate", "rad/(m s)", curvature_rate);
   f("momentum_residual", "N/m^3", momentum_residual);
   f("angular_residual", "N/m^2", angular_residual);
+}
+
+void Profile::ForEachField(
+    const std::function<void(std::string_view, std::string_view, Eigen::Ref<const Eigen::ArrayXXd>)>& f) const {
+  // The mutable visit never writes when the callback only reads.
+  const_cast<Profile*>(this)->ForEachField(
+      [&f](std::string_view name, std::string_view unit, Eigen::Ref<Eigen::ArrayXXd> a) { f(name, unit, a); });
 }
 
 Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double width,
@@ -210,6 +224,37 @@ Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double w
     }
   }
   p.angular_residual = f.d_mu_c_y + skew + f.plate_couple - f.torque_density;
+
+  // Total y-gradients: the contact parts are exact (from phi), the kinetic parts follow from the
+  // quotient rule, d_y sigma^k_iy = -(d_y k_iy - d_y(rho V_i V_y)), d_y mu^k_iy = -(d_y iwv_iy - d_y(s_i V_y)).
+  p.d_sigma_y = f.d_sigma_c_y;
+  p.d_mu_y = f.d_mu_c_y;
+  for (Eigen::Index g = 0; g < n; ++g) {
+    const double r = f.rho(g);
+    if (!has_gradient) {
+      p.d_sigma_y.col(g).setConstant(kNaN);
+      p.d_mu_y.col(g).setConstant(kNaN);
+      continue;
+    }
+    if (!(r > 0.0)) continue;  // no grains: no kinetic part
+    const double vy = p.velocity(1, g), dvy = p.velocity_gradient(Tij(1, 1), g);
+    for (int i = 0; i < 3; ++i) {
+      const double vi = p.velocity(i, g), dvi = p.velocity_gradient(Tij(i, 1), g);
+      p.d_sigma_y(i, g) -= f.d_k_y(i, g) - (f.d_rho(g) * vi * vy + r * dvi * vy + r * vi * dvy);
+      p.d_mu_y(i, g) -= f.d_iwv_y(i, g) - (f.d_spin(i, g) * vy + f.spin(i, g) * dvy);
+    }
+  }
+  Array3X skew_total(3, n);
+  skew_total.setZero();
+  for (int i = 0; i < 3; ++i) {
+    for (int jj = 0; jj < 3; ++jj) {
+      for (int kk = 0; kk < 3; ++kk) {
+        if (Eps(i, jj, kk) != 0.0) skew_total.row(i) += Eps(i, jj, kk) * p.sigma.row(Tij(kk, jj));
+      }
+    }
+  }
+  p.momentum_balance = p.d_sigma_y + f.plate_force;
+  p.moment_balance = p.d_mu_y + skew_total + f.plate_couple;
   p.angular_scale = f.d_mu_c_y.abs().max(skew.abs()).max(f.plate_couple.abs()).max(
       f.torque_density.abs());
   return p;

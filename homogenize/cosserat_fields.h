@@ -62,6 +62,7 @@ struct CosseratFields {
   Array3X d_j, d_spin, d_spin_volume;     ///< y-gradients
   Array9X k;                              ///< (1/A) sum m v_i v_j phi, Pa
   Array9X iwv;                            ///< (1/A) sum I w_i v_j phi, N/m
+  Array3X d_k_y, d_iwv_y;                 ///< d_y k_iy and d_y iwv_iy (kinetic stress gradients)
   Array9X sigma_c;                        ///< contact stress, Pa (section 1.4)
   Array3X d_sigma_c_y;                    ///< d_y sigma^c_iy, Pa/m
   Array9X mu_c;                           ///< contact couple stress, N/m (section 1.5)
@@ -103,6 +104,10 @@ struct Profile {
   Array3X macro_rotation_rate;      ///< Omega_dot_k = 1/2 eps_kij d_i V_j, rad/s
   Array3X relative_rotation_rate;   ///< W - Omega_dot, rad/s
   Array9X cosserat_strain_rate;     ///< gamma_dot_ij = d_j V_i + eps_ijk W_k, 1/s
+  Array3X d_sigma_y;                ///< d_y sigma_iy, total (kinetic + contact), Pa/m
+  Array3X d_mu_y;                   ///< d_y mu_iy, total, Pa
+  Array3X momentum_balance;         ///< d_y sigma_iy + t_i: zero on time average in steady state, N/m^3
+  Array3X moment_balance;           ///< d_y mu_iy + eps_ijk sigma_kj + c_i: same for angular momentum, N/m^2
   Array9X curvature_rate;           ///< kappa_dot_ij = d_j W_i, rad/(m s)
   // Balance residuals per point (section 1.7), filled by DeriveProfile:
   Array3X momentum_residual;        ///< C2: d_y sigma^c_iy + t_i - (1/A) sum F_p phi_p, N/m^3
@@ -113,6 +118,9 @@ struct Profile {
 
   /// Visits every per-point field as (name, unit, rows, data) so writers and averages need no list.
   void ForEachField(const std::function<void(std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd>)>& f);
+  /// Read-only visit, same order.
+  void ForEachField(
+      const std::function<void(std::string_view, std::string_view, Eigen::Ref<const Eigen::ArrayXXd>)>& f) const;
 };
 
 /// Forms the continuum fields from the raw sums (sections 1.3-1.6): V = j/rho with the quotient-rule

@@ -205,6 +205,28 @@ TEST(CgFields, AnalyticGradientsMatchFiniteDifferences) {
   }
   check(f0.d_sigma_c_y, sp, sm, "sigma_c_iy");
   check(f0.d_mu_c_y, mp, mm, "mu_c_iy");
+  // Total stress and couple stress, kinetic parts included (quotient rule on V).
+  auto derive = [&](const CosseratFields& f, double dy) {
+    ProfileGrid g = base;
+    g.y += dy;
+    return DeriveProfile(f, g, k.width(), true);
+  };
+  const Profile p0 = derive(f0, 0.0), pp = derive(fp, h), pm = derive(fm, -h);
+  ASSERT_GT(MaxAbs(p0.sigma_k), 1e-3);  // the grains move: a kinetic part exists
+  for (int i = 0; i < 3; ++i) {
+    sp.row(i) = pp.sigma.row(Tij(i, 1));
+    sm.row(i) = pm.sigma.row(Tij(i, 1));
+    mp.row(i) = pp.mu.row(Tij(i, 1));
+    mm.row(i) = pm.mu.row(Tij(i, 1));
+  }
+  check(p0.d_sigma_y, sp, sm, "sigma_iy");
+  check(p0.d_mu_y, mp, mm, "mu_iy");
+  Array3X kp(3, base.size()), km(3, base.size());
+  for (int i = 0; i < 3; ++i) {
+    kp.row(i) = pp.sigma_k.row(Tij(i, 1));
+    km.row(i) = pm.sigma_k.row(Tij(i, 1));
+  }
+  check(p0.d_sigma_y - f0.d_sigma_c_y, kp, km, "sigma_k_iy");
 }
 
 // Rigid translation with a uniform spin: V = V0 and W = Omega exactly, zero strain rate, zero curvature,

@@ -1,0 +1,227 @@
+#include "homogenize/profiles.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "dem/scene_error.h"
+#include "homogenize/coarse_grain.h"
+
+namespace gouge::homogenize {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Calls fn(kernel) with the kernel the options select: the one run-time switch over the kernels.
+template <class Fn>
+auto WithKernel(KernelKind kind, double w, Fn&& fn) {
+  switch (kind) {
+    case KernelKind::kGaussian: return fn(GaussianKernel(w));
+    case KernelKind::kLucy: return fn(LucyKernel(w));
+    case KernelKind::kHeaviside: return fn(HeavisideKernel(w));
+  }
+  throw SceneError("options", "kernel", std::to_string(static_cast<int>(kind)), "gaussian, lucy, heaviside");
+}
+}  // namespace
+
+KernelKind ParseKernel(std::string_view name, const std::string& source) {
+  if (name == GaussianKernel::kName) return KernelKind::kGaussian;
+  if (name == LucyKernel::kName) return KernelKind::kLucy;
+  if (name == HeavisideKernel::kName) return KernelKind::kHeaviside;
+  throw SceneError(source, "kernel", std::string(name), "one of gaussian, lucy, heaviside");
+}
+
+double MedianDiameter(const dem::ParticleSnapshot& p) {
+  if (p.size() == 0) return 0.0;
+  std::vector<double> d(p.radius.begin(), p.radius.end());
+  const std::size_t mid = d.size() / 2;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(mid), d.end());
+  double median = d[mid];
+  if (d.size() % 2 == 0) {
+    median = 0.5 * (median + *std::max_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(mid)));
+  }
+  return 2.0 * median;
+}
+
+double ResolveWidth(const dem::Snapshot& s, const CgOptions& o) {
+  // Section 1.2: the default w = d50 / 2 removes grain layering (0.7 % left) and biases bands of
+  // s >= 2.5 d50 by < 2 %, a bias the band fit removes exactly.
+  const double w = o.width > 0.0 ? o.width : 0.5 * MedianDiameter(s.particles);
+  if (!(w > 0.0)) throw SceneError("options", "width", std::to_string(w), "> 0 (or grains to take d50 from)");
+  return w;
+}
+
+double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o) {
+  return WithKernel(o.kernel, ResolveWidth(s, o), [](const auto& k) { return k.cutoff(); });
+}
+
+ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o) {
+  const double w = ResolveWidth(s, o);
+  const auto [yb, yt] = PlateContactHeights(s);
+  return MakeProfileGrid(yb, yt, w, ResolveCutoff(s, o), o.spacing);
+}
+
+Profile ComputeProfile(const dem::Snapshot& s, const CgOptions& o, const ProfileGrid& grid) {
+  return WithKernel(o.kernel, ResolveWidth(s, o), [&](const auto& k) {
+    using K = std::decay_t<decltype(k)>;
+    return CoarseGrain<YCoordinates, K>(k, grid).Evaluate(s);
+  });
+}
+
+WindowProfile ComputeWindowProfile(const dem::Snapshot& begin, const dem::Snapshot& end,
+                                   const CgOptions& o, const ProfileGrid& grid) {
+  return WithKernel(o.kernel, ResolveWidth(end, o), [&](const auto& k) {
+    using K = std::decay_t<decltype(k)>;
+    return CoarseGrain<YCoordinates, K>(k, grid).EvaluateWindow(begin, end);
+  });
+}
+
+double Interpolate(const Profile& p, const Eigen::ArrayXXd& field, int row, double y) {
+  const auto& g = p.grid.y;
+  if (g.size() < 2 || y < g(0) || y > g(g.size() - 1)) return kNaN;
+  const auto it = std::upper_bound(g.data(), g.data() + g.size(), y);
+  const Eigen::Index i = std::min<Eigen::Index>(std::max<Eigen::Index>(it - g.data(), 1), g.size() - 1);
+  const double t = (y - g(i - 1)) / (g(i) - g(i - 1));
+  return (1.0 - t) * field(row, i - 1) + t * field(row, i);
+}
+
+RotationBoundaryRatio EtaOmega(const Profile& p, double d50) {
+  // Section 1.6: eta = W_z / Omega_dot_z one grain diameter inside each plate.
+  RotationBoundaryRatio r;
+  const double yb = p.grid.y_bottom + d50, yt = p.grid.y_top - d50;
+  r.bottom = Interpolate(p, p.micro_rotation_rate, 2, yb) / Interpolate(p, p.macro_rotation_rate, 2, yb);
+  r.top = Interpolate(p, p.micro_rotation_rate, 2, yt) / Interpolate(p, p.macro_rotation_rate, 2, yt);
+  return r;
+}
+
+RotationBoundaryRatio EtaOmega(const dem::Snapshot& s, const CgOptions& o) {
+  const double d50 = MedianDiameter(s.particles);
+  const auto [yb, yt] = PlateContactHeights(s);
+  ProfileGrid g;
+  g.y.resize(2);
+  g.y << yb + d50, yt - d50;
+  g.near_plate.setConstant(2, true);
+  g.y_bottom = yb;
+  g.y_top = yt;
+  const Profile p = ComputeProfile(s, o, g);
+  return {p.micro_rotation_rate(2, 0) / p.macro_rotation_rate(2, 0),
+          p.micro_rotation_rate(2, 1) / p.macro_rotation_rate(2, 1)};
+}
+
+namespace {
+// Applies op(dst, src) to every field pair of two profiles.
+template <class Op>
+void ZipFields(Profile& dst, const Profile& src, Op op) {
+  std::vector<Eigen::ArrayXXd> values;
+  src.ForEachField([&](std::string_view, std::string_view, Eigen::Ref<const Eigen::ArrayXXd> a) {
+    values.emplace_back(a);
+  });
+  std::size_t i = 0;
+  dst.ForEachField([&](std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd> a) { op(a, values[i++]); });
+}
+}  // namespace
+
+Profile MeanProfile(const std::vector<Profile>& profiles) {
+  if (profiles.empty()) return {};
+  Profile sum = profiles.front(), count = profiles.front();
+  sum.ForEachField([](std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd> a) {
+    a = a.isFinite().select(a, 0.0);
+  });
+  count.ForEachField([](std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd> a) {
+    a = a.isFinite().select(Eigen::ArrayXXd::Ones(a.rows(), a.cols()), 0.0);
+  });
+  for (std::size_t k = 1; k < profiles.size(); ++k) {
+    if (profiles[k].size() != sum.size()) {
+      throw SceneError("profiles", "grid", std::to_string(profiles[k].size()),
+                       "all profiles of an average must share one grid of " + std::to_string(sum.size()) + " points");
+    }
+    ZipFields(sum, profiles[k], [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& b) {
+      a += b.isFinite().select(b, 0.0);
+    });
+    ZipFields(count, profiles[k], [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& b) {
+      a += b.isFinite().select(Eigen::ArrayXXd::Ones(b.rows(), b.cols()), 0.0);
+    });
+  }
+  ZipFields(sum, count, [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& n) {
+    a = (n > 0).select(a / n.max(1.0), kNaN);
+  });
+  return sum;
+}
+
+ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length) {
+  ProfileStatistics st;
+  const int bl = std::max(block_length, 1);
+  std::vector<Profile> block_means;
+  for (std::size_t b = 0; b + static_cast<std::size_t>(bl) <= profiles.size(); b += static_cast<std::size_t>(bl)) {
+    block_means.push_back(MeanProfile(std::vector<Profile>(profiles.begin() + static_cast<std::ptrdiff_t>(b),
+                                                           profiles.begin() + static_cast<std::ptrdiff_t>(b + bl))));
+  }
+  st.blocks = static_cast<int>(block_means.size());
+  if (block_means.empty()) return st;
+  st.mean = MeanProfile(block_means);
+  // SE = sqrt(sum (x_b - mean)^2 / (nb (nb - 1))), per point and component.
+  Profile var = st.mean;
+  var.ForEachField([](std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd> a) { a.setZero(); });
+  for (const Profile& b : block_means) {
+    Profile dev = b;
+    ZipFields(dev, st.mean, [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& m) { a = (a - m).square(); });
+    ZipFields(var, dev, [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& d) { a += d; });
+  }
+  const double nb = static_cast<double>(st.blocks);
+  var.ForEachField([nb](std::string_view, std::string_view, Eigen::Ref<Eigen::ArrayXXd> a) {
+    a = nb > 1 ? (a / (nb * (nb - 1))).sqrt().eval() : Eigen::ArrayXXd::Constant(a.rows(), a.cols(), kNaN);
+  });
+  st.standard_error = var;
+  return st;
+}
+
+SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {
+  SteadyProfileCheck c;
+  const Profile& m = stats.mean;
+  const Profile& se = stats.standard_error;
+  const double w = m.width;
+  const double lo = m.grid.y_bottom + 3.0 * w, hi = m.grid.y_top - 3.0 * w;
+  double sxy = 0.0, syy = 0.0;
+  for (Eigen::Index g = 0; g < m.size(); ++g) {
+    if (m.grid.y(g) < lo || m.grid.y(g) > hi) continue;
+    sxy += m.sigma(Tij(0, 1), g);
+    syy += m.sigma(Tij(1, 1), g);
+    ++c.bulk_points;
+  }
+  if (c.bulk_points == 0) return c;
+  sxy /= c.bulk_points;
+  syy /= c.bulk_points;
+  c.tau = -sxy;
+  c.sigma_n = -syy;
+  const double h = m.grid.y_top - m.grid.y_bottom;
+  double rms = 0.0;
+  for (Eigen::Index g = 0; g < m.size(); ++g) {
+    if (m.grid.y(g) < lo || m.grid.y(g) > hi) continue;
+    c.shear_max_deviation = std::max(c.shear_max_deviation, std::abs(m.sigma(Tij(0, 1), g) - sxy) / se.sigma(Tij(0, 1), g));
+    c.normal_max_deviation = std::max(c.normal_max_deviation, std::abs(m.sigma(Tij(1, 1), g) - syy) / se.sigma(Tij(1, 1), g));
+    c.shear_gradient = std::max(c.shear_gradient, std::abs(m.d_sigma_y(0, g)) * h / std::abs(c.tau));
+    const double res = std::abs(m.moment_balance(2, g)) / std::abs(c.tau);
+    c.moment_residual = std::max(c.moment_residual, res);
+    rms += res * res;
+  }
+  c.moment_residual_rms = std::sqrt(rms / c.bulk_points);
+  c.constant_stress = c.shear_max_deviation <= 2.0 && c.normal_max_deviation <= 2.0;
+  c.moment_balance = c.moment_residual_rms < 1e-2;
+  return c;
+}
+
+std::string SteadyProfileCheck::Summary() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "steady profile: tau = %.6g Pa, sigma_n = %.6g Pa over %d bulk points\n"
+                "  C2 constant stress: max |sigma_xy - mean| = %.2f SE, max |sigma_yy - mean| = %.2f SE -> %s\n"
+                "  C2 max |d sigma_xy/dy| H / tau = %.3g\n"
+                "  C3 moment balance residual / tau: rms %.2e, max %.2e -> %s\n",
+                tau, sigma_n, bulk_points, shear_max_deviation, normal_max_deviation,
+                constant_stress ? "ok" : "FAILED", shear_gradient, moment_residual_rms, moment_residual,
+                moment_balance ? "ok" : "FAILED");
+  return buf;
+}
+
+}  // namespace gouge::homogenize

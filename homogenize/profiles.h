@@ -1,0 +1,85 @@
+// Run-time entry points of the coarse graining (kernel chosen by keyword), and time averages of
+// profiles over a steady window with block errors (SCIENCE.md sections 1.1, 1.2, 1.7, 1.8).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dem/snapshot.h"
+#include "homogenize/cg_kernel.h"
+#include "homogenize/cosserat_fields.h"
+
+namespace gouge::homogenize {
+
+/// How to coarse-grain. width <= 0 selects the default w = 0.5 d50 (section 1.2).
+struct CgOptions {
+  KernelKind kernel = KernelKind::kGaussian;
+  double width = 0.0;    ///< kernel standard deviation w, m
+  double spacing = 0.0;  ///< grid spacing, m; <= 0 selects w/4
+};
+
+/// Kernel keyword ("gaussian", "lucy", "heaviside") to kind; throws gouge::SceneError otherwise.
+KernelKind ParseKernel(std::string_view name, const std::string& source = "command line");
+
+/// Median diameter d50 of the grains (by number), m.
+double MedianDiameter(const dem::ParticleSnapshot& p);
+
+/// Width the options resolve to for this snapshot: options.width, or 0.5 d50, m.
+double ResolveWidth(const dem::Snapshot& s, const CgOptions& o);
+
+/// Cutoff of the kernel the options select, m.
+double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o);
+
+/// Default grid of a snapshot (section 1.1): spacing w/4 from y_b - c to y_t + c.
+ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o);
+
+/// Profile of one snapshot on the given grid.
+Profile ComputeProfile(const dem::Snapshot& s, const CgOptions& o, const ProfileGrid& grid);
+
+/// Window fields between two snapshots of the same run (matched by particle id).
+WindowProfile ComputeWindowProfile(const dem::Snapshot& begin, const dem::Snapshot& end,
+                                   const CgOptions& o, const ProfileGrid& grid);
+
+/// Rotation boundary ratio eta_omega = W_z / Omega_dot_z at y_b + d50 and y_t - d50 (section 1.6).
+struct RotationBoundaryRatio {
+  double bottom = 0.0, top = 0.0;
+};
+RotationBoundaryRatio EtaOmega(const dem::Snapshot& s, const CgOptions& o);
+/// The same from a (time-averaged) profile, by linear interpolation at y_b + d50 and y_t - d50.
+RotationBoundaryRatio EtaOmega(const Profile& p, double d50);
+
+/// Linear interpolation of row `row` of a per-point field at y (NaN outside the grid).
+double Interpolate(const Profile& p, const Eigen::ArrayXXd& field, int row, double y);
+
+/// Mean of profiles on a common grid, field by field (NaN entries are skipped per point).
+Profile MeanProfile(const std::vector<Profile>& profiles);
+
+/// Time-averaged profile with a standard error per grid point from non-overlapping blocks of
+/// `block_length` consecutive profiles (one mean profile per block, section 1.8).
+struct ProfileStatistics {
+  Profile mean;
+  Profile standard_error;  ///< same layout; entries are SE of the mean, NaN if fewer than 2 blocks
+  int blocks = 0;
+};
+ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length);
+
+/// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
+/// [y_b + 3w, y_t - 3w] within 2 standard errors (C2, steady), and the time-averaged moment balance
+/// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).
+struct SteadyProfileCheck {
+  double tau = 0.0;                  ///< -bulk mean of sigma_xy, Pa
+  double sigma_n = 0.0;              ///< -bulk mean of sigma_yy, Pa
+  double shear_max_deviation = 0.0;  ///< max |sigma_xy - mean| / SE over the bulk (pass: <= 2)
+  double normal_max_deviation = 0.0; ///< same for sigma_yy
+  double shear_gradient = 0.0;       ///< max |d_y sigma_xy| (y_t - y_b) / tau over the bulk
+  double moment_residual = 0.0;      ///< max |d_y mu_zy + sigma_yx - sigma_xy + c_z| / tau over the bulk
+  double moment_residual_rms = 0.0;  ///< rms of the same over the bulk
+  int bulk_points = 0;               ///< grid points in [y_b + 3w, y_t - 3w]
+  bool constant_stress = false;      ///< both deviations <= 2
+  bool moment_balance = false;       ///< moment_residual_rms < 1e-2
+  std::string Summary() const;
+};
+SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats);
+
+}  // namespace gouge::homogenize
