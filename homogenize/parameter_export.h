@@ -1,0 +1,84 @@
+// params.json: the homogenized parameter record that cosserat/ reads (SCIENCE.md section 2). Every
+// entry carries value, standard error, unit, strain window and provenance; the reader validates
+// against the one table of keys below and throws gouge::SceneError naming file, key and range.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace gouge::homogenize {
+
+/// Where a number came from.
+struct Provenance {
+  std::vector<std::string> runs;  ///< run folders
+  int stage = -1;                 ///< stage index in the scene (-1: not stage-specific)
+  double strain_begin = std::numeric_limits<double>::quiet_NaN();  ///< window used
+  double strain_end = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> seeds;         ///< seeds of the ensemble (one entry for a single run)
+  std::string method;             ///< one line: how it was computed
+};
+
+/// One exported parameter.
+struct Parameter {
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double standard_error = std::numeric_limits<double>::quiet_NaN();  ///< NaN: not estimated
+  std::string unit;
+  Provenance provenance;
+};
+
+/// Declaration of one key: unit, allowed range, whether cosserat/ needs it.
+struct ParameterSpec {
+  const char* key;
+  const char* unit;
+  double min, max;  ///< allowed closed range of the value
+  bool required;
+  const char* help;
+};
+
+/// The table of keys (SCIENCE.md section 2), in output order.
+const std::vector<ParameterSpec>& ParameterTable();
+/// Spec of a key, nullptr if unknown.
+const ParameterSpec* FindSpec(const std::string& key);
+
+/// Schema tag written to and required in every params.json.
+inline constexpr const char* kParamsSchema = "gouge.params/1";
+
+/// The record.
+class ParameterSet {
+ public:
+  /// Sets key (must be in the table; the unit comes from it). Throws SceneError for an unknown key.
+  void Set(const std::string& key, double value, double standard_error, const Provenance& provenance);
+  bool Has(const std::string& key) const { return entries_.count(key) > 0; }
+  /// Throws SceneError if absent.
+  const Parameter& Get(const std::string& key) const;
+  const std::map<std::string, Parameter>& entries() const { return entries_; }
+  /// Free-form description of the source (scene, code version), written as "source".
+  nlohmann::json& source() { return source_; }
+  const nlohmann::json& source() const { return source_; }
+
+ private:
+  std::map<std::string, Parameter> entries_;
+  nlohmann::json source_ = nlohmann::json::object();
+};
+
+/// JSON form: {"schema": ..., "source": {...}, "parameters": {key: {value, standard_error, unit,
+/// window: {stage, strain_begin, strain_end}, provenance: {runs, seeds, method}}}}. NaN -> null.
+nlohmann::json ToJson(const ParameterSet& p);
+/// Validates and parses; `source` names the file in errors.
+ParameterSet FromJson(const nlohmann::json& j, const std::string& source);
+
+/// Writes params.json atomically (temporary name, then rename: ARCHITECTURE.md run-folder rule).
+void WriteParams(const std::string& path, const ParameterSet& p);
+/// Reads and validates params.json: schema tag, known keys only, value and unit present, unit as in
+/// the table, value finite and within range, standard_error >= 0 or null, required keys present.
+ParameterSet ReadParams(const std::string& path);
+
+/// Invariant coefficients g from h by duality (section 3.4): g1,2 = [(h1+h2)^-1 +- (h1-h2)^-1] / 2.
+std::array<double, 4> DualCoefficients(const std::array<double, 4>& h);
+
+}  // namespace gouge::homogenize
