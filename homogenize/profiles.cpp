@@ -184,7 +184,7 @@ SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {
   const double lo = m.grid.y_bottom + 3.0 * w, hi = m.grid.y_top - 3.0 * w;
   double sxy = 0.0, syy = 0.0;
   for (Eigen::Index g = 0; g < m.size(); ++g) {
-    if (m.grid.y(g) < lo || m.grid.y(g) > hi) continue;
+    if (m.grid.y(g) <= lo || m.grid.y(g) >= hi) continue;  // strictly inside: no plate kernel reaches
     sxy += m.sigma(Tij(0, 1), g);
     syy += m.sigma(Tij(1, 1), g);
     ++c.bulk_points;
@@ -197,10 +197,12 @@ SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {
   const double h = m.grid.y_top - m.grid.y_bottom;
   double rms = 0.0;
   for (Eigen::Index g = 0; g < m.size(); ++g) {
-    if (m.grid.y(g) < lo || m.grid.y(g) > hi) continue;
+    if (m.grid.y(g) <= lo || m.grid.y(g) >= hi) continue;
     c.shear_max_deviation = std::max(c.shear_max_deviation, std::abs(m.sigma(Tij(0, 1), g) - sxy) / se.sigma(Tij(0, 1), g));
     c.normal_max_deviation = std::max(c.normal_max_deviation, std::abs(m.sigma(Tij(1, 1), g) - syy) / se.sigma(Tij(1, 1), g));
-    c.shear_gradient = std::max(c.shear_gradient, std::abs(m.d_sigma_y(0, g)) * h / std::abs(c.tau));
+    // d_y sigma_xy + t_x (t_x vanishes in the bulk; it is included so that a point at the edge of a
+    // plate kernel does not count the plate force as a gradient).
+    c.shear_gradient = std::max(c.shear_gradient, std::abs(m.momentum_balance(0, g)) * h / std::abs(c.tau));
     const double res = std::abs(m.moment_balance(2, g)) / std::abs(c.tau);
     c.moment_residual = std::max(c.moment_residual, res);
     rms += res * res;

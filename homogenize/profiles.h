@@ -65,14 +65,14 @@ struct ProfileStatistics {
 ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length);
 
 /// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
-/// [y_b + 3w, y_t - 3w] within 2 standard errors (C2, steady), and the time-averaged moment balance
+/// (y_b + 3w, y_t - 3w) within 2 standard errors (C2, steady), and the time-averaged moment balance
 /// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).
 struct SteadyProfileCheck {
   double tau = 0.0;                  ///< -bulk mean of sigma_xy, Pa
   double sigma_n = 0.0;              ///< -bulk mean of sigma_yy, Pa
   double shear_max_deviation = 0.0;  ///< max |sigma_xy - mean| / SE over the bulk (pass: <= 2)
   double normal_max_deviation = 0.0; ///< same for sigma_yy
-  double shear_gradient = 0.0;       ///< max |d_y sigma_xy| (y_t - y_b) / tau over the bulk
+  double shear_gradient = 0.0;       ///< max |d_y sigma_xy + t_x| (y_t - y_b) / tau over the bulk
   double moment_residual = 0.0;      ///< max |d_y mu_zy + sigma_yx - sigma_xy + c_z| / tau over the bulk
   double moment_residual_rms = 0.0;  ///< rms of the same over the bulk
   int bulk_points = 0;               ///< grid points in [y_b + 3w, y_t - 3w]

@@ -4,3 +4,4 @@ gouge_add_test(homogenize_fields_test SOURCES cg_fields_test.cpp LIBS gouge_homo
 gouge_add_test(homogenize_steady_state_test SOURCES steady_state_test.cpp LIBS gouge_homogenize LABELS unit)
 gouge_add_test(homogenize_band_thickness_test SOURCES band_thickness_test.cpp LIBS gouge_homogenize LABELS physics)
 gouge_add_test(homogenize_export_test SOURCES export_test.cpp LIBS gouge_homogenize LABELS unit)
+gouge_add_test(homogenize_profiles_test SOURCES profiles_test.cpp LIBS gouge_homogenize LABELS physics)
