@@ -307,6 +307,17 @@ void CheckUniformShear(double w, double tol) {
   EXPECT_LT((pr.cosserat_strain_rate.row(Tij(0, 1)) + 0.5 * rate).abs().maxCoeff(), tol * rate) << K::kName;
   EXPECT_LT((pr.cosserat_strain_rate.row(Tij(1, 0)) + 0.5 * rate).abs().maxCoeff(), 1e-12 * rate) << K::kName;
   EXPECT_LT(pr.curvature_rate.abs().maxCoeff(), 1e-9 * rate / w) << K::kName;
+  // Window version: displacements dt V and rotations dt W give Delta Omega_z = gamma_dot dt / 2 and no
+  // relative rotation.
+  const double dt = 1e-4;
+  dem::Snapshot e = s;
+  for (int p = 0; p < n; ++p) {
+    e.particles.unwrapped_x.col(p) += dt * s.particles.v.col(p);
+    e.particles.theta.col(p) += dt * s.particles.w.col(p);
+  }
+  const WindowProfile wp = cg.EvaluateWindow(s, e);
+  EXPECT_LT((wp.delta_macro_rotation.row(2) - 0.5 * rate * dt).abs().maxCoeff(), tol * rate * dt) << K::kName;
+  EXPECT_LT(wp.delta_relative_rotation.row(2).abs().maxCoeff(), tol * rate * dt) << K::kName;
 }
 
 TEST(CgFields, UniformShearGivesLinearVelocityAndExactStrainRate) {
