@@ -56,6 +56,12 @@ double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o) {
   return WithKernel(o.kernel, ResolveWidth(s, o), [](const auto& k) { return k.cutoff(); });
 }
 
+double KernelVariance(const dem::Snapshot& s, const CgOptions& o) {
+  const double w = ResolveWidth(s, o);
+  // The Gaussian's truncated variance equals m1 w^2: int u^2 phi = -w^2 int u phi' (phi' = -u phi / w^2).
+  return o.kernel == KernelKind::kGaussian ? GaussianKernel(w).GradientMoment() * w * w : w * w;
+}
+
 ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o) {
   const double w = ResolveWidth(s, o);
   const auto [yb, yt] = PlateContactHeights(s);

@@ -31,6 +31,10 @@ double ResolveWidth(const dem::Snapshot& s, const CgOptions& o);
 /// Cutoff of the kernel the options select, m.
 double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o);
 
+/// Variance of the kernel the options select, m^2 (w^2 for Lucy and Heaviside, m1 w^2 for the
+/// truncated Gaussian): what FwhmThickness subtracts (section 1.2).
+double KernelVariance(const dem::Snapshot& s, const CgOptions& o);
+
 /// Default grid of a snapshot (section 1.1): spacing w/4 from y_b - c to y_t + c.
 ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o);
 

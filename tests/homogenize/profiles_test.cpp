@@ -40,7 +40,11 @@ TEST(Profiles, KernelKeywordsAndDefaultWidth) {
   EXPECT_NEAR(g.y(g.size() - 1), 2e-2 + 1.5e-3, 1e-12);
   EXPECT_TRUE(g.near_plate(0));
   EXPECT_FALSE(g.near_plate(g.size() / 2));
+  // Truncated Gaussian variance: w^2 (1 - 6 phi_N(3) / erf(3/sqrt2)).
+  EXPECT_NEAR(KernelVariance(s, {}), 0.25e-6 * (1 - 6 * std::exp(-4.5) / std::sqrt(2 * M_PI) / std::erf(3 / std::sqrt(2.0))),
+              1e-18);
   CgOptions lucy{KernelKind::kLucy, 0.7e-3, 0.0};
+  EXPECT_NEAR(KernelVariance(s, lucy), 0.49e-6, 1e-20);
   EXPECT_NEAR(ResolveCutoff(s, lucy), 0.7e-3 * std::sqrt(10.5), 1e-15);
 }
 
