@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 
 #include "dem/scene_error.h"
@@ -180,6 +181,68 @@ ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_l
   });
   st.standard_error = var;
   return st;
+}
+
+void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* se) {
+  static const char* kAxis[3] = {"x", "y", "z"};
+  std::vector<std::string> names, units;
+  std::vector<Eigen::ArrayXXd> keep;  // copies keep the column data alive
+  auto add = [&](const Profile& q, const std::string& suffix) {
+    q.ForEachField([&](std::string_view name, std::string_view unit, Eigen::Ref<const Eigen::ArrayXXd> a) {
+      for (Eigen::Index r = 0; r < a.rows(); ++r) {
+        std::string n(name);
+        if (a.rows() == 3) n += std::string("_") + kAxis[r];
+        if (a.rows() == 9) n += std::string("_") + kAxis[r / 3] + kAxis[r % 3];
+        names.push_back(n + suffix);
+        units.emplace_back(unit);
+      }
+      keep.emplace_back(a);
+    });
+  };
+  add(p, "");
+  if (se) {
+    if (se->size() != p.size()) {
+      throw SceneError(path, "standard_error", std::to_string(se->size()), "a profile on the same grid");
+    }
+    add(*se, "_se");
+  }
+  // Gather row pointers: field f, component r -> keep[f].row(r).
+  std::vector<std::pair<std::size_t, Eigen::Index>> index;
+  for (std::size_t f = 0; f < keep.size(); ++f) {
+    for (Eigen::Index r = 0; r < keep[f].rows(); ++r) index.emplace_back(f, r);
+  }
+  // Interleave value and SE columns when both are present.
+  std::vector<std::size_t> order(index.size());
+  const std::size_t nv = se ? index.size() / 2 : index.size();
+  for (std::size_t i = 0; i < nv; ++i) {
+    if (se) {
+      order[2 * i] = i;
+      order[2 * i + 1] = nv + i;
+    } else {
+      order[i] = i;
+    }
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw SceneError(path, "", "", "a writable path");
+    out << "y,near_plate";
+    for (std::size_t i : order) out << ',' << names[i];
+    out << "\nm,1";
+    for (std::size_t i : order) out << ',' << units[i];
+    out << '\n';
+    out.precision(12);
+    for (Eigen::Index g = 0; g < p.size(); ++g) {
+      out << p.grid.y(g) << ',' << (p.grid.near_plate(g) ? 1 : 0);
+      for (std::size_t i : order) {
+        const auto [f, r] = index[i];
+        out << ',' << keep[f](r, g);
+      }
+      out << '\n';
+    }
+    if (!out) throw SceneError(path, "", "", "a writable path (write failed)");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SceneError(path, "", "", "rename from " + tmp + " failed");
 }
 
 SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {

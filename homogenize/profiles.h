@@ -68,6 +68,12 @@ struct ProfileStatistics {
 };
 ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length);
 
+/// Writes a profile as CSV (atomically: temporary name, then rename): columns y, near_plate, then
+/// one column per field component (vectors _x/_y/_z, tensors _xx.._zz, force-first), a second
+/// line with the units. If `standard_error` is given (same grid), each column is followed by
+/// <name>_se.
+void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* standard_error = nullptr);
+
 /// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
 /// (y_b + 3w, y_t - 3w) within 2 standard errors (C2, steady), and the time-averaged moment balance
 /// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).

@@ -2,8 +2,11 @@
 // and the stage summary on synthetic runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "dem/scene_error.h"
 #include "homogenize/balance_checks.h"
@@ -120,6 +123,37 @@ TEST(Profiles, TimeAverageAndBlockErrorsPerPoint) {
   EXPECT_NEAR(st.mean.velocity(0, mid), m, 1e-13);
   EXPECT_NEAR(st.standard_error.velocity(0, mid), std::sqrt(ss / 3 / 4), 1e-13);
   EXPECT_NEAR(MeanProfile(profiles).velocity(0, mid), 2.0, 1e-13);
+}
+
+TEST(Profiles, CsvWriterColumnsAndValues) {
+  const dem::Snapshot s = ShearedLattice(20.0, 100.0);
+  const CgOptions o{KernelKind::kGaussian, 0.5e-3, 0.0};
+  const Profile p = ComputeProfile(s, o, GridFor(s, o));
+  const std::string path = ::testing::TempDir() + "/profile.csv";
+  WriteProfileCsv(path, p, &p);
+  std::ifstream in(path);
+  std::string header, units, row;
+  std::getline(in, header);
+  std::getline(in, units);
+  for (Eigen::Index g = 0; g <= p.size() / 2; ++g) std::getline(in, row);
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
+    return out;
+  };
+  const auto h = split(header), u = split(units), r = split(row);
+  ASSERT_EQ(h.size(), r.size());
+  ASSERT_EQ(h.size(), u.size());
+  const auto col = [&](const std::string& name) { return std::find(h.begin(), h.end(), name) - h.begin(); };
+  ASSERT_LT(col("sigma_xy"), static_cast<long>(h.size()));
+  EXPECT_EQ(h[col("sigma_xy") + 1], "sigma_xy_se");
+  EXPECT_EQ(u[col("sigma_xy")], "Pa");
+  const Eigen::Index g = p.size() / 2;
+  EXPECT_NEAR(std::stod(r[col("sigma_xy")]), p.sigma(Tij(0, 1), g), 1e-10 * std::abs(p.sigma(Tij(0, 1), g)));
+  EXPECT_NEAR(std::stod(r[col("y")]), p.grid.y(g), 1e-15);
+  EXPECT_NEAR(std::stod(r[col("velocity_x")]), 0.0, 1e-12);
+  std::remove(path.c_str());
 }
 
 TEST(Profiles, SteadyProfileChecksPassForBalancedShearAndFailForAGradient) {
