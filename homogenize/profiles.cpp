@@ -156,6 +156,28 @@ Profile MeanProfile(const std::vector<Profile>& profiles) {
   return sum;
 }
 
+std::vector<WindowedProfile> StrainWindows(const std::vector<Profile>& profiles, const std::vector<double>& strain,
+                                           double dgamma_w) {
+  std::vector<WindowedProfile> out;
+  if (profiles.empty() || strain.size() != profiles.size() || !(dgamma_w > 0.0)) return out;
+  const double g0 = strain.front();
+  std::size_t k = 0;
+  for (double lo = g0; k < profiles.size(); lo += dgamma_w) {
+    const double hi = lo + dgamma_w;
+    std::vector<Profile> in;
+    while (k < profiles.size() && strain[k] < hi) in.push_back(profiles[k++]);
+    if (in.empty()) continue;
+    WindowedProfile w;
+    w.strain_begin = lo;
+    w.strain_end = hi;
+    w.strain_centre = 0.5 * (lo + hi);
+    w.count = static_cast<int>(in.size());
+    w.mean = MeanProfile(in);
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
 ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length) {
   ProfileStatistics st;
   const int bl = std::max(block_length, 1);

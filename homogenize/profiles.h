@@ -59,6 +59,16 @@ double Interpolate(const Profile& p, const Eigen::ArrayXXd& field, int row, doub
 /// Mean of profiles on a common grid, field by field (NaN entries are skipped per point).
 Profile MeanProfile(const std::vector<Profile>& profiles);
 
+/// Transient profiles averaged over consecutive strain windows of width dgamma_w (default 0.25),
+/// labelled by their centre (section 1.8). strain[k] is the strain of profiles[k] (increasing).
+struct WindowedProfile {
+  double strain_begin = 0.0, strain_end = 0.0, strain_centre = 0.0;
+  int count = 0;  ///< profiles in the window
+  Profile mean;
+};
+std::vector<WindowedProfile> StrainWindows(const std::vector<Profile>& profiles, const std::vector<double>& strain,
+                                           double dgamma_w = 0.25);
+
 /// Time-averaged profile with a standard error per grid point from non-overlapping blocks of
 /// `block_length` consecutive profiles (one mean profile per block, section 1.8).
 struct ProfileStatistics {

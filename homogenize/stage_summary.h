@@ -108,6 +108,8 @@ struct StageSummary {
   std::vector<std::string> failures;  ///< checks that failed, loud in the summary
   /// The one-screen text.
   std::string Text() const;
+  /// No check failed (apps/ exits non-zero otherwise: the checks fail loudly).
+  bool ok() const { return failures.empty(); }
 };
 
 /// Runs the analysis of one stage; fills params with provenance (run, stage, strain window, seed).

@@ -123,6 +123,17 @@ TEST(Profiles, TimeAverageAndBlockErrorsPerPoint) {
   EXPECT_NEAR(st.mean.velocity(0, mid), m, 1e-13);
   EXPECT_NEAR(st.standard_error.velocity(0, mid), std::sqrt(ss / 3 / 4), 1e-13);
   EXPECT_NEAR(MeanProfile(profiles).velocity(0, mid), 2.0, 1e-13);
+  // Strain windows of 0.25 over profiles at strains 0, 0.1, ..., 0.7: windows [0, .25) [.25, .5) [.5, .75).
+  const std::vector<double> strain = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
+  const auto w = StrainWindows(profiles, strain, 0.25);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0].count, 3);
+  EXPECT_NEAR(w[0].strain_centre, 0.125, 1e-15);
+  EXPECT_NEAR(w[0].mean.velocity(0, mid), 2.0, 1e-13);       // (1 + 3 + 2)/3
+  EXPECT_EQ(w[1].count, 2);                                  // strains 0.3, 0.4
+  EXPECT_NEAR(w[1].mean.velocity(0, mid), 3.5, 1e-13);       // (2 + 5)/2
+  EXPECT_EQ(w[2].count, 3);                                  // strains 0.5, 0.6, 0.7
+  EXPECT_NEAR(w[2].mean.velocity(0, mid), 1.0, 1e-13);       // (1 + 0 + 2)/3
 }
 
 TEST(Profiles, CsvWriterColumnsAndValues) {
