@@ -210,7 +210,9 @@ void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* s
   std::vector<std::string> names, units;
   std::vector<Eigen::ArrayXXd> keep;  // copies keep the column data alive
   auto add = [&](const Profile& q, const std::string& suffix) {
-    q.ForEachField([&](std::string_view name, std::string_view unit, Eigen::Ref<const Eigen::ArrayXXd> a) {
+    q.ForEachField([&](std::string_view name, std::string_view unit, Eigen::Ref<const Eigen::ArrayXXd> ref) {
+      // Scalar fields are column vectors (n x 1): store every field as components x points.
+      const Eigen::ArrayXXd a = ref.cols() == q.size() ? Eigen::ArrayXXd(ref) : Eigen::ArrayXXd(ref.transpose());
       for (Eigen::Index r = 0; r < a.rows(); ++r) {
         std::string n(name);
         if (a.rows() == 3) n += std::string("_") + kAxis[r];

@@ -164,6 +164,12 @@ TEST(Profiles, CsvWriterColumnsAndValues) {
   EXPECT_NEAR(std::stod(r[col("sigma_xy")]), p.sigma(Tij(0, 1), g), 1e-10 * std::abs(p.sigma(Tij(0, 1), g)));
   EXPECT_NEAR(std::stod(r[col("y")]), p.grid.y(g), 1e-15);
   EXPECT_NEAR(std::stod(r[col("velocity_x")]), 0.0, 1e-12);
+  EXPECT_NEAR(std::stod(r[col("rho")]), p.rho(g), 1e-10 * p.rho(g));
+  EXPECT_NEAR(std::stod(r[col("shear_rate")]), p.shear_rate(g), 1e-9);
+  // One column per component, each followed by its SE column: 4 scalar fields (rho, nu, mass_below,
+  // shear_rate), 13 vector fields, 10 tensor fields = 4 + 39 + 90 = 133 values.
+  EXPECT_EQ(h.size(), 2u + 2u * 133u);
+  EXPECT_EQ(std::count(h.begin(), h.end(), "rho"), 1);
   std::remove(path.c_str());
 }
 
