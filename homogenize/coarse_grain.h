@@ -150,7 +150,9 @@ class CoarseGrain {
 
   /// The derived profile of one snapshot (sections 1.3-1.7).
   Profile Evaluate(const dem::Snapshot& s) const {
-    return DeriveProfile(Accumulate(s), grid_, kernel_.width(), Kernel::kHasGradient);
+    Profile p = DeriveProfile(Accumulate(s), grid_, kernel_.width(), Kernel::kHasGradient);
+    p.cutoff = kernel_.cutoff();
+    return p;
   }
 
   /// Window fields between two snapshots matched by particle id (sections 1.3, 1.6): micro-rotation

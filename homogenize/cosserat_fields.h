@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <functional>
 #include <string_view>
 
@@ -88,6 +89,11 @@ struct CosseratFields {
 struct Profile {
   ProfileGrid grid;
   double width = 0.0;               ///< kernel standard deviation w, m
+  double cutoff = 0.0;              ///< kernel cutoff c, m (3w Gaussian, 3.24w Lucy, 1.73w Heaviside)
+  /// Lower and upper edge of the bulk: max(3w, c) inside each plate, where no plate kernel reaches
+  /// (SCIENCE.md 1.7 writes 3w, the Gaussian cutoff).
+  double BulkLow() const { return grid.y_bottom + std::max(3.0 * width, cutoff); }
+  double BulkHigh() const { return grid.y_top - std::max(3.0 * width, cutoff); }
   bool has_gradient = true;         ///< false for the Heaviside kernel (gradients are NaN)
   Eigen::ArrayXd rho, nu;           ///< density kg/m^3, solid fraction
   Eigen::ArrayXd mass_below;        ///< int_{-inf}^y rho dy, kg/m^2

@@ -205,6 +205,52 @@ ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_l
   return st;
 }
 
+WidthStudy StudyWidths(const std::vector<dem::Snapshot>& snapshots, KernelKind kernel,
+                       const std::vector<double>& widths_over_d50, double tolerance) {
+  WidthStudy st;
+  if (snapshots.empty()) return st;
+  const double d50 = MedianDiameter(snapshots.front().particles);
+  for (double f : widths_over_d50) {
+    WidthStudyRow row;
+    CgOptions o{kernel, f * d50, 0.0};
+    row.width = o.width;
+    for (const auto& s : snapshots) {
+      const Profile p = ComputeProfile(s, o, GridFor(s, o));
+      const double lo = p.BulkLow(), hi = p.BulkHigh();
+      for (Eigen::Index g = 0; g < p.size(); ++g) {
+        if (p.grid.y(g) <= lo || p.grid.y(g) >= hi) continue;
+        row.tau -= p.sigma(Tij(0, 1), g);
+        row.sigma_n -= p.sigma(Tij(1, 1), g);
+        row.pressure -= (p.sigma(Tij(0, 0), g) + p.sigma(Tij(1, 1), g) + p.sigma(Tij(2, 2), g)) / 3.0;
+        row.solid_fraction += p.nu(g);
+        ++row.bulk_points;
+      }
+    }
+    if (row.bulk_points > 0) {
+      const double n = row.bulk_points;
+      row.tau /= n;
+      row.sigma_n /= n;
+      row.pressure /= n;
+      row.solid_fraction /= n;
+    }
+    st.rows.push_back(row);
+  }
+  // Reference: the width closest to the default 0.5 d50.
+  std::size_t ref = 0;
+  for (std::size_t i = 0; i < st.rows.size(); ++i) {
+    if (std::abs(st.rows[i].width - 0.5 * d50) < std::abs(st.rows[ref].width - 0.5 * d50)) ref = i;
+  }
+  const WidthStudyRow& r0 = st.rows[ref];
+  auto rel = [](double a, double b) { return std::abs(b) > 0.0 ? std::abs(a - b) / std::abs(b) : 0.0; };
+  for (const auto& r : st.rows) {
+    if (r.bulk_points == 0) continue;
+    st.max_deviation = std::max({st.max_deviation, rel(r.tau, r0.tau), rel(r.sigma_n, r0.sigma_n),
+                                 rel(r.pressure, r0.pressure), rel(r.solid_fraction, r0.solid_fraction)});
+  }
+  st.plateau = st.max_deviation <= tolerance;
+  return st;
+}
+
 void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* se) {
   static const char* kAxis[3] = {"x", "y", "z"};
   std::vector<std::string> names, units;
@@ -273,8 +319,7 @@ SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {
   SteadyProfileCheck c;
   const Profile& m = stats.mean;
   const Profile& se = stats.standard_error;
-  const double w = m.width;
-  const double lo = m.grid.y_bottom + 3.0 * w, hi = m.grid.y_top - 3.0 * w;
+  const double lo = m.BulkLow(), hi = m.BulkHigh();
   double sxy = 0.0, syy = 0.0;
   for (Eigen::Index g = 0; g < m.size(); ++g) {
     if (m.grid.y(g) <= lo || m.grid.y(g) >= hi) continue;  // strictly inside: no plate kernel reaches

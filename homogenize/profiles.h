@@ -78,6 +78,23 @@ struct ProfileStatistics {
 };
 ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length);
 
+/// Width study of section 1.2: bulk means (over (y_b + max(3w, c), y_t - max(3w, c)) of each width's own kernel)
+/// of tau = -sigma_xy, sigma_n = -sigma_yy, p and the solid fraction, for each width, averaged over
+/// the snapshots; `plateau` when every width's value lies within `tolerance` (relative) of the
+/// default width's (the one closest to 0.5 d50).
+struct WidthStudyRow {
+  double width = 0.0;  ///< m
+  double tau = 0.0, sigma_n = 0.0, pressure = 0.0, solid_fraction = 0.0;
+  int bulk_points = 0;
+};
+struct WidthStudy {
+  std::vector<WidthStudyRow> rows;
+  double max_deviation = 0.0;  ///< max relative deviation of tau, sigma_n, p, nu from the default width's
+  bool plateau = false;
+};
+WidthStudy StudyWidths(const std::vector<dem::Snapshot>& snapshots, KernelKind kernel,
+                       const std::vector<double>& widths_over_d50 = {0.25, 0.5, 1.0, 2.0}, double tolerance = 0.02);
+
 /// Writes a profile as CSV (atomically: temporary name, then rename): columns y, near_plate, then
 /// one column per field component (vectors _x/_y/_z, tensors _xx.._zz, force-first), a second
 /// line with the units. If `standard_error` is given (same grid), each column is followed by
@@ -85,7 +102,7 @@ ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_l
 void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* standard_error = nullptr);
 
 /// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
-/// (y_b + 3w, y_t - 3w) within 2 standard errors (C2, steady), and the time-averaged moment balance
+/// (y_b + max(3w, c), y_t - max(3w, c)) within 2 standard errors (C2, steady), and the time-averaged moment balance
 /// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).
 struct SteadyProfileCheck {
   double tau = 0.0;                  ///< -bulk mean of sigma_xy, Pa
@@ -95,7 +112,7 @@ struct SteadyProfileCheck {
   double shear_gradient = 0.0;       ///< max |d_y sigma_xy + t_x| (y_t - y_b) / tau over the bulk
   double moment_residual = 0.0;      ///< max |d_y mu_zy + sigma_yx - sigma_xy + c_z| / tau over the bulk
   double moment_residual_rms = 0.0;  ///< rms of the same over the bulk
-  int bulk_points = 0;               ///< grid points in [y_b + 3w, y_t - 3w]
+  int bulk_points = 0;               ///< grid points in (y_b + max(3w, c), y_t - max(3w, c))
   bool constant_stress = false;      ///< both deviations <= 2
   bool moment_balance = false;       ///< moment_residual_rms < 1e-2
   std::string Summary() const;

@@ -170,7 +170,7 @@ BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_inter
 }
 
 std::pair<double, double> K0FromProfile(const Profile& p) {
-  const double lo = p.grid.y_bottom + 3.0 * p.width, hi = p.grid.y_top - 3.0 * p.width;
+  const double lo = p.BulkLow(), hi = p.BulkHigh();
   double xx = 0.0, yy = 0.0, zz = 0.0;
   for (Eigen::Index g = 0; g < p.size(); ++g) {
     if (p.grid.y(g) < lo || p.grid.y(g) > hi) continue;

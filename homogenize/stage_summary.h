@@ -63,7 +63,7 @@ struct BandStress {
 };
 BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_internal, const std::array<double, 4>& h);
 
-/// K0 = sigma_xx/sigma_yy and sigma_zz/sigma_yy averaged over the bulk [y_b + 3w, y_t - 3w].
+/// K0 = sigma_xx/sigma_yy and sigma_zz/sigma_yy averaged over the bulk (y_b + max(3w, c), y_t - max(3w, c)).
 std::pair<double, double> K0FromProfile(const Profile& p);
 
 /// What one stage provides (the lead fills it from the run folder).

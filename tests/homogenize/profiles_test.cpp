@@ -136,6 +136,27 @@ TEST(Profiles, TimeAverageAndBlockErrorsPerPoint) {
   EXPECT_NEAR(w[2].mean.velocity(0, mid), 1.0, 1e-13);       // (1 + 0 + 2)/3
 }
 
+TEST(Profiles, BulkStressSitsOnAWidthPlateau) {
+  // A balanced sheared lattice (tall enough for a bulk at w = 2 d50): tau = S/d^2 and sigma_n = N/d^2
+  // at every width (the vertical segments tile the column); the solid fraction of the cubic lattice
+  // pi/6 and p = N/(3 d^2) (sigma_xx = sigma_zz = 0) carry only the layering of section 1.2, which is
+  // nil for w >= d/2 with Lucy. At w = d/4 the layering shows: no plateau at 0.5 %.
+  const double d = 1e-3;
+  const dem::Snapshot s = ShearedLattice(20.0, 100.0, d, 2, 20, 2);
+  const WidthStudy st = StudyWidths({s}, KernelKind::kLucy, {0.5, 1.0, 2.0});
+  ASSERT_EQ(st.rows.size(), 3u);
+  for (const auto& r : st.rows) {
+    ASSERT_GT(r.bulk_points, 0);
+    EXPECT_NEAR(r.tau, 20.0 / (d * d), 1e-9 * 20.0 / (d * d));
+    EXPECT_NEAR(r.sigma_n, 100.0 / (d * d), 1e-9 * 100.0 / (d * d));
+    EXPECT_NEAR(r.solid_fraction, M_PI / 6, 5e-3);
+    EXPECT_NEAR(r.pressure, 100.0 / (3 * d * d), 5e-3 * 100.0 / (3 * d * d));
+  }
+  EXPECT_TRUE(st.plateau) << st.max_deviation;
+  const WidthStudy fine = StudyWidths({s}, KernelKind::kLucy, {0.25, 0.5}, 0.005);
+  EXPECT_FALSE(fine.plateau) << fine.max_deviation;
+}
+
 TEST(Profiles, CsvWriterColumnsAndValues) {
   const dem::Snapshot s = ShearedLattice(20.0, 100.0);
   const CgOptions o{KernelKind::kGaussian, 0.5e-3, 0.0};
