@@ -75,7 +75,9 @@ class LucyKernel {
   /// w: standard deviation, m.
   explicit LucyKernel(double w) : w_(w), c_(kCutoffOverWidth * w) {}
 
+  /// Standard deviation w, m.
   double width() const { return w_; }
+  /// Cutoff c = sqrt(21/2) w, m.
   double cutoff() const { return c_; }
   /// phi(u) = 5/(4c) (1 - 6 rho^2 + 8 rho^3 - 3 rho^4), 1/m.
   double phi(double u) const {
@@ -115,14 +117,19 @@ class HeavisideKernel {
  public:
   static constexpr std::string_view kName = "heaviside";
   static constexpr bool kHasGradient = false;
+  /// Half-width over standard deviation, sqrt(3).
   static inline const double kCutoffOverWidth = std::sqrt(3.0);
 
   /// w: standard deviation, m.
   explicit HeavisideKernel(double w) : w_(w), c_(kCutoffOverWidth * w) {}
 
+  /// Standard deviation w, m.
   double width() const { return w_; }
+  /// Half-width c = sqrt(3) w, m.
   double cutoff() const { return c_; }
+  /// phi(u) = 1/(2c) on |u| < c, 1/m.
   double phi(double u) const { return std::abs(u) < c_ ? 0.5 / c_ : 0.0; }
+  /// Zero: the derivative is two delta functions, which no grid point sees.
   double dphi(double) const { return 0.0; }
   /// Phi(u) - 1/2 = clamp(u)/(2c).
   double Phi(double u) const { return std::clamp(u, -c_, c_) / (2.0 * c_); }
@@ -131,6 +138,7 @@ class HeavisideKernel {
     const double t = std::clamp(u, -c_, c_);
     return t * t / (4.0 * c_);
   }
+  /// Zero: no regular gradient (kHasGradient = false).
   double GradientMoment() const { return 0.0; }
 
  private:
