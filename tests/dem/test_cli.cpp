@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +22,8 @@ struct Result {
 };
 
 Result Gouge(const std::string& args) {
-  const fs::path tmp = fs::temp_directory_path() / "gouge_cli_test";
+  // ctest runs the tests of this file in parallel processes: one folder per process
+  const fs::path tmp = fs::temp_directory_path() / ("gouge_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   const std::string cmd = std::string(GOUGE_BINARY) + " " + args + " > " + (tmp / "out").string() + " 2> " +
                           (tmp / "err").string();
@@ -45,7 +47,7 @@ fs::path WriteScene(const std::string& name, const std::string& from, const std:
     EXPECT_NE(pos, std::string::npos) << from;
     text.replace(pos, from.size(), to);
   }
-  const fs::path p = fs::temp_directory_path() / name;
+  const fs::path p = fs::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p;
 }
