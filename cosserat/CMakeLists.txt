@@ -1,10 +1,14 @@
 # 1D Cosserat shear layer on PETSc (SCIENCE.md section 3). Sources are added as they land.
 file(GLOB GOUGE_COSSERAT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GOUGE_COSSERAT_SOURCES)
-  add_library(gouge_cosserat ${GOUGE_COSSERAT_SOURCES})
+  # dem/scene_error.cpp is compiled in here as well so that gouge_cosserat throws gouge::SceneError
+  # without depending on the DEM engine (ARCHITECTURE.md: cosserat/ knows only the parameter record).
+  add_library(gouge_cosserat ${GOUGE_COSSERAT_SOURCES} ${PROJECT_SOURCE_DIR}/dem/scene_error.cpp)
   target_include_directories(gouge_cosserat PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(gouge_cosserat SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(gouge_cosserat PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
-                        nlohmann_json::nlohmann_json PRIVATE gouge_flags)
+                        nlohmann_json::nlohmann_json
+                        PRIVATE toml11::toml11 ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES} gouge_flags)
 else()
   add_library(gouge_cosserat INTERFACE)
 endif()

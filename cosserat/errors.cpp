@@ -1,0 +1,45 @@
+#include "cosserat/errors.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace gouge::cosserat {
+
+namespace {
+std::string SolverMessage(int step, double strain, double dgamma, const std::string& reason) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "cosserat: load step %d stopped at strain %.6g (step size %.3g): ", step,
+                strain, dgamma);
+  return buf + reason;
+}
+}  // namespace
+
+SolverError::SolverError(int step, double strain, double dgamma, const std::string& reason)
+    : std::runtime_error(SolverMessage(step, strain, dgamma, reason)), step_(step), strain_(strain) {}
+
+void CheckPetsc(PetscErrorCode ierr, const char* what) {
+  if (ierr == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(ierr, &text, nullptr);
+  throw PetscFailure(std::string("cosserat: PETSc error while ") + what + ": " +
+                     (text ? text : "unknown error") + " (code " + std::to_string(ierr) + ")");
+}
+
+void ThrowInput(const std::string& source, const std::string& key, const std::string& value,
+                const std::string& allowed) {
+  throw gouge::SceneError(source, key, value, allowed);
+}
+
+std::string FormatValue(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  // Prefer the shortest form that reads back to the same double.
+  for (int p = 1; p <= 17; ++p) {
+    char s[64];
+    std::snprintf(s, sizeof s, "%.*g", p, v);
+    if (std::strtod(s, nullptr) == v) return s;
+  }
+  return buf;
+}
+
+}  // namespace gouge::cosserat

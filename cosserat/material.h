@@ -1,0 +1,104 @@
+// Cosserat elasto-plastic material point: elasticity (SCIENCE.md 3.3), Drucker-Prager plasticity with
+// Muehlhaus-Vardoulakis invariants (3.4), the scaled return map and its consistent tangent (3.5).
+// Pure functions on plain data, no PETSc, so that every piece is unit-testable in isolation.
+#pragma once
+
+#include <Eigen/Dense>
+
+namespace gouge::cosserat {
+
+using Tensor = Eigen::Matrix3d;
+/// 18x18 tangent d(sigma, mu)/d(gamma, kappa), components ordered sigma(row-major 9), mu(row-major 9).
+using Tangent18 = Eigen::Matrix<double, 18, 18>;
+
+/// Friction law mu_f(gamma^p_eq) of the yield surface (3.4).
+enum class FrictionLaw { kExponential, kLinear };
+/// Dilatancy law beta(gamma^p_eq) of the plastic potential (3.4).
+enum class DilatancyLaw { kExponential, kConstant };
+
+/// Material constants of one run; all SI.
+struct Material {
+  double K = 0;       ///< bulk modulus, Pa
+  double G = 0;       ///< shear modulus, Pa
+  double Gc = 0;      ///< Cosserat couple modulus, Pa (sigma^A = 2 Gc gamma^eA)
+  double M0 = 0;      ///< bending prefactor, N (= Pa m^2); default G R^2
+  double L1 = -4.0 / 3.0, L2 = 4.0, L3 = 4.0;  ///< bending tensor coefficients, -
+  double R = 0;       ///< internal length, m; 0 = classical continuum (no couple stress)
+  double h1 = 2.0 / 3.0, h2 = -1.0 / 6.0, h3 = 2.0 / 3.0, h4 = -1.0 / 6.0;  ///< invariant weights, -
+  FrictionLaw friction_law = FrictionLaw::kExponential;  ///< which mu_f law
+  double mu_peak = 0.6;   ///< exponential law: initial friction, -
+  double mu_ss = 0.6;     ///< exponential law: residual friction, -
+  double gamma_s = 1.0;   ///< exponential law: softening strain scale, -
+  double mu0 = 0.6;       ///< linear law: initial friction, -
+  double h_mu = 0;        ///< linear law: slope d mu_f / d gamma^p, -
+  double mu_floor = 0;    ///< linear law: lower bound of mu_f, -
+  DilatancyLaw dilatancy_law = DilatancyLaw::kExponential;  ///< which beta law
+  double beta_peak = 0;   ///< dilatancy at gamma^p = 0, -
+  double gamma_beta = 1;  ///< exponential dilatancy decay strain, -
+  double cohesion = 0;    ///< cohesion c, Pa (constant)
+
+  /// True for R = 0: no couple stress, no curvature term, omega dropped.
+  bool Classical() const { return R == 0.0; }
+  /// 1D bending modulus M = mu_zy / kappa_zy = M0 (L2 + L3) / 2, N.
+  double BendingModulus() const { return M0 * (L2 + L3) / 2.0; }
+  /// Plastic-strain weights g1..g4 derived from h by duality (3.4).
+  Eigen::Vector4d GWeights() const;
+};
+
+/// Committed (or trial) state of one integration point. Tensors are full 3x3 (3.1).
+struct PointState {
+  Tensor sigma = Tensor::Zero();    ///< stress, Pa, force-first, tension positive
+  Tensor mu = Tensor::Zero();       ///< couple stress, N/m
+  Tensor gamma_p = Tensor::Zero();  ///< plastic Cosserat strain, -
+  Tensor kappa_p = Tensor::Zero();  ///< plastic curvature, 1/m
+  double gp_eq = 0;                 ///< equivalent plastic strain gamma^p_eq, -
+};
+
+/// Outcome of one return map; carries what the consistent tangent needs.
+struct ReturnResult {
+  PointState state;        ///< updated state
+  bool plastic = false;    ///< the trial state violated the yield condition
+  bool apex = false;       ///< no root with tau > 0: returned to the apex (failure flag in shear)
+  int iterations = 0;      ///< scalar Newton/bisection iterations
+  double dlambda = 0;      ///< plastic multiplier increment, -
+  double x = 0;            ///< dlambda / tau, 1/Pa
+  double tau = 0;          ///< generalised shear invariant at the end of the step, Pa
+  double p = 0;            ///< pressure -tr(sigma)/3 at the end of the step, Pa
+  double yield = 0;        ///< F at the end of the step, Pa (0 to round-off if plastic)
+  Tensor groups[5];        ///< final group parts s^S, s^A, dev mu^S, sph mu, mu^A
+  double a[5] = {0, 0, 0, 0, 0};  ///< invariant weights a_k (1/m^2 for couple groups)
+  double b[5] = {0, 0, 0, 0, 0};  ///< b_k = a_k E_k
+  double mu_f = 0, dmu_f = 0;     ///< friction and its slope at the end of the step
+  double beta = 0, dbeta = 0;     ///< dilatancy and its slope at the end of the step
+};
+
+/// Friction mu_f(gamma^p_eq) and its derivative; `imperfection` reduces the initial friction by that
+/// relative amount (3.6).
+void Friction(const Material& m, double gp_eq, double imperfection, double* mu_f, double* dmu_f);
+/// Dilatancy beta(gamma^p_eq) and its derivative.
+void Dilatancy(const Material& m, double gp_eq, double* beta, double* dbeta);
+
+/// sigma = C : gamma (3.3), Pa.
+Tensor ElasticStress(const Material& m, const Tensor& gamma);
+/// mu = B : kappa (3.3), N/m.
+Tensor ElasticCouple(const Material& m, const Tensor& kappa);
+/// Generalised shear invariant tau(sigma, mu) of 3.4, Pa.
+double ShearInvariant(const Material& m, const Tensor& sigma, const Tensor& mu);
+/// Yield function F = tau - mu_f p - c, Pa.
+double YieldFunction(const Material& m, const Tensor& sigma, const Tensor& mu, double gp_eq,
+                     double imperfection);
+/// Elastic energy density sum_k |X_k|^2 / (2 E_k) of a stress state, J/m^3.
+double ElasticEnergy(const Material& m, const Tensor& sigma, const Tensor& mu);
+
+/// Backward-Euler return map (3.5) from committed state `n` for strain increments (dgamma, dkappa).
+ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dgamma,
+                       const Tensor& dkappa, double imperfection);
+/// Directional derivative of the map: (dsigma, dmu) for increments (dg, dk) of the strain increments.
+void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, const Tensor& dk,
+                  Tensor* dsigma, Tensor* dmu);
+/// The full 18x18 consistent tangent.
+Tangent18 FullTangent(const Material& m, const ReturnResult& r);
+/// The 4x4 block d(s_xy, s_yx, s_yy, mu_zy)/d(g_xy, g_yx, g_yy, k_zy) assembled in the 1D layer.
+Eigen::Matrix4d LayerTangent(const Material& m, const ReturnResult& r);
+
+}  // namespace gouge::cosserat
