@@ -36,7 +36,7 @@ struct LayerSetup {
   double imperfection_y0 = 0;                ///< centre of the imperfection, m
   double imperfection_width = 0;             ///< Gaussian standard deviation, m (0: none)
   double rtol = 1e-10;                       ///< relative residual tolerance
-  double atol = 0;                           ///< absolute residual tolerance (0: 1e-12 P H0)
+  double atol = 0;                           ///< absolute residual tolerance, Pa (0: 1e-11 P)
   int max_iterations = 30;                   ///< Newton iterations per solve
   std::string options_prefix = "cosserat_";  ///< PETSc options prefix
 };

@@ -11,3 +11,4 @@ endfunction()
 
 gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp
                     LABELS unit)
+gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp LABELS physics)

@@ -51,7 +51,13 @@ inline LayerSetup SofteningSetup(int cells, double R, double gamma_s = 0.02) {
   }
   s.imperfection = 1e-2;
   s.imperfection_y0 = 0.5 * s.height;
-  s.imperfection_width = R > 0 ? 2 * R : s.height / cells;
+  s.imperfection_width = 2 * R;
+  if (R == 0) {
+    // Classical limit: weaken the middle of one element (2R = 0 would give no imperfection).
+    const double h = s.height / cells;
+    s.imperfection_y0 = (cells / 2 + 0.5) * h;
+    s.imperfection_width = 0.5 * h;
+  }
   return s;
 }
 
