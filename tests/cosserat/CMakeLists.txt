@@ -9,6 +9,13 @@ function(gouge_cosserat_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp
+gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp
                     LABELS unit)
 gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp LABELS physics)
+
+# The same problem on 1 and 2 MPI ranks (relative agreement 1e-10).
+add_executable(test_cosserat_mpi test_mpi.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+target_link_libraries(test_cosserat_mpi PRIVATE gouge_cosserat GTest::gtest gouge_flags)
+add_test(NAME cosserat_mpi_two_ranks
+         COMMAND mpiexec --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_cosserat_mpi>)
+set_tests_properties(cosserat_mpi_two_ranks PROPERTIES LABELS "physics" TIMEOUT 120)

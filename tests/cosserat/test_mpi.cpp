@@ -1,0 +1,68 @@
+// The same softening problem on all ranks of PETSC_COMM_WORLD (run with 2) and on one rank alone
+// gives the same answer to 1e-10 relative (issue 3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+
+#include "helpers.h"
+
+namespace gouge::cosserat {
+namespace {
+
+struct Result {
+  std::vector<double> tau;
+  Profile profile;
+};
+
+Result Solve(MPI_Comm comm) {
+  LayerSetup s = testing::SofteningSetup(60, 1e-4);
+  s.material.beta_peak = 0.1;
+  s.rotation_bottom = RotationBc::kLocked;
+  s.rotation_top = RotationBc::kFollow;
+  Layer1D layer(comm, s);
+  StepControl c;
+  c.dgamma = c.dgamma_max = 2e-4;
+  const RunSummary run = RunLayer(layer, testing::To(0.01), c, {}, nullptr);
+  Result r;
+  for (const StepRecord& st : run.steps) r.tau.push_back(st.tau);
+  r.profile = layer.GatherProfile();
+  return r;
+}
+
+double RelDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    num = std::max(num, std::abs(a[i] - b[i]));
+    den = std::max(den, std::abs(a[i]));
+  }
+  return den > 0 ? num / den : num;
+}
+
+TEST(CosseratMpi, OneAndTwoRanksAgree) {
+  int size, rank;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  ASSERT_EQ(size, 2) << "run under mpiexec -np 2";
+  const Result par = Solve(PETSC_COMM_WORLD);
+  if (rank != 0) return;
+  const Result ser = Solve(PETSC_COMM_SELF);
+  ASSERT_EQ(par.tau.size(), ser.tau.size());
+  const double d_tau = RelDiff(ser.tau, par.tau);
+  const double d_ux = RelDiff(ser.profile.ux, par.profile.ux);
+  const double d_om = RelDiff(ser.profile.omega, par.profile.omega);
+  const double d_gp = RelDiff(ser.profile.gp_eq, par.profile.gp_eq);
+  const double d_sig = RelDiff(ser.profile.sigma, par.profile.sigma);
+  std::printf("  1 vs 2 ranks, max relative difference: tau %.2e  u_x %.2e  omega %.2e  gp_eq %.2e  sigma %.2e\n",
+              d_tau, d_ux, d_om, d_gp, d_sig);
+  EXPECT_LT(d_tau, 1e-10);
+  EXPECT_LT(d_ux, 1e-10);
+  EXPECT_LT(d_om, 1e-10);
+  EXPECT_LT(d_gp, 1e-10);
+  EXPECT_LT(d_sig, 1e-10);
+  EXPECT_GT(*std::max_element(par.profile.gp_eq.begin(), par.profile.gp_eq.end()), 0.0);
+}
+
+}  // namespace
+}  // namespace gouge::cosserat
