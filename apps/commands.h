@@ -9,5 +9,6 @@ namespace gouge::apps {
 void AddRunCommand(CLI::App& app);
 /// Adds `gouge check` (validate a scene, print derived numbers and a wall-time estimate).
 void AddCheckCommand(CLI::App& app);
+void AddCosseratCommand(CLI::App& app);  ///< Adds `gouge cosserat` (1D Cosserat layer, PETSc).
 
 }  // namespace gouge::apps

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   gouge::apps::AddRunCommand(app);
   gouge::apps::AddCheckCommand(app);
+  gouge::apps::AddCosseratCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

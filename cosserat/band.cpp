@@ -120,7 +120,8 @@ BandFit FitBand(const std::vector<double>& y_gp, const std::vector<double>& rate
   }
   out.s = s;
   out.rms = std::sqrt(c / (cells + 1)) / total;
-  out.valid = std::isfinite(out.thickness) && out.thickness > 0;
+  // A fitted width beyond the layer means diffuse (homogeneous) yielding, not a band.
+  out.valid = std::isfinite(out.thickness) && out.thickness > 0 && out.thickness < height;
 
   // Secondary: FWHM of the rate profile by linear interpolation at half maximum.
   const auto imax = std::max_element(rate.begin(), rate.end()) - rate.begin();

@@ -8,7 +8,7 @@ namespace gouge::cosserat {
 
 /// Result of the band fit.
 struct BandFit {
-  bool valid = false;          ///< a plastic band exists and the fit converged
+  bool valid = false;          ///< a plastic band exists (some yielding, fitted t_b < H0)
   bool wall_attached = false;  ///< centre within 2 s of a plate: one-sided fit, t_b = 1.177 s
   double thickness = 0;        ///< primary t_b: 2 sqrt(2 ln 2) s of the erf fit (or 1.177 s), m
   double centre = 0;           ///< y_c, m

@@ -9,7 +9,7 @@ function(gouge_cosserat_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp
+gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp test_band_fit.cpp test_input.cpp
                     LABELS unit)
 gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp LABELS physics)
 
@@ -19,3 +19,8 @@ target_link_libraries(test_cosserat_mpi PRIVATE gouge_cosserat GTest::gtest goug
 add_test(NAME cosserat_mpi_two_ranks
          COMMAND mpiexec --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_cosserat_mpi>)
 set_tests_properties(cosserat_mpi_two_ranks PROPERTIES LABELS "physics" TIMEOUT 120)
+
+# `gouge cosserat` end to end through a driver that holds only that sub-command (the DEM commands of
+# the real `gouge` binary live on other branches).
+add_executable(cosserat_cli_driver cli_driver.cpp ${PROJECT_SOURCE_DIR}/apps/cosserat_command.cpp)
+target_link_libraries(cosserat_cli_driver PRIVATE gouge_cosserat CLI11::CLI11 gouge_flags)
