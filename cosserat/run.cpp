@@ -71,7 +71,7 @@ RunSummary RunLayer(Layer1D& layer, const std::vector<Stage>& stages, const Step
           char why[256];
           std::snprintf(why, sizeof why,
                         "Newton did not converge (%s after %d iterations) even with the step cut to %.3g "
-                        "(minimum %.3g); with strong softening this is a snap-back of the layer response "
+                        "(minimum %.3g); with a softening material this is most likely a snap-back of the layer response "
                         "that displacement control cannot follow",
                         info.reason_name.c_str(), info.iterations, d, control.dgamma_min);
           throw SolverError(static_cast<int>(step + 1), gamma, d, why);

@@ -9,9 +9,11 @@ function(gouge_cosserat_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp test_band_fit.cpp test_input.cpp
-                    LABELS unit)
-gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp LABELS physics)
+gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp test_band_fit.cpp
+                    test_input.cpp LABELS unit)
+gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp
+                    LABELS physics)
+gouge_cosserat_test(test_cosserat_stability SOURCES test_stability.cpp LABELS stability)
 
 # The same problem on 1 and 2 MPI ranks (relative agreement 1e-10).
 add_executable(test_cosserat_mpi test_mpi.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
@@ -24,3 +26,7 @@ set_tests_properties(cosserat_mpi_two_ranks PROPERTIES LABELS "physics" TIMEOUT 
 # the real `gouge` binary live on other branches).
 add_executable(cosserat_cli_driver cli_driver.cpp ${PROJECT_SOURCE_DIR}/apps/cosserat_command.cpp)
 target_link_libraries(cosserat_cli_driver PRIVATE gouge_cosserat CLI11::CLI11 gouge_flags)
+add_test(NAME cosserat_cli_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_cli.sh $<TARGET_FILE:cosserat_cli_driver>
+                 ${PROJECT_SOURCE_DIR}/data/cosserat ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+set_tests_properties(cosserat_cli_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 120)
