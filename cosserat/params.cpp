@@ -1,5 +1,6 @@
 #include "cosserat/params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -319,6 +320,12 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   out.imperfection_y0 = s.imperfection_y0 * out.height;
   out.imperfection_width = s.imperfection_width > 0 ? s.imperfection_width
                                                     : (m.Classical() ? 0.5 * out.height / out.cells : 2.0 * m.R);
+  if (m.Classical() && s.imperfection_width <= 0) {
+    // 2R = 0: weaken the element that contains y0, at its centre, so that one element is the weakest.
+    const double h = out.height / out.cells;
+    const int e = std::min(out.cells - 1, static_cast<int>(out.imperfection_y0 / h));
+    out.imperfection_y0 = (e + 0.5) * h;
+  }
   out.rtol = s.rtol;
   out.atol = s.atol;
   out.max_iterations = s.max_iterations;

@@ -18,8 +18,11 @@ struct BandResult {
   bool wall;
 };
 
-BandResult Band(int cells, double R, double gamma_s, double strain) {
+BandResult Band(int cells, double R, double gamma_s, double strain, double height = 2.5e-3) {
   LayerSetup s = SofteningSetup(cells, R, gamma_s);
+  s.height = height;
+  s.imperfection_y0 = 0.5 * height;
+  if (R == 0) s.imperfection_y0 = (cells / 2 + 0.5) * height / cells;
   // omega = Omega at the plates: no rotation boundary layer, so that the band forms at the
   // imperfection and not at a plate (with omega = 0 the plates yield first in the generalised
   // invariant through the skew stress of the boundary layer).
@@ -49,6 +52,17 @@ TEST(CosseratBand, ThicknessConvergesWithTheMeshWhenRIsPositive) {
   for (int k = 1; k < 4; ++k) std::printf("  change N=%d->%d: %.2f %%\n", cells[k - 1], cells[k], 100 * (t[k] / t[k - 1] - 1));
   EXPECT_LT(std::abs(t[3] / t[2] - 1.0), 0.05);
   EXPECT_GT(t[3], 4 * 2.5e-3 / 400);  // resolved by many cells, not one
+}
+
+TEST(CosseratBand, ThicknessScalesWithR) {
+  // H0 = 5 mm fixed (H0 >> t_b), h = R/4: with R the only length left, t_b / R is the same for
+  // R = 0.05 and 0.1 mm when compared at the same band-local plastic strain (gamma - gamma_peak) H0 / t_b,
+  // i.e. at half the post-peak strain for half the R (the band widens as it softens).
+  const double peak = 3.0e-3;
+  const BandResult a = Band(400, 0.5e-4, 0.02, peak + 0.5 * (0.02 - peak), 5e-3);
+  const BandResult b = Band(200, 1.0e-4, 0.02, 0.02, 5e-3);
+  std::printf("  H0 = 5 mm: t_b/R = %.3f (R = 0.05 mm), %.3f (R = 0.1 mm)\n", a.thickness / 0.5e-4, b.thickness / 1e-4);
+  EXPECT_NEAR(b.thickness / a.thickness, 2.0, 0.1);
 }
 
 TEST(CosseratBand, ClassicalLimitCollapsesToOneCell) {
