@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "cosserat/material.h"
@@ -196,6 +197,7 @@ TEST_P(ReturnMapRandom, TangentMatchesCentralDifferences) {
   }
   EXPECT_GT(checked, 20);
   RecordProperty("worst_relative_error", std::to_string(worst));
+  std::printf("  variant %d: worst relative tangent error %.2e over %d states\n", variant, worst, checked);
 }
 
 // Brute-force backward Euler on the full system: unknowns sigma (9), mu (9), dgamma^p (9),
