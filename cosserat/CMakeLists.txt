@@ -8,7 +8,8 @@ if(GOUGE_COSSERAT_SOURCES)
   target_include_directories(gouge_cosserat SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(gouge_cosserat PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
                         nlohmann_json::nlohmann_json
-                        PRIVATE toml11::toml11 ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES} gouge_flags)
+                        PRIVATE toml11::toml11 ${HDF5_C_LIBRARIES} VTK::CommonCore VTK::CommonDataModel
+                                VTK::IOXML gouge_flags)
 else()
   add_library(gouge_cosserat INTERFACE)
 endif()
