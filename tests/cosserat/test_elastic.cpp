@@ -72,9 +72,11 @@ TEST(CosseratElastic, ClosedFormHasTheStatedLimits) {
 
 TEST(CosseratElastic, PatchTestGivesUniformState) {
   // omega = Omega at both plates: uniform shear, tau = G U / H, sigma^A = 0, mu = 0 (3.8 item 3).
-  for (RotationBc bc : {RotationBc::kFollow, RotationBc::kFree}) {
+  // kRatio with eta = 1 is the same row as kFollow.
+  for (RotationBc bc : {RotationBc::kFollow, RotationBc::kFree, RotationBc::kRatio}) {
     LayerSetup s = ElasticSetup(40);
     s.rotation_bottom = s.rotation_top = bc;
+    s.eta_bottom = s.eta_top = 1.0;
     Layer1D layer(PETSC_COMM_WORLD, s);
     const double U = 2e-4 * s.height;
     ASSERT_TRUE(layer.Solve(U).converged);

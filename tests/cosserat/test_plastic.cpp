@@ -38,6 +38,31 @@ TEST(CosseratPlastic, PerfectPlasticityReachesFrictionOnThePlateau) {
   EXPECT_GT(plateau, 50);
 }
 
+TEST(CosseratPlastic, VelocityStagesUnloadElastically) {
+  // Two stages: load to 0.01 on the plateau (yield at 0.005), then reverse to 0.0075. Unloading is elastic with slope G
+  // (3.8 item 4 setting), so tau = mu P - G (0.01 - gamma) on the way back.
+  LayerSetup s = ElasticSetup(20);
+  s.material.mu_peak = s.material.mu_ss = 0.5;
+  s.rotation_bottom = s.rotation_top = RotationBc::kFree;
+  Layer1D layer(PETSC_COMM_WORLD, s);
+  StepControl c;
+  c.dgamma = c.dgamma_max = 2.5e-4;
+  const RunSummary run = RunLayer(layer, {Stage{0.01, 1e-5}, Stage{0.0075, 2e-5}}, c, {}, nullptr);
+  int back = 0;
+  for (const StepRecord& r : run.steps) {
+    if (r.step * 2.5e-4 <= 0.01 + 1e-12) continue;
+    const double expected = 0.5 * s.normal_stress - s.material.G * (0.01 - r.strain);
+    EXPECT_NEAR(r.tau, expected, 1e-9 * 0.5 * s.normal_stress) << "strain " << r.strain;
+    EXPECT_EQ(r.plastic_points, 0);
+    ++back;
+  }
+  EXPECT_EQ(back, 10);
+  EXPECT_NEAR(run.steps.back().strain, 0.0075, 1e-12);
+  EXPECT_NEAR(run.steps.back().tau, 2.5e6, 1e-3);
+  // Pseudo-time: 0.01 H0 / 1e-5 + 0.0025 H0 / 2e-5.
+  EXPECT_NEAR(run.steps.back().time, 0.01 * s.height / 1e-5 + 0.0025 * s.height / 2e-5, 1e-9);
+}
+
 TEST(CosseratPlastic, LinearHardeningFollowsClosedForm) {
   LayerSetup s = ElasticSetup(20);
   Material& m = s.material;
