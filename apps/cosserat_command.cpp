@@ -189,7 +189,8 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
                 setup.height * 1e3, setup.normal_stress * 1e-6, setup.material.R * 1e3, setup.cells,
                 setup.material.R > 0 ? setup.material.R / (setup.height / setup.cells) : 0.0, size,
                 size > 1 ? "s" : "");
-    std::printf("  rotation at the plates: %s; mu %.3f -> %.3f; M = %.4g N\n", BcName(setup.rotation_bottom),
+    std::printf("  rotation at the plates: %s; mu %.3f -> %.3f; M = %.4g N\n",
+                setup.material.Classical() ? "none (classical limit, omega dropped)" : BcName(setup.rotation_bottom),
                 setup.material.mu_peak, setup.material.mu_ss, setup.material.BendingModulus());
   }
   double total = 0, g = 0;
@@ -227,9 +228,12 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
       std::printf("  strain %-7.4g no band (%s)\n", p.strain, p.band.thickness > 0 ? "diffuse yielding" : "elastic");
       continue;
     }
-    std::printf("  strain %-7.4g band t_b = %.4g mm = %.3g R = %.3g d50, centre %.4g mm%s\n", p.strain,
-                p.band.thickness * 1e3, setup.material.R > 0 ? p.band.thickness / setup.material.R : 0.0,
-                p.band.thickness / params.Get("d50"), p.band.centre * 1e3, p.band.wall_attached ? " (wall-attached)" : "");
+    char in_r[48] = "";
+    if (setup.material.R > 0) std::snprintf(in_r, sizeof in_r, " = %.3g R", p.band.thickness / setup.material.R);
+    std::printf("  strain %-7.4g band t_b = %.4g mm%s = %.3g d50 = %.3g cells, centre %.4g mm%s\n", p.strain,
+                p.band.thickness * 1e3, in_r, p.band.thickness / params.Get("d50"),
+                p.band.thickness / (setup.height / setup.cells), p.band.centre * 1e3,
+                p.band.wall_attached ? " (wall-attached)" : "");
   }
   std::printf("  files: %s/response.csv, band.csv, profile_*.csv, profile_gp_*.csv%s%s, resolved.json\n", o.out.c_str(),
               settings.write_hdf5 ? ", cosserat.h5" : "", settings.write_vtk ? ", profiles_*.vtr, profiles.pvd" : "");
