@@ -13,5 +13,6 @@ void AddCheckCommand(CLI::App& app);
 void AddKeysCommand(CLI::App& app);
 /// Adds `gouge bench throughput` (timed shear steps after compaction).
 void AddBenchCommand(CLI::App& app);
+void AddCosseratCommand(CLI::App& app);  ///< Adds `gouge cosserat` (1D Cosserat layer, PETSc).
 
 }  // namespace gouge::apps
