@@ -469,12 +469,12 @@ std::string DescribeScene(const Scene& scene) {
     o << buf;
   }
   if (b.rolling_dashpot_limit > 0) {
-    std::snprintf(buf, sizeof buf, "  rolling dashpot explicit-stability estimate %.4g s (dt is %.2f of it)\n",
+    std::snprintf(buf, sizeof buf, "  rolling dashpot explicit-stability limit (checkerboard spin mode, Z = 5) %.4g s (dt is %.2f of it)\n",
                   b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
     o << buf;
     if (scene.dt > b.rolling_dashpot_limit) {
       std::snprintf(buf, sizeof buf,
-                    "  WARNING: the time step exceeds the explicit rolling-dashpot estimate: expect grains to "
+                    "  WARNING: the time step exceeds the explicit rolling-dashpot limit: expect grains to "
                     "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s to avoid it\n",
                     b.rolling_dashpot_limit);
       o << buf;

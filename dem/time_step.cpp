@@ -1,6 +1,8 @@
 #include "dem/time_step.h"
 
 #include <algorithm>
+#include <Eigen/Dense>
+
 #include <cmath>
 
 #include "dem/contact/effective.h"
@@ -48,12 +50,45 @@ StepBounds ComputeStepBounds(const Scene& s) {
     const double i_rel = 0.5 * inertia;  // relative spin of two equal grains
     b.rolling_spring_period = 2.0 * M_PI * std::sqrt(i_rel / k_r);
     if (s.effects.rolling_damping) {
+      // The fastest rolling mode: neighbours spinning in opposite senses (a checkerboard), so each of
+      // a grain's Z contacts sees twice its spin: I theta'' = -2 Z k_r theta - 2 Z C_r theta'.
       const double i_star = 0.5 * (inertia + mass * r * r);
       const double c_r = 2.0 * s.material.rolling_damping * std::sqrt(i_star * k_r);
-      b.rolling_dashpot_limit = 2.0 * i_rel / (z * c_r);
+      b.rolling_dashpot_limit = DampedModeStepLimit(2.0 * z * k_r / inertia, 2.0 * z * c_r / inertia);
     }
   }
   return b;
+}
+
+namespace {
+// spectral radius of the one-step map of gouge's update for theta'' = -w2 theta - g theta'
+double StepGrowth(double w2, double g, double dt) {
+  // state (theta, omega, a); omega_h = omega + dt/2 a; theta' = theta + dt omega_h;
+  // a' = -w2 theta' - g omega_h; omega' = omega_h + dt/2 a'
+  Eigen::Matrix3d m;
+  const double h = 0.5 * dt;
+  // rows: theta', omega', a' as linear functions of (theta, omega, a)
+  const Eigen::RowVector3d omega_h(0.0, 1.0, h);
+  const Eigen::RowVector3d theta_new = Eigen::RowVector3d(1.0, 0.0, 0.0) + dt * omega_h;
+  const Eigen::RowVector3d a_new = -w2 * theta_new - g * omega_h;
+  m.row(0) = theta_new;
+  m.row(1) = omega_h + h * a_new;
+  m.row(2) = a_new;
+  return m.eigenvalues().cwiseAbs().maxCoeff();
+}
+}  // namespace
+
+double DampedModeStepLimit(double omega0_sq, double gamma) {
+  // in units of 1/omega0, so that the map's entries are of order one; the radius grows through 1
+  // once and for all at the limit: bisect on a bracket
+  const double w0 = std::sqrt(omega0_sq), g = gamma / w0;
+  double lo = 0.0, hi = 1.0;
+  while (StepGrowth(1.0, g, hi) <= 1.0 + 1e-9) hi *= 2.0;
+  for (int k = 0; k < 200 && hi - lo > 1e-13 * hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (StepGrowth(1.0, g, mid) <= 1.0 + 1e-9 ? lo : hi) = mid;
+  }
+  return lo / w0;
 }
 
 }  // namespace gouge::dem

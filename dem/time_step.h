@@ -20,11 +20,18 @@ struct StepBounds {
   double hertz_period = 0.0;         ///< 2 pi / omega_n of a small-grain pair at 3x the mean force, s
   double hertz_duration = 0.0;       ///< Hertz collision time of two small grains at the largest shear speed, s
   double rolling_spring_period = 0.0;  ///< 2 pi sqrt(I_rel / k_r) for a small-grain pair, s (0 if no rolling)
-  double rolling_dashpot_limit = 0.0;  ///< explicit dashpot estimate 2 I_rel / (Z C_r), s (0 if no dashpot)
+  double rolling_dashpot_limit = 0.0;  ///< explicit-dashpot limit of the checkerboard spin mode, s (0 if none)
   double kappa = 0.0;                ///< contact-stiffness number (Y / (P (1 - nu^2)))^(2/3)
 };
 
 /// The bounds above for the scene's grains, material and largest normal stress.
 StepBounds ComputeStepBounds(const Scene& scene);
+
+/// Largest stable step of gouge's velocity-Verlet update for one linear damped mode
+///   theta'' = -omega0_sq theta - gamma theta',
+/// with the damping evaluated on the half-step velocity the force kernel sees (as the rolling
+/// dashpot is): the spectral radius of the one-step map on (theta, omega, acceleration) stays <= 1
+/// below it. Found by bisection; exact for the linear mode, s.
+double DampedModeStepLimit(double omega0_sq, double gamma);
 
 }  // namespace gouge::dem
