@@ -24,9 +24,7 @@ set_tests_properties(cosserat_mpi_two_ranks PROPERTIES LABELS "physics" TIMEOUT 
 
 # `gouge cosserat` end to end through a driver that holds only that sub-command (the DEM commands of
 # the real `gouge` binary live on other branches).
-add_executable(cosserat_cli_driver cli_driver.cpp ${PROJECT_SOURCE_DIR}/apps/cosserat_command.cpp)
-target_link_libraries(cosserat_cli_driver PRIVATE gouge_cosserat CLI11::CLI11 gouge_flags)
 add_test(NAME cosserat_cli_end_to_end
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_cli.sh $<TARGET_FILE:cosserat_cli_driver>
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_cli.sh $<TARGET_FILE:gouge>
                  ${PROJECT_SOURCE_DIR}/data/cosserat ${CMAKE_CURRENT_BINARY_DIR}/e2e)
 set_tests_properties(cosserat_cli_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 120)
