@@ -2,4 +2,5 @@
 file(GLOB GOUGE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(gouge ${GOUGE_APP_SOURCES})
 target_link_libraries(gouge PRIVATE gouge_dem gouge_homogenize gouge_cosserat CLI11::CLI11 gouge_flags)
-target_compile_definitions(gouge PRIVATE GOUGE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(gouge PRIVATE GOUGE_VERSION="${PROJECT_VERSION}"
+                                         GOUGE_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -13,6 +13,8 @@ void AddCheckCommand(CLI::App& app);
 void AddKeysCommand(CLI::App& app);
 /// Adds `gouge bench throughput` (timed shear steps after compaction).
 void AddBenchCommand(CLI::App& app);
+/// Adds `gouge compare` (DEM and Cosserat layer side by side).
+void AddCompareCommand(CLI::App& app);
 void AddCosseratCommand(CLI::App& app);  ///< Adds `gouge cosserat` (1D Cosserat layer, PETSc).
 
 }  // namespace gouge::apps

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddCheckCommand(app);
   gouge::apps::AddKeysCommand(app);
   gouge::apps::AddBenchCommand(app);
+  gouge::apps::AddCompareCommand(app);
   gouge::apps::AddCosseratCommand(app);
   try {
     app.parse(argc, argv);

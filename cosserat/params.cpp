@@ -45,7 +45,8 @@ const std::set<std::string>& Informational() {
   static const std::set<std::string> keys = {
       "r_mean", "inertial_number", "gamma_peak", "mu_dp", "G_voigt", "Gc_voigt", "M_std", "zeta_r",
       "mu_rho", "chi_r", "chi_r_plastic", "chi_v", "g1", "g2", "g3", "g4", "t_b", "y_c", "couple_ratio",
-      "t_b_over_d50"};
+      "t_b_over_d50", "K0_x", "K0_z", "eta_omega_bottom", "eta_omega_top", "inertial_number_band",
+      "mu_roll_dem"};
   return keys;
 }
 
@@ -69,7 +70,10 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
     ThrowInput(path, "", "", std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) ThrowInput(path, "", "", "the top level must be an object of parameter entries");
-  for (auto it = j.begin(); it != j.end(); ++it) {
+  // The params.json that `gouge homogenize` writes keeps the entries under "parameters" (beside
+  // "schema" and "source") with "standard_error"; a hand-written file may give them at the top level.
+  const nlohmann::json& root = j.contains("parameters") && j["parameters"].is_object() ? j["parameters"] : j;
+  for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string& key = it.key();
     auto spec = Schema().find(key);
     if (spec == Schema().end()) {
@@ -78,12 +82,15 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
       continue;
     }
     const nlohmann::json& e = it.value();
+    if (e.is_object() && e.contains("value") && e["value"].is_null()) continue;  // not measured: as absent
     ParamEntry entry;
     const nlohmann::json* v = &e;
     if (e.is_object()) {
       if (!e.contains("value")) ThrowInput(path, key + ".value", "(missing)", RangeText(spec->second));
       v = &e["value"];
       if (e.contains("stderr") && e["stderr"].is_number()) entry.stderr_ = e["stderr"].get<double>();
+      if (e.contains("standard_error") && e["standard_error"].is_number())
+        entry.stderr_ = e["standard_error"].get<double>();
       if (e.contains("unit")) {
         if (!e["unit"].is_string()) ThrowInput(path, key + ".unit", e["unit"].dump(), "a string");
         entry.unit = e["unit"].get<std::string>();
@@ -100,6 +107,18 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
       ThrowInput(path, key, FormatValue(entry.value), RangeText(k));
     out.entries[key] = entry;
   }
+  // homogenize measures K0 and eta_omega per direction / per plate: the layer takes their means
+  auto mean_of = [&](const char* a, const char* b) {
+    ParamEntry e;
+    e.value = 0.5 * (root.at(a).at("value").get<double>() + root.at(b).at("value").get<double>());
+    return e;  // dimensionless
+  };
+  auto has_number = [&](const char* k) {
+    return root.contains(k) && root.at(k).is_object() && root.at(k).contains("value") && root.at(k).at("value").is_number();
+  };
+  if (!out.Has("K0") && has_number("K0_x") && has_number("K0_z")) out.entries["K0"] = mean_of("K0_x", "K0_z");
+  if (!out.Has("eta_omega") && has_number("eta_omega_bottom") && has_number("eta_omega_top"))
+    out.entries["eta_omega"] = mean_of("eta_omega_bottom", "eta_omega_top");
   for (const auto& [key, spec] : Schema())
     if (spec.required && !out.Has(key)) ThrowInput(path, key, "(missing)", "required: " + RangeText(spec));
   if (out.Get("mu_ss") > out.Get("mu_peak"))
