@@ -22,7 +22,7 @@ pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel IOXML IOImage RenderingCore RenderingOpenGL2
-  InteractionStyle FiltersSources FiltersGeneral)
+  InteractionStyle FiltersSources FiltersGeneral RenderingAnnotation RenderingFreeType)
 find_package(GTest REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -13,5 +13,11 @@ void AddCheckCommand(CLI::App& app);
 void AddKeysCommand(CLI::App& app);
 /// Adds `gouge bench throughput` (timed shear steps after compaction).
 void AddBenchCommand(CLI::App& app);
+/// Adds `gouge render` (a PNG of a run's grains coloured by a field, through VTK offscreen).
+void AddRenderCommand(CLI::App& app);
+
+/// The exit code main() returns after a command that completed without exception (default 0).
+void SetExitCode(int code);
+int ExitCode();
 
 }  // namespace gouge::apps

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddCheckCommand(app);
   gouge::apps::AddKeysCommand(app);
   gouge::apps::AddBenchCommand(app);
+  gouge::apps::AddRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -27,5 +28,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gouge: error: %s\n", e.what());
     return 1;
   }
-  return 0;
+  return gouge::apps::ExitCode();
 }
+
+namespace gouge::apps {
+namespace {
+int g_exit_code = 0;
+}  // namespace
+void SetExitCode(int code) { g_exit_code = code; }
+int ExitCode() { return g_exit_code; }
+}  // namespace gouge::apps

@@ -3,6 +3,8 @@ file(GLOB GOUGE_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_library(gouge_dem ${GOUGE_DEM_SOURCES})
 target_include_directories(gouge_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(gouge_dem SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+# VTK's imported targets carry their include folders as SYSTEM, so its warnings do not meet -Werror.
 target_link_libraries(gouge_dem PUBLIC Eigen3::Eigen toml11::toml11 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                       PRIVATE gouge_flags)
 target_compile_definitions(gouge_dem PRIVATE GOUGE_VERSION_STRING="${PROJECT_VERSION}")

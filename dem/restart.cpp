@@ -14,7 +14,7 @@ namespace gouge::dem {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'O', 'U', 'G', 'E', 'R', 'S', 'T'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 class Writer {
  public:
@@ -87,6 +87,42 @@ void Plate(Reader& r, PlateState& p) {
   r.V3(p.force);
 }
 
+template <class IO, class P>
+void Progress(IO& io, P& p) {
+  io.Pod(p.stage);
+  io.Pod(p.stage_started);
+  io.Pod(p.stage_start_step);
+  io.Pod(p.strain);
+  io.Pod(p.stage_strain);
+  io.Pod(p.next_output);
+  io.Pod(p.next_snapshot);
+  io.Pod(p.next_vtk);
+  io.Pod(p.top_sum);
+  io.Pod(p.bottom_sum);
+  io.Pod(p.sum_steps);
+  io.Pod(p.settle_count);
+  io.Pod(p.settle_errors);
+  io.Pod(p.settle_heights);
+  io.Pod(p.final_rms_velocity);
+  io.Pod(p.wall_seconds);
+  io.Pod(p.stage_wall_seconds);
+  io.Pod(p.scene_hash);
+  io.Vec(p.finished);
+}
+
+// The fixed part of the file: magic, version, the step (so that the newest restart can be chosen
+// without reading the state) and the run progress.
+void Header(Reader& r, const std::string& path, std::int64_t& step, RunProgress& progress, std::ifstream& in) {
+  char magic[8];
+  in.read(magic, sizeof(magic));
+  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) r.Fail("wrong magic");
+  std::uint32_t version = 0;
+  r.Pod(version);
+  if (version != kVersion) r.Fail("version " + std::to_string(version) + ", this gouge reads " + std::to_string(kVersion));
+  r.Pod(step);
+  Progress(r, progress);
+}
+
 }  // namespace
 
 std::uint64_t HashText(const std::string& text) {
@@ -106,7 +142,8 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     Writer w(out);
     out.write(kMagic, sizeof(kMagic));
     w.Pod(kVersion);
-    w.Pod(progress);
+    w.Pod(s.step);
+    Progress(w, progress);
     const Particles& p = s.particles;
     for (const auto* m : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.theta}) w.Mat(*m);
     w.Vec(p.image_x);
@@ -149,13 +186,8 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, "restart", "", "cannot be read");
   Reader r(in, path);
-  char magic[8];
-  in.read(magic, sizeof(magic));
-  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) r.Fail("wrong magic");
-  std::uint32_t version = 0;
-  r.Pod(version);
-  if (version != kVersion) r.Fail("version " + std::to_string(version) + ", this gouge reads " + std::to_string(kVersion));
-  r.Pod(progress);
+  std::int64_t header_step = 0;
+  Header(r, path, header_step, progress, in);
   if (progress.scene_hash != expected_scene_hash) {
     throw SceneError(path, "restart", "", "written for another scene (the resolved scene differs); "
                                           "resume only with the scene.toml of the same run folder");
@@ -198,6 +230,16 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Pod(s.dissipation);
   r.Pod(s.plate_work);
   r.Pod(s.servo_integral);
+  if (s.step != header_step) r.Fail("step in the header and in the state differ");
+  char end = 0;
+  if (in.read(&end, 1)) r.Fail("trailing bytes");
+}
+
+void ReadRestartHeader(const std::string& path, std::int64_t& step, RunProgress& progress) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path, "restart", "", "cannot be read");
+  Reader r(in, path);
+  Header(r, path, step, progress, in);
 }
 
 }  // namespace gouge::dem

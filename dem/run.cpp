@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <csignal>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,14 +12,17 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "dem/insertion.h"
 #include "dem/restart.h"
+#include "dem/resume.h"
 #include "dem/scene_error.h"
 #include "dem/servo.h"
 #include "dem/time_step.h"
 #include "dem/timeseries.h"
 #include "dem/writers/run_h5.h"
+#include "dem/writers/vtk_writer.h"
 
 namespace gouge::dem {
 
@@ -71,6 +76,7 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
       for (const char* f : {"timeseries.csv", "scene.toml", "summary.txt", "run.h5"}) fs::remove(dir / f, ec);
       fs::remove_all(dir / "restart", ec);
       fs::remove_all(dir / "snapshots", ec);
+      fs::remove_all(dir / "vtk", ec);
     }
   }
   fs::create_directories(dir / "restart", ec);
@@ -84,14 +90,23 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
   (void)scene;
 }
 
+// Column index of a time-series column by name (the summary reads rows as value arrays, which is
+// also how they come back from timeseries.csv on resume).
+constexpr std::size_t Column(std::string_view name) {
+  for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
+    if (name == kTimeseriesColumns[k]) return k;
+  }
+  return kTimeseriesColumns.size();
+}
+
 struct StageStats {
   std::vector<double> mu, sigma, height, omega, coord;
-  void Add(const TimeseriesRow& r) {
-    mu.push_back(r.mu);
-    sigma.push_back(r.normal_stress);
-    height.push_back(r.height);
-    omega.push_back(r.omega_rms);
-    coord.push_back(r.coordination);
+  void Add(const std::array<double, kTimeseriesColumnCount>& r) {
+    mu.push_back(r[Column("mu")]);
+    sigma.push_back(r[Column("normal_stress")]);
+    height.push_back(r[Column("height")]);
+    omega.push_back(r[Column("omega_rms")]);
+    coord.push_back(r[Column("coordination")]);
   }
   static void MeanStd(const std::vector<double>& v, double& mean, double& sd) {
     const std::size_t start = v.size() / 2;
@@ -114,162 +129,330 @@ struct StageStats {
   }
 };
 
+// SIGINT / SIGTERM while a run is going: the handler only records the signal; the step loop sees it,
+// flushes the outputs, writes restart/latest.restart and returns (RunSummary::stop_signal).
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void OnStopSignal(int sig) { g_stop_signal = sig; }
+
+class SignalGuard {
+ public:
+  explicit SignalGuard(bool on) : on_(on) {
+    if (!on_) return;
+    g_stop_signal = 0;
+    struct sigaction action {};
+    action.sa_handler = OnStopSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~SignalGuard() {
+    if (!on_) return;
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  bool on_;
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 class StageRunner {
  public:
   StageRunner(const Scene& scene, const RunOptions& options)
-      : scene_(scene), options_(options), scene_text_(ResolvedSceneToml(scene)) {}
+      : scene_(scene), options_(options), dir_(options.out_dir) {}
 
   RunSummary Run() {
-    PrepareRunFolder(scene_, options_);
-    const fs::path dir(options_.out_dir);
-    WriteTextAtomically(dir / "scene.toml", scene_text_);
-    InsertedLayer layer = InsertGrains(scene_);
-    Engine engine(scene_, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
-    TimeseriesWriter ts((dir / "timeseries.csv").string(), false);
-    if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir.string(), scene_text_, options_.command_line, false);
-    RunProgress progress;
-    progress.scene_hash = HashText(scene_text_);
-
+    std::unique_ptr<Engine> engine = options_.resume ? Resume() : Start();
+    SignalGuard signals(options_.handle_signals);
     RunSummary summary;
     summary.grains = scene_.count;
-    summary.kernel = engine.kernel().Name();
-    const auto t0 = Clock::now();
-    for (std::size_t k = 0; k < scene_.stages.size(); ++k) {
-      progress.stage = static_cast<int>(k);
-      progress.stage_start_step = engine.state().step;
-      progress.stage_strain = 0.0;
-      progress.next_output = 0.0;
-      summary.stages.push_back(RunStage(engine, ts, progress, static_cast<int>(k)));
-      WriteRestart((dir / "restart" / ("stage_" + std::to_string(k) + ".restart")).string(), engine.state(),
-                   progress);
-      if (options_.max_steps > 0 && engine.state().step >= options_.max_steps) break;
+    summary.kernel = engine->kernel().Name();
+    summary.resumed_from_step = resumed_from_step_;
+    t0_ = Clock::now();
+    const std::int64_t first_step = engine->state().step;
+    for (std::size_t k = static_cast<std::size_t>(progress_.stage); k < scene_.stages.size() && !stopped_; ++k) {
+      if (!progress_.stage_started) BeginStage(*engine, static_cast<int>(k));
+      RunStage(*engine, static_cast<int>(k));
+      if (stopped_) break;
+      EndStage(*engine, static_cast<int>(k));
+      if (options_.max_steps > 0 && engine->state().step >= options_.max_steps) break;
       if (options_.last_stage >= 0 && static_cast<int>(k) >= options_.last_stage) break;
     }
-    summary.wall_seconds = Seconds(t0, Clock::now());
-    summary.steps = engine.state().step;
-    summary.neighbor_builds = engine.state().list.builds();
-    summary.particle_steps_per_second =
-        summary.wall_seconds > 0 ? static_cast<double>(summary.steps) * scene_.count / summary.wall_seconds : 0.0;
-    WriteTextAtomically(dir / "summary.txt", FormatSummary(scene_, summary));
+    if (stopped_) {
+      summary.stopped = true;
+      summary.stop_signal = stop_signal_;
+      summary.stop_restart = (dir_ / "restart" / "latest.restart").string();
+      SaveRestart(*engine, summary.stop_restart);
+    }
+    summary.wall_seconds = WallSeconds();
+    summary.steps = engine->state().step;
+    summary.neighbor_builds = engine->state().list.builds();
+    const double run_steps = static_cast<double>(engine->state().step - first_step);
+    const double this_wall = Seconds(t0_, Clock::now());
+    summary.particle_steps_per_second = this_wall > 0 ? run_steps * scene_.count / this_wall : 0.0;
+    for (std::size_t k = 0; k < progress_.finished.size(); ++k) summary.stages.push_back(Summarise(static_cast<int>(k)));
+    if (stopped_) summary.stages.push_back(Summarise(progress_.stage));
+    if (h5_) h5_->Flush();
+    WriteTextAtomically(dir_ / "summary.txt", FormatSummary(scene_, summary));
     return summary;
   }
 
  private:
-  StageSummary RunStage(Engine& engine, TimeseriesWriter& ts, RunProgress& progress, int k) {
+  std::unique_ptr<Engine> Start() {
+    PrepareRunFolder(scene_, options_);
+    scene_text_ = ResolvedSceneToml(scene_);
+    WriteTextAtomically(dir_ / "scene.toml", scene_text_);
+    InsertedLayer layer = InsertGrains(scene_);
+    auto engine = std::make_unique<Engine>(scene_, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
+    ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), false);
+    if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, false);
+    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii);
+    progress_.scene_hash = HashText(scene_text_);
+    rows_.resize(scene_.stages.size());
+    return engine;
+  }
+
+  // The run folder is cut back to the restart's step: time-series rows (CSV and run.h5), snapshots
+  // and VTK files of later steps are removed, then the run goes on from the restart exactly.
+  std::unique_ptr<Engine> Resume() {
+    std::ifstream in(dir_ / "scene.toml", std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    scene_text_ = text.str();
+    const std::string restart = ChooseRestart(dir_.string());
+    EngineState state;
+    ReadRestart(restart, HashText(scene_text_), state, progress_);
+    if (progress_.stage >= static_cast<int>(scene_.stages.size())) {
+      throw SceneError(restart, "--resume", dir_.string(),
+                       "the run is complete (its last stage ended at step " + std::to_string(state.step) +
+                           "): nothing to resume");
+    }
+    resumed_from_step_ = state.step;
+    progress_wall_before_ = progress_.wall_seconds;
+    stage_wall_before_ = progress_.stage_wall_seconds;
+    const auto rows = TruncateTimeseriesCsv((dir_ / "timeseries.csv").string(), state.step);
+    rows_.resize(scene_.stages.size());
+    for (const auto& r : rows) {
+      const auto stage = static_cast<std::size_t>(r[2]);
+      if (stage < rows_.size()) rows_[stage].Add(r);
+    }
+    ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), true);
+    if (scene_.output_hdf5) {
+      h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, true);
+      h5_->TruncateAfterStep(state.step);
+      if (h5_->rows() != rows.size()) {
+        throw std::runtime_error("run.h5 holds " + std::to_string(h5_->rows()) + " time-series rows up to step " +
+                                 std::to_string(state.step) + " but timeseries.csv " + std::to_string(rows.size()) +
+                                 ": the run folder was changed by hand; cannot resume it consistently");
+      }
+    }
+    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, true, state.time);
+    std::fprintf(stderr, "resuming %s from %s (step %lld, stage %d)\n", dir_.c_str(), restart.c_str(),
+                 static_cast<long long>(state.step), progress_.stage);
+    return std::make_unique<Engine>(scene_, std::move(state));
+  }
+
+  void BeginStage(Engine& engine, int k) {
     const StageSpec& st = scene_.stages[k];
     EngineState& s = engine.state();
+    const bool shear = st.type == StageSpec::Type::kShear;
+    RunProgress& p = progress_;
+    p.stage = k;
+    p.stage_started = true;
+    p.stage_start_step = s.step;
+    p.stage_strain = 0.0;
+    p.next_output = shear ? scene_.timeseries_strain : static_cast<double>(scene_.compress_output_steps);
+    p.next_snapshot = scene_.snapshot_strain;
+    p.next_vtk = scene_.vtk_strain;
+    for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
+    p.sum_steps = 0;
+    p.settle_count = 0;
+    p.final_rms_velocity = 0.0;
+    stage_wall_before_ = 0.0;
+    if (!shear) s.servo_integral = 0.0;  // a new compression target: forget the learnt dilation rate
+    s.bottom.velocity = Eigen::Vector3d(shear ? st.velocity : 0.0, 0.0, 0.0);
+  }
+
+  void EndStage(Engine& engine, int k) {
+    const StageSpec& st = scene_.stages[k];
+    const EngineState& s = engine.state();
+    FinishedStage f;
+    f.steps = s.step - progress_.stage_start_step;
+    f.strain_reached = progress_.stage_strain;
+    f.wall_seconds = StageWallSeconds();
+    f.final_rms_velocity = progress_.final_rms_velocity;
+    f.completed = st.type == StageSpec::Type::kShear ? progress_.stage_strain >= st.strain - 1e-9 : stage_settled_;
+    progress_.finished.push_back(f);
+    progress_.stage = k + 1;
+    progress_.stage_started = false;
+    SaveRestart(engine, (dir_ / "restart" / ("stage_" + std::to_string(k) + ".restart")).string());
+  }
+
+  // run.h5 first, so that run.h5 always holds every row up to the newest restart file
+  void SaveRestart(const Engine& engine, const std::string& path) {
+    if (h5_) h5_->Flush();
+    progress_.wall_seconds = WallSeconds();
+    progress_.stage_wall_seconds = progress_.stage_started ? StageWallSeconds() : 0.0;
+    WriteRestart(path, engine.state(), progress_);
+  }
+
+  double WallSeconds() const { return progress_wall_before_ + Seconds(t0_, Clock::now()); }
+  double StageWallSeconds() const { return stage_wall_before_ + Seconds(stage_t0_, Clock::now()); }
+
+  void RunStage(Engine& engine, int k) {
+    const StageSpec& st = scene_.stages[k];
+    EngineState& s = engine.state();
+    RunProgress& p = progress_;
     const double area = scene_.lx * scene_.lz;
     Servo servo(scene_.servo_gain, scene_.servo_max_velocity, scene_.servo_integral_time, scene_.dt);
     servo.set_target(st.normal_stress * area);
     const bool shear = st.type == StageSpec::Type::kShear;
-    if (!shear) s.servo_integral = 0.0;  // a new compression target: forget the learnt dilation rate
     servo.set_approach(!shear);
-    s.bottom.velocity = Eigen::Vector3d(shear ? st.velocity : 0.0, 0.0, 0.0);
 
-    StageSummary out;
-    out.index = k;
-    out.spec = st;
-    StageStats stats;
-    const auto t0 = Clock::now();
-    auto last_progress = t0;
-    const std::int64_t start_step = s.step;
-    const double expected_steps = shear ? ShearStageSteps(scene_, st, engine.LayerHeight()) : 0.0;
-    Eigen::Vector3d top_sum = Eigen::Vector3d::Zero(), bottom_sum = Eigen::Vector3d::Zero();
-    std::int64_t sum_steps = 0;
+    stage_t0_ = Clock::now();
+    stage_settled_ = false;
+    auto last_progress = stage_t0_;
+    const std::int64_t start_step = p.stage_start_step;
+    const std::int64_t steps_before = s.step - start_step;
+    const double expected_steps =
+        shear ? static_cast<double>(steps_before) + ShearStageSteps(scene_, st, engine.LayerHeight()) *
+                                                        (1.0 - p.stage_strain / st.strain)
+              : 0.0;
     const double max_steps_stage = shear ? 0.0 : st.max_time / scene_.dt;
-    constexpr std::size_t kSettleRows = 5;
-    std::vector<double> settle_errors, settle_heights;
-    progress.next_output = shear ? scene_.timeseries_strain : static_cast<double>(scene_.compress_output_steps);
-    double next_snapshot = scene_.snapshot_strain;
+    const bool snapshots_on = h5_ != nullptr || vtk_ != nullptr;
     ContactSnapshot contacts;
 
     while (true) {
       const double height = engine.LayerHeight();
       const double dgamma = shear ? st.velocity * scene_.dt / height : 0.0;
       const std::int64_t stage_steps = s.step - start_step + 1;
-      const bool last = shear ? progress.stage_strain + dgamma >= st.strain - 1e-12 : false;
-      const bool output = shear ? (progress.stage_strain + dgamma >= progress.next_output - 1e-12 || last)
-                                : stage_steps >= static_cast<std::int64_t>(progress.next_output);
-      // shear: snapshots every snapshot_strain; compress: the contacts of every output step are kept and
-      // the last one is written when the stage has settled
-      const bool snapshot = h5_ && (shear ? scene_.snapshot_strain > 0.0 &&
-                                                (progress.stage_strain + dgamma >= next_snapshot - 1e-12 || last)
-                                          : output);
+      const double strain_after = p.stage_strain + dgamma;
+      const bool last = shear ? strain_after >= st.strain - 1e-12 : false;
+      const bool output = shear ? (strain_after >= p.next_output - 1e-12 || last)
+                                : stage_steps >= static_cast<std::int64_t>(p.next_output);
+      // shear: HDF5 snapshots every snapshot_strain, VTK every vtk_strain; compress: the contacts of
+      // every output step are kept and the last one is written when the stage has settled
+      const bool h5_due = h5_ && shear && scene_.snapshot_strain > 0.0 && (strain_after >= p.next_snapshot - 1e-12 || last);
+      const bool vtk_due = vtk_ && shear && (strain_after >= p.next_vtk - 1e-12 || last);
+      const bool record_contacts = h5_due || vtk_due || (!shear && output && snapshots_on);
       StepRecord record;
-      if (snapshot) {
+      if (record_contacts) {
         contacts = ContactSnapshot{};
         record.contacts = &contacts;
       }
-      engine.Step(output || snapshot ? &record : nullptr);
+      engine.Step(output || record_contacts ? &record : nullptr);
       s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
-      top_sum += s.top.force;
-      bottom_sum += s.bottom.force;
-      ++sum_steps;
-      progress.stage_strain += dgamma;
-      progress.strain += dgamma;
+      for (int d = 0; d < 3; ++d) {
+        p.top_sum[d] += s.top.force[d];
+        p.bottom_sum[d] += s.bottom.force[d];
+      }
+      ++p.sum_steps;
+      p.stage_strain += dgamma;
+      p.strain += dgamma;
 
       bool done = last;
-      if (snapshot && shear) {
-        h5_->WriteSnapshot(engine.MakeSnapshot(k, progress.strain, std::move(contacts)));
-        while (next_snapshot <= progress.stage_strain + 1e-12) next_snapshot += scene_.snapshot_strain;
+      if (h5_due || vtk_due) {
+        WriteSnapshot(engine, k, std::move(contacts), h5_due, vtk_due);
+        while (h5_due && p.next_snapshot <= p.stage_strain + 1e-12) p.next_snapshot += scene_.snapshot_strain;
+        while (vtk_due && p.next_vtk <= p.stage_strain + 1e-12) p.next_vtk += scene_.vtk_strain;
       }
       if (output) {
-        const TimeseriesRow row = MakeRow(engine, record, top_sum / sum_steps, bottom_sum / sum_steps, progress,
-                                          servo.target(), k);
-        ts.Write(row);
+        const Eigen::Vector3d top = Eigen::Vector3d(p.top_sum[0], p.top_sum[1], p.top_sum[2]) / p.sum_steps;
+        const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
+        const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k);
+        ts_->Write(row);
         if (h5_) h5_->AppendTimeseries(row);
-        stats.Add(row);
-        top_sum.setZero();
-        bottom_sum.setZero();
-        sum_steps = 0;
+        rows_[k].Add(RowValues(row));
+        for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
+        p.sum_steps = 0;
         CheckFinite(engine, row);
         if (shear) {
-          while (progress.next_output <= progress.stage_strain + 1e-12) progress.next_output += scene_.timeseries_strain;
+          while (p.next_output <= p.stage_strain + 1e-12) p.next_output += scene_.timeseries_strain;
         } else {
-          progress.next_output += static_cast<double>(scene_.compress_output_steps);
-          // settled: the last kSettleRows rows all within the stress tolerance, the grains' rms speed
-          // below settle_velocity and the height steady to 1e-4 over those rows
-          const double v_rms = std::sqrt(2.0 * row.ke_translational / TotalMass(engine));
-          settle_errors.push_back(std::abs(row.servo_error));
-          settle_heights.push_back(row.height);
-          bool settled = settle_errors.size() >= kSettleRows && v_rms < st.settle_velocity;
-          for (std::size_t i = settle_errors.size() - std::min(settle_errors.size(), kSettleRows);
-               settled && i < settle_errors.size(); ++i) {
-            settled = settle_errors[i] < st.tolerance &&
-                      std::abs(settle_heights[i] - row.height) < 1e-4 * row.height;
-          }
-          out.final_rms_velocity = v_rms;
-          if (settled) {
-            done = true;
-            out.completed = true;
-          } else if (static_cast<double>(stage_steps) >= max_steps_stage) {
-            done = true;
-            out.completed = false;
-          }
+          p.next_output += static_cast<double>(scene_.compress_output_steps);
+          done = CompressRowSettles(engine, row, st, static_cast<double>(stage_steps) >= max_steps_stage);
         }
       }
+      if (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) done = true;
+      if (done) {
+        if (!shear && snapshots_on) WriteSnapshot(engine, k, std::move(contacts), h5_ != nullptr, vtk_ != nullptr);
+        break;
+      }
+      // a stop inside a stage: the caller writes restart/latest.restart and the run can be resumed
+      if (g_stop_signal != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps)) {
+        stopped_ = true;
+        stop_signal_ = g_stop_signal;
+        stage_steps_now_ = s.step - start_step;
+        break;
+      }
       if (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) {
-        WriteRestart((fs::path(options_.out_dir) / "restart" / "latest.restart").string(), s, progress);
+        SaveRestart(engine, (dir_ / "restart" / "latest.restart").string());
       }
       const auto now = Clock::now();
       if (options_.progress && Seconds(last_progress, now) >= scene_.progress_seconds) {
         last_progress = now;
-        PrintProgress(engine, st, k, progress, s.step - start_step, expected_steps, Seconds(t0, now));
-      }
-      if (options_.max_steps > 0 && s.step >= options_.max_steps) done = true;
-      if (shear && options_.max_shear_stage_steps > 0 && s.step - start_step >= options_.max_shear_stage_steps) done = true;
-      if (done) {
-        if (snapshot && !shear) h5_->WriteSnapshot(engine.MakeSnapshot(k, progress.strain, std::move(contacts)));
-        break;
+        PrintProgress(engine, st, k, p, s.step - start_step, expected_steps, Seconds(stage_t0_, now),
+                      s.step - start_step - steps_before);
       }
     }
-    if (shear) out.completed = progress.stage_strain >= st.strain - 1e-9;
-    out.steps = s.step - start_step;
-    out.sim_time = static_cast<double>(out.steps) * scene_.dt;
-    out.wall_seconds = Seconds(t0, Clock::now());
-    out.strain_reached = progress.stage_strain;
-    stats.Fill(out);
     if (options_.progress && is_tty_) std::fprintf(stderr, "\n");
+  }
+
+  // Compress stages end when settled: the last kSettleRows rows all within the stress tolerance,
+  // the grains' rms speed below settle_velocity and the height steady to 1e-4 over those rows; or
+  // at max_time (not completed).
+  bool CompressRowSettles(const Engine& engine, const TimeseriesRow& row, const StageSpec& st, bool out_of_time) {
+    RunProgress& p = progress_;
+    constexpr int kRows = RunProgress::kSettleRows;
+    const double v_rms = std::sqrt(2.0 * row.ke_translational / TotalMass(engine));
+    if (p.settle_count >= kRows) {
+      std::copy(p.settle_errors + 1, p.settle_errors + kRows, p.settle_errors);
+      std::copy(p.settle_heights + 1, p.settle_heights + kRows, p.settle_heights);
+    }
+    const int slot = std::min(p.settle_count, kRows - 1);
+    p.settle_errors[slot] = std::abs(row.servo_error);
+    p.settle_heights[slot] = row.height;
+    ++p.settle_count;
+    bool settled = p.settle_count >= kRows && v_rms < st.settle_velocity;
+    for (int i = 0; settled && i < kRows; ++i) {
+      settled = p.settle_errors[i] < st.tolerance && std::abs(p.settle_heights[i] - row.height) < 1e-4 * row.height;
+    }
+    p.final_rms_velocity = v_rms;
+    stage_settled_ = settled;
+    return settled || out_of_time;
+  }
+
+  void WriteSnapshot(const Engine& engine, int k, ContactSnapshot contacts, bool h5, bool vtk) {
+    const Snapshot snap = engine.MakeSnapshot(k, progress_.strain, std::move(contacts));
+    if (h5 && h5_) h5_->WriteSnapshot(snap);
+    if (vtk && vtk_) {
+      const EngineState& s = engine.state();
+      vtk_->Write(snap, PlateView{&engine.bottom_surface(), s.bottom}, PlateView{&engine.top_surface(), s.top});
+    }
+  }
+
+  StageSummary Summarise(int k) const {
+    StageSummary out;
+    out.index = k;
+    out.spec = scene_.stages[k];
+    if (k < static_cast<int>(progress_.finished.size())) {
+      const FinishedStage& f = progress_.finished[k];
+      out.steps = f.steps;
+      out.strain_reached = f.strain_reached;
+      out.wall_seconds = f.wall_seconds;
+      out.final_rms_velocity = f.final_rms_velocity;
+      out.completed = f.completed != 0;
+    } else {
+      out.steps = stage_steps_now_;
+      out.strain_reached = progress_.stage_strain;
+      out.wall_seconds = StageWallSeconds();
+      out.final_rms_velocity = progress_.final_rms_velocity;
+      out.completed = false;
+    }
+    out.sim_time = static_cast<double>(out.steps) * scene_.dt;
+    if (static_cast<std::size_t>(k) < rows_.size()) rows_[k].Fill(out);
     return out;
   }
 
@@ -360,10 +543,11 @@ class StageRunner {
     }
   }
 
+  // stage_steps: steps of the stage so far; steps_here: of those, the ones run by this process
   void PrintProgress(const Engine& engine, const StageSpec& st, int k, const RunProgress& progress,
-                     std::int64_t stage_steps, double expected_steps, double wall) const {
+                     std::int64_t stage_steps, double expected_steps, double wall, std::int64_t steps_here) const {
     const EngineState& s = engine.state();
-    const double rate = wall > 0 ? stage_steps / wall : 0.0;
+    const double rate = wall > 0 ? steps_here / wall : 0.0;
     char line[512];
     const double area = scene_.lx * scene_.lz;
     if (st.type == StageSpec::Type::kShear) {
@@ -388,8 +572,21 @@ class StageRunner {
 
   const Scene& scene_;
   const RunOptions& options_;
+  fs::path dir_;
   std::string scene_text_;
+  RunProgress progress_;
+  std::vector<StageStats> rows_;  // output rows of each stage, for the summary
+  std::unique_ptr<TimeseriesWriter> ts_;
   std::unique_ptr<RunH5Writer> h5_;
+  std::unique_ptr<VtkRunWriter> vtk_;
+  Clock::time_point t0_, stage_t0_;
+  double progress_wall_before_ = 0.0;  // wall seconds of the run before this process (resume)
+  double stage_wall_before_ = 0.0;     // same, of the current stage
+  std::int64_t stage_steps_now_ = 0;   // steps of the current stage when the run stopped
+  std::int64_t resumed_from_step_ = -1;
+  bool stage_settled_ = false;
+  bool stopped_ = false;
+  int stop_signal_ = 0;
   bool is_tty_ = isatty(STDERR_FILENO) != 0;
 };
 

@@ -20,6 +20,8 @@ struct RunOptions {
   int last_stage = -1;            ///< stop after this stage (-1: run all stages)
   std::int64_t max_shear_stage_steps = 0;  ///< cut every shear stage after this many steps (0: no cut)
   std::string command_line;       ///< stored in run.h5
+  bool resume = false;            ///< continue the run in out_dir from its newest restart file
+  bool handle_signals = true;     ///< SIGINT/SIGTERM: flush, write restart/latest.restart, return
 };
 
 struct StageSummary {
@@ -48,10 +50,18 @@ struct RunSummary {
   std::int64_t neighbor_builds = 0;
   int grains = 0;
   std::string kernel;
+  /// Set when the run stopped before its last stage ended (--max-steps or a signal): the state is in
+  /// stop_restart and `gouge run --resume` continues it.
+  bool stopped = false;
+  int stop_signal = 0;            ///< SIGINT or SIGTERM if a signal stopped the run, else 0
+  std::string stop_restart;       ///< restart file written at the stop
+  std::int64_t resumed_from_step = -1;  ///< step of the restart this run continued from (-1: fresh run)
 };
 
-/// Runs every stage of the scene into options.out_dir. Throws SceneError for input problems (before
-/// anything is written) and std::runtime_error if the state turns non-finite.
+/// Runs every stage of the scene into options.out_dir (or, with options.resume, continues the run in
+/// it from its newest restart file; the scene must then be that folder's scene.toml, see
+/// ReadResumeScene in resume.h). Throws SceneError for input problems (before anything is written)
+/// and std::runtime_error if the state turns non-finite.
 RunSummary RunScene(const Scene& scene, const RunOptions& options);
 
 /// The one-screen summary of a run.

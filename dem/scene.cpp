@@ -5,6 +5,8 @@
 #include <toml.hpp>
 
 #include <algorithm>
+#include <charconv>
+#include <locale>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -39,6 +41,17 @@ std::string FormatNumber(double v) {
   s << v;
   return s.str();
 }
+
+// Writes doubles in their shortest form that reads back to the same bits (std::to_chars), so that a
+// run resumed from its own scene.toml runs with exactly the numbers it started with.
+class ExactDoublePut : public std::num_put<char> {
+ protected:
+  iter_type do_put(iter_type out, std::ios_base&, char, double v) const override {
+    char buf[32];
+    const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+    return std::copy(buf, end, out);
+  }
+};
 
 std::string Where(const std::string& source, const toml::value& v) {
   const auto loc = v.location();
@@ -532,6 +545,12 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
                      m.at("output.snapshot_strain").written, "snapshots go to run.h5: needs output.hdf5 = true");
   }
   if (!s.output_hdf5) s.snapshot_strain = 0.0;
+  s.output_vtk = Bool(m, "output.vtk", false);
+  if (!s.output_vtk && Has(m, "output.vtk_strain")) {
+    throw SceneError(m.at("output.vtk_strain").where, "output.vtk_strain", m.at("output.vtk_strain").written,
+                     "VTK spacing needs output.vtk = true");
+  }
+  s.vtk_strain = s.output_vtk ? Num(m, "output.vtk_strain", s.snapshot_strain > 0.0 ? s.snapshot_strain : 0.05) : 0.0;
   s.restart_every_steps = Int(m, "output.restart_every_steps", 0);
   s.progress_seconds = Num(m, "output.progress_seconds", 5.0);
 
@@ -598,11 +617,11 @@ Scene ParseSceneFile(const std::string& path) {
 
 std::string ResolvedSceneToml(const Scene& s) {
   std::ostringstream o;
-  o.precision(12);
+  o.imbue(std::locale(o.getloc(), new ExactDoublePut));
   auto b = [](bool v) { return v ? "true" : "false"; };
   auto list = [&](const std::vector<double>& v) {
     std::ostringstream l;
-    l.precision(12);
+    l.imbue(std::locale(o.getloc(), new ExactDoublePut));
     l << "[";
     for (std::size_t i = 0; i < v.size(); ++i) l << (i ? ", " : "") << v[i];
     l << "]";
@@ -639,7 +658,9 @@ std::string ResolvedSceneToml(const Scene& s) {
     << "allow_unstable = " << b(s.allow_unstable) << "\n\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";
   o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\nhdf5 = " << b(s.output_hdf5)
-    << "\nsnapshot_strain = " << s.snapshot_strain << "\ncompress_every_steps = "
+    << "\nsnapshot_strain = " << s.snapshot_strain << "\nvtk = " << b(s.output_vtk);
+  if (s.output_vtk) o << "\nvtk_strain = " << s.vtk_strain;
+  o << "\ncompress_every_steps = "
     << s.compress_output_steps << "\nrestart_every_steps = " << s.restart_every_steps
     << "\nprogress_seconds = " << s.progress_seconds << "  # s\n";
   for (const auto& st : s.stages) {

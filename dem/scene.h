@@ -81,6 +81,8 @@ struct Scene {
   double timeseries_strain = 0.0;       ///< output spacing in shear stages (strain)
   bool output_hdf5 = true;              ///< write run.h5 (time series and snapshots)
   double snapshot_strain = 0.0;         ///< snapshot spacing in shear stages (strain); 0: none
+  bool output_vtk = false;              ///< write vtk/ (particles, contacts, plates, .pvd)
+  double vtk_strain = 0.0;              ///< VTK spacing in shear stages (strain), when output_vtk
   std::int64_t compress_output_steps = 0;  ///< output spacing in compress stages (steps)
   std::int64_t restart_every_steps = 0;    ///< 0: restart files at stage ends only
   double progress_seconds = 0.0;           ///< wall time between progress lines

@@ -85,6 +85,11 @@ constexpr KeyDecl kSceneKeys[] = {
      "write run.h5: the time series and the snapshots (grains and contacts) that homogenize reads"},
     {"output.snapshot_strain", K::kDouble, "", 0, 1000, kClosed, kClosed, "", "",
      "snapshot spacing in shear stages, in shear strain (0: none; one more at the end of each compress stage)"},
+    {"output.vtk", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "write vtk/: particles, contacts and plates (VTK XML, binary, zlib) and .pvd collections for ParaView"},
+    {"output.vtk_strain", K::kDouble, "", 0, 1000, kOpen, kClosed, "", "",
+     "VTK spacing in shear stages, in shear strain (one more at the end of each compress stage); "
+     "default output.snapshot_strain, or 0.05; needs output.vtk = true"},
     {"output.compress_every_steps", K::kInteger, "", 1, 1.0e12, kClosed, kClosed, "", "",
      "time-series spacing in compress stages, in steps"},
     {"output.restart_every_steps", K::kInteger, "", 0, 1.0e15, kClosed, kClosed, "", "",

@@ -1,6 +1,8 @@
 #include "dem/writers/run_h5.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -111,6 +113,27 @@ Eigen::Vector3d ReadVector3(hid_t g, const char* name) {
   return {v[0], v[1], v[2]};
 }
 
+std::string ReadStringAttribute(hid_t obj, const char* name) {
+  const hid_t attr = CheckId(H5Aopen(obj, name, H5P_DEFAULT), name);
+  const hid_t type = H5Aget_type(attr);
+  // one byte more than stored, so that the conversion keeps the last character and adds the null
+  std::string value(H5Tget_size(type) + 1, '\0');
+  const hid_t mem = H5Tcopy(H5T_C_S1);
+  H5Tset_size(mem, value.size());
+  H5Tset_strpad(mem, H5T_STR_NULLTERM);
+  const herr_t status = H5Aread(attr, mem, value.data());
+  H5Tclose(mem);
+  H5Tclose(type);
+  H5Aclose(attr);
+  Check(status, name);
+  value.resize(std::strlen(value.c_str()));
+  return value;
+}
+
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 std::string SnapshotName(int k) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%06d", k);
@@ -121,63 +144,112 @@ std::string SnapshotName(int k) {
 
 RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_toml,
                          const std::string& command_line, bool append)
-    : dir_(run_dir) {
+    : dir_(run_dir), scene_toml_(scene_toml), command_line_(command_line), version_(GOUGE_VERSION_STRING) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not printed
   fs::create_directories(fs::path(dir_) / "snapshots");
   const std::string path = (fs::path(dir_) / "run.h5").string();
   if (append && fs::exists(path)) {
-    file_ = CheckId(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "open run.h5");
-    const hid_t g = CheckId(H5Gopen2(file_, "timeseries", H5P_DEFAULT), "open /timeseries");
-    for (const char* c : kTimeseriesColumns) columns_.push_back(CheckId(H5Dopen2(g, c, H5P_DEFAULT), c));
-    H5Gclose(g);
-    rows_ = Rows(columns_.front());
-    snapshots_ = static_cast<int>(ListSnapshots(dir_).size());
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) throw SceneError(path, "", "", "not a readable HDF5 file: cannot resume its time series");
+    try {
+      scene_toml_ = ReadStringAttribute(f, "scene");
+      command_line_ = ReadStringAttribute(f, "command_line");
+      version_ = ReadStringAttribute(f, "gouge_version");
+      const hid_t g = CheckId(H5Gopen2(f, "timeseries", H5P_DEFAULT), "open /timeseries");
+      for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
+        std::vector<double> column;
+        ReadVector(g, kTimeseriesColumns[k], H5T_NATIVE_DOUBLE, column);
+        if (k == 0) rows_.resize(column.size());
+        if (column.size() != rows_.size()) throw std::runtime_error("columns of different lengths");
+        for (std::size_t i = 0; i < column.size(); ++i) rows_[i][k] = column[i];
+      }
+      H5Gclose(g);
+    } catch (const std::exception& e) {
+      H5Fclose(f);
+      throw SceneError(path, "", "", std::string("incomplete run.h5: ") + e.what());
+    }
+    H5Fclose(f);
+    snapshot_names_ = ListSnapshots(dir_);
     return;
   }
-  file_ = CheckId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create run.h5");
-  StringAttribute(file_, "scene", scene_toml);
-  StringAttribute(file_, "gouge_version", GOUGE_VERSION_STRING);
-  StringAttribute(file_, "command_line", command_line);
-  const hid_t g = CheckId(H5Gcreate2(file_, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/timeseries");
-  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = 1024;
-  for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
-    const hid_t space = H5Screate_simple(1, &zero, &unlimited);
-    const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_chunk(plist, 1, &chunk);
-    const hid_t ds = CheckId(H5Dcreate2(g, kTimeseriesColumns[k], H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, plist,
-                                        H5P_DEFAULT), kTimeseriesColumns[k]);
-    StringAttribute(ds, "unit", kTimeseriesUnits[k]);
-    columns_.push_back(ds);
-    H5Pclose(plist);
-    H5Sclose(space);
-  }
-  H5Gclose(g);
-  H5Gclose(CheckId(H5Gcreate2(file_, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/snapshots"));
   Flush();
 }
 
 RunH5Writer::~RunH5Writer() {
-  for (hid_t ds : columns_) H5Dclose(ds);
-  if (file_ >= 0) H5Fclose(file_);
+  try {
+    Flush();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gouge: warning: %s\n", e.what());
+  }
 }
 
 void RunH5Writer::AppendTimeseries(const TimeseriesRow& row) {
-  const auto values = RowValues(row);
-  const hsize_t new_size = rows_ + 1, one = 1;
-  for (std::size_t k = 0; k < columns_.size(); ++k) {
-    Check(H5Dset_extent(columns_[k], &new_size), "extend time series");
-    const hid_t space = H5Dget_space(columns_[k]);
-    H5Sselect_hyperslab(space, H5S_SELECT_SET, &rows_, nullptr, &one, nullptr);
-    const hid_t mem = H5Screate_simple(1, &one, nullptr);
-    Check(H5Dwrite(columns_[k], H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, &values[k]), "append time series");
-    H5Sclose(mem);
-    H5Sclose(space);
+  rows_.push_back(RowValues(row));
+  if (NowSeconds() - last_flush_ >= kFlushSeconds) Flush();
+}
+
+void RunH5Writer::TruncateAfterStep(std::int64_t step) {
+  std::erase_if(rows_, [step](const auto& r) { return r[0] > static_cast<double>(step); });
+  std::vector<std::string> kept;
+  for (const std::string& name : snapshot_names_) {
+    const fs::path file = fs::path(dir_) / "snapshots" / (name + ".h5");
+    std::int64_t snapshot_step = 0;
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    bool readable = f >= 0;
+    if (readable) {
+      try {
+        snapshot_step = ReadScalarAttribute<std::int64_t>(f, "step", H5T_NATIVE_INT64);
+      } catch (const std::exception&) {
+        readable = false;
+      }
+      H5Fclose(f);
+    }
+    if (readable && snapshot_step <= step) kept.push_back(name);
+    else fs::remove(file);
   }
-  rows_ = new_size;
+  // snapshots are numbered in order: a gap would mean a lost file, so keep only the leading run
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    if (kept[k] != SnapshotName(static_cast<int>(k))) {
+      for (std::size_t j = k; j < kept.size(); ++j) fs::remove(fs::path(dir_) / "snapshots" / (kept[j] + ".h5"));
+      kept.resize(k);
+      break;
+    }
+  }
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(dir_) / "snapshots", ec)) {
+    if (e.path().extension() == ".tmp") fs::remove(e.path(), ec);
+  }
+  snapshot_names_ = std::move(kept);
+  Flush();
+}
+
+void RunH5Writer::Flush() {
+  const fs::path final_path = fs::path(dir_) / "run.h5";
+  const std::string tmp = final_path.string() + ".tmp";
+  const hid_t file = CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create run.h5");
+  StringAttribute(file, "scene", scene_toml_);
+  StringAttribute(file, "gouge_version", version_);
+  StringAttribute(file, "command_line", command_line_);
+  const hid_t g = CheckId(H5Gcreate2(file, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/timeseries");
+  std::vector<double> column(rows_.size());
+  for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
+    for (std::size_t i = 0; i < rows_.size(); ++i) column[i] = rows_[i][k];
+    WriteArray(g, kTimeseriesColumns[k], H5T_NATIVE_DOUBLE, column.data(), column.size(), 1, kTimeseriesUnits[k]);
+  }
+  H5Gclose(g);
+  const hid_t sg = CheckId(H5Gcreate2(file, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/snapshots");
+  for (const std::string& name : snapshot_names_) {
+    const std::string target = "snapshots/" + name + ".h5";
+    Check(H5Lcreate_external(target.c_str(), "/", sg, name.c_str(), H5P_DEFAULT, H5P_DEFAULT), "link snapshot");
+  }
+  H5Gclose(sg);
+  Check(H5Fclose(file), "close run.h5");
+  fs::rename(tmp, final_path);
+  last_flush_ = NowSeconds();
 }
 
 int RunH5Writer::WriteSnapshot(const Snapshot& s) {
-  const int k = snapshots_;
+  const int k = snapshots();
   const std::string name = SnapshotName(k);
   const fs::path final_path = fs::path(dir_) / "snapshots" / (name + ".h5");
   const fs::path tmp = final_path.string() + ".tmp";
@@ -225,15 +297,10 @@ int RunH5Writer::WriteSnapshot(const Snapshot& s) {
   H5Gclose(cg);
   Check(H5Fclose(f), "close snapshot");
   fs::rename(tmp, final_path);
-  const std::string link = "/snapshots/" + name;
-  const std::string target = "snapshots/" + name + ".h5";
-  Check(H5Lcreate_external(target.c_str(), "/", file_, link.c_str(), H5P_DEFAULT, H5P_DEFAULT), "link snapshot");
-  ++snapshots_;
+  snapshot_names_.push_back(name);
   Flush();
   return k;
 }
-
-void RunH5Writer::Flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
 std::vector<std::string> ListSnapshots(const std::string& run_dir) {
   std::vector<std::string> names;

@@ -1,12 +1,15 @@
-// run.h5: the time series (one chunked dataset per column, unit as an attribute, appended as the run
-// goes) and the snapshots homogenize/ needs. Each snapshot is its own file, snapshots/NNNNNN.h5,
-// written under a temporary name and renamed, and linked into run.h5 as /snapshots/NNNNNN (an HDF5
-// external link, which h5py and the HDF5 tools follow): a run killed while writing loses at most the
-// snapshot being written, never the ones before it.
+// run.h5: the time series (one dataset per column, unit as an attribute) and the snapshots homogenize/
+// needs. Each snapshot is its own file, snapshots/NNNNNN.h5, written under a temporary name and
+// renamed, and linked into run.h5 as /snapshots/NNNNNN (an HDF5 external link, which h5py and the
+// HDF5 tools follow). run.h5 itself is small and is rewritten whole (run.h5.tmp, then rename) at each
+// flush, because an HDF5 file killed while open for writing may be unreadable: a run killed at any
+// moment leaves the run.h5 of its last flush, and the run driver flushes before every restart file.
 #pragma once
 
 #include <hdf5.h>
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,19 +28,25 @@ class RunH5Writer {
   RunH5Writer(const RunH5Writer&) = delete;
   RunH5Writer& operator=(const RunH5Writer&) = delete;
 
+  /// Adds a row (kept in memory; on disk at the next flush, at the latest kFlushSeconds later).
   void AppendTimeseries(const TimeseriesRow& row);
+  /// Resume: forgets the time-series rows and deletes the snapshots later than `step`.
+  void TruncateAfterStep(std::int64_t step);
   /// Writes snapshots/NNNNNN.h5 atomically and links it as /snapshots/NNNNNN; returns NNNNNN.
   int WriteSnapshot(const Snapshot& snapshot);
-  /// Flushes run.h5 to disk.
+  /// Rewrites run.h5 atomically with every row and snapshot so far.
   void Flush();
-  int snapshots() const { return snapshots_; }
+  int snapshots() const { return static_cast<int>(snapshot_names_.size()); }
+  std::size_t rows() const { return rows_.size(); }
+
+  static constexpr double kFlushSeconds = 5.0;
 
  private:
   std::string dir_;
-  hid_t file_ = -1;
-  std::vector<hid_t> columns_;
-  hsize_t rows_ = 0;
-  int snapshots_ = 0;
+  std::string scene_toml_, command_line_, version_;
+  std::vector<std::array<double, kTimeseriesColumnCount>> rows_;
+  std::vector<std::string> snapshot_names_;
+  double last_flush_ = 0.0;  // steady-clock seconds
 };
 
 /// Names (NNNNNN) of the snapshots of a run folder, in order.
