@@ -14,6 +14,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <array>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -205,21 +206,29 @@ vtkSmartPointer<vtkPolyData> PlatesDataSet(const PlateView& bottom, const PlateV
   auto plate_index = NewArray<vtkIntArray>(f::kPlate, 1, 0);
   auto force = NewArray<vtkDoubleArray>(f::kPlateForce, 3, 0);
   auto velocity = NewArray<vtkDoubleArray>(f::kPlateVelocity, 3, 0);
+  auto add_quad = [&](std::array<std::array<double, 3>, 4> corners, int plate, const PlateState& state) {
+    vtkIdType ids[4];
+    for (int c = 0; c < 4; ++c) ids[c] = points->InsertNextPoint(corners[c].data());
+    quads->InsertNextCell(4, ids);
+    plate_index->InsertNextValue(plate);
+    force->InsertNextTuple3(state.force.x(), state.force.y(), state.force.z());
+    velocity->InsertNextTuple3(state.velocity.x(), state.velocity.y(), state.velocity.z());
+  };
   int index = 0;
   for (const PlateView* plate : {&bottom, &top}) {
     const auto profile = Profile(*plate, lx);
+    // the surface the grains touch, extruded along z; then the plate's two end faces (z = 0 and lz),
+    // one convex trapezoid per facet down to a back line, so that the plate reads as a solid body
+    // seen along z (render) and in ParaView
+    const double sign = plate->surface->facing_up() ? 1.0 : -1.0;
+    const double back = plate->state.base_y - sign * std::max(plate->surface->height(), 0.1 * lx);
     for (std::size_t k = 0; k + 1 < profile.size(); ++k) {
-      const vtkIdType a0 = points->InsertNextPoint(profile[k][0], profile[k][1], 0.0);
-      const vtkIdType b0 = points->InsertNextPoint(profile[k + 1][0], profile[k + 1][1], 0.0);
-      const vtkIdType b1 = points->InsertNextPoint(profile[k + 1][0], profile[k + 1][1], lz);
-      const vtkIdType a1 = points->InsertNextPoint(profile[k][0], profile[k][1], lz);
-      const vtkIdType quad[4] = {a0, b0, b1, a1};
-      quads->InsertNextCell(4, quad);
-      plate_index->InsertNextValue(index);
-      const Eigen::Vector3d& fv = plate->state.force;
-      const Eigen::Vector3d& vv = plate->state.velocity;
-      force->InsertNextTuple3(fv.x(), fv.y(), fv.z());
-      velocity->InsertNextTuple3(vv.x(), vv.y(), vv.z());
+      const auto& a = profile[k];
+      const auto& b = profile[k + 1];
+      add_quad({{{a[0], a[1], 0.0}, {b[0], b[1], 0.0}, {b[0], b[1], lz}, {a[0], a[1], lz}}}, index, plate->state);
+      for (const double z : {0.0, lz}) {
+        add_quad({{{a[0], back, z}, {b[0], back, z}, {b[0], b[1], z}, {a[0], a[1], z}}}, index, plate->state);
+      }
     }
     ++index;
   }
