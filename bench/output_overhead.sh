@@ -7,7 +7,9 @@
 #   vtk    + VTK files and .pvd collections every PERIOD
 #   both   + both every PERIOD
 # and prints the median and the spread (min..max) of the wall time per variant, the overhead of the
-# median against `none`, and the bytes per snapshot of each kind.
+# median against `none`, the time the run itself measured in its writers (summary.txt, "output:"
+# line: robust against load from other jobs, which the wall-time difference is not), and the bytes
+# per snapshot of each kind.
 #
 #   bash bench/output_overhead.sh [SCENE] [REPEATS] [PERIOD]     # defaults: data/scenes/quick.toml 2 0.01
 #   GOUGE=build-out/apps/gouge bash bench/output_overhead.sh
@@ -63,6 +65,15 @@ for v in ("none", "hdf5", "vtk", "both"):
     t = times[v]
     m = statistics.median(t)
     print(f"{v:8} {m:9.2f} {min(t):8.2f}..{max(t):<8.2f} {100 * (m - base) / base:8.2f}%")
+import re
+print("time in the writers, as the runs measured it (median, min..max over repeats, % of each run's wall time):")
+for v in ("hdf5", "vtk", "both"):
+    shares = []
+    for r in range(1, repeats + 1):
+        text = open(os.path.join(work, f"run_{v}_{r}", "summary.txt")).read()
+        m = re.search(r"output: run.h5 ([\d.]+) s \(([\d.]+) %\), vtk ([\d.]+) s \(([\d.]+) %\)", text)
+        shares.append(float(m.group(2)) + float(m.group(4)))
+    print(f"  {v:6} {statistics.median(shares):6.2f} %  ({min(shares):.2f}..{max(shares):.2f})")
 def size(pattern):
     files = glob.glob(pattern)
     return (sum(os.path.getsize(f) for f in files) / len(files), len(files)) if files else (0, 0)

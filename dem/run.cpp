@@ -194,7 +194,13 @@ class StageRunner {
     summary.particle_steps_per_second = this_wall > 0 ? run_steps * scene_.count / this_wall : 0.0;
     for (std::size_t k = 0; k < progress_.finished.size(); ++k) summary.stages.push_back(Summarise(static_cast<int>(k)));
     if (stopped_) summary.stages.push_back(Summarise(progress_.stage));
-    if (h5_) h5_->Flush();
+    if (h5_) {
+      const auto t0 = Clock::now();
+      h5_->Flush();
+      h5_seconds_ += Seconds(t0, Clock::now());
+    }
+    summary.hdf5_seconds = h5_seconds_;
+    summary.vtk_seconds = vtk_seconds_;
     WriteTextAtomically(dir_ / "summary.txt", FormatSummary(scene_, summary));
     return summary;
   }
@@ -292,7 +298,11 @@ class StageRunner {
 
   // run.h5 first, so that run.h5 always holds every row up to the newest restart file
   void SaveRestart(const Engine& engine, const std::string& path) {
-    if (h5_) h5_->Flush();
+    if (h5_) {
+      const auto t0 = Clock::now();
+      h5_->Flush();
+      h5_seconds_ += Seconds(t0, Clock::now());
+    }
     progress_.wall_seconds = WallSeconds();
     progress_.stage_wall_seconds = progress_.stage_started ? StageWallSeconds() : 0.0;
     WriteRestart(path, engine.state(), progress_);
@@ -363,7 +373,11 @@ class StageRunner {
         const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
         const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k);
         ts_->Write(row);
-        if (h5_) h5_->AppendTimeseries(row);
+        if (h5_) {
+          const auto t0 = Clock::now();
+          h5_->AppendTimeseries(row);
+          h5_seconds_ += Seconds(t0, Clock::now());
+        }
         rows_[k].Add(RowValues(row));
         for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
         p.sum_steps = 0;
@@ -425,12 +439,20 @@ class StageRunner {
   }
 
   void WriteSnapshot(const Engine& engine, int k, ContactSnapshot contacts, bool h5, bool vtk) {
+    const auto t0 = Clock::now();
     const Snapshot snap = engine.MakeSnapshot(k, progress_.strain, std::move(contacts));
+    const auto t1 = Clock::now();
     if (h5 && h5_) h5_->WriteSnapshot(snap);
+    const auto t2 = Clock::now();
     if (vtk && vtk_) {
       const EngineState& s = engine.state();
       vtk_->Write(snap, PlateView{&engine.bottom_surface(), s.bottom}, PlateView{&engine.top_surface(), s.top});
     }
+    const auto t3 = Clock::now();
+    // the copy into the snapshot is shared: charged to each kind in proportion, half each if both
+    const double copy = Seconds(t0, t1) / ((h5 && h5_ ? 1 : 0) + (vtk && vtk_ ? 1 : 0));
+    if (h5 && h5_) h5_seconds_ += copy + Seconds(t1, t2);
+    if (vtk && vtk_) vtk_seconds_ += copy + Seconds(t2, t3);
   }
 
   StageSummary Summarise(int k) const {
@@ -584,6 +606,7 @@ class StageRunner {
   double stage_wall_before_ = 0.0;     // same, of the current stage
   std::int64_t stage_steps_now_ = 0;   // steps of the current stage when the run stopped
   std::int64_t resumed_from_step_ = -1;
+  double h5_seconds_ = 0.0, vtk_seconds_ = 0.0;  // wall time in the writers
   bool stage_settled_ = false;
   bool stopped_ = false;
   int stop_signal_ = 0;
@@ -622,6 +645,12 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
                 static_cast<long long>(s.steps), Duration(s.wall_seconds).c_str(), s.particle_steps_per_second,
                 static_cast<long long>(s.neighbor_builds));
   o << buf;
+  if (s.hdf5_seconds > 0 || s.vtk_seconds > 0) {
+    const double wall = s.wall_seconds > 0 ? s.wall_seconds : 1.0;
+    std::snprintf(buf, sizeof buf, "output: run.h5 %.3f s (%.2f %%), vtk %.3f s (%.2f %%) of the wall time\n",
+                  s.hdf5_seconds, 100.0 * s.hdf5_seconds / wall, s.vtk_seconds, 100.0 * s.vtk_seconds / wall);
+    o << buf;
+  }
   for (const auto& st : s.stages) {
     if (!st.completed) {
       if (st.spec.type == StageSpec::Type::kCompress) {

@@ -56,6 +56,8 @@ struct RunSummary {
   int stop_signal = 0;            ///< SIGINT or SIGTERM if a signal stopped the run, else 0
   std::string stop_restart;       ///< restart file written at the stop
   std::int64_t resumed_from_step = -1;  ///< step of the restart this run continued from (-1: fresh run)
+  double hdf5_seconds = 0.0;      ///< wall time spent writing run.h5 and its snapshots (this process)
+  double vtk_seconds = 0.0;       ///< wall time spent writing vtk/ (this process)
 };
 
 /// Runs every stage of the scene into options.out_dir (or, with options.resume, continues the run in
