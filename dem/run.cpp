@@ -235,6 +235,10 @@ class StageRunner {
                        "the run is complete (its last stage ended at step " + std::to_string(state.step) +
                            "): nothing to resume");
     }
+    if (options_.max_steps > 0 && options_.max_steps <= state.step) {
+      throw SceneError("command line", "--max-steps", std::to_string(options_.max_steps),
+                       restart + " is at step " + std::to_string(state.step) + ": allowed more than that, or none");
+    }
     resumed_from_step_ = state.step;
     progress_wall_before_ = progress_.wall_seconds;
     stage_wall_before_ = progress_.stage_wall_seconds;
