@@ -13,6 +13,8 @@
 #
 #   bash bench/output_overhead.sh [SCENE] [REPEATS] [PERIOD]     # defaults: data/scenes/quick.toml 2 0.01
 #   GOUGE=build-out/apps/gouge bash bench/output_overhead.sh
+#   VARIANTS="both" bash bench/output_overhead.sh        # only some variants (the writer-time line
+#                                                         # needs no `none` run)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 scene="${1:-$here/data/scenes/quick.toml}"
@@ -37,7 +39,7 @@ variant_scene() {  # name -> scene file with the [output] keys of that variant
   echo "$out"
 }
 
-variants=(none hdf5 vtk both)
+read -r -a variants <<< "${VARIANTS:-none hdf5 vtk both}"
 for v in "${variants[@]}"; do variant_scene "$v" > /dev/null; done
 echo "bench: $scene, $repeats repeats, snapshots every $period strain, $(nproc) cores, work in $work" >&2
 for r in $(seq 1 "$repeats"); do
@@ -59,25 +61,33 @@ times = {}
 for line in open(os.path.join(work, "times.txt")):
     v, r, t = line.split()
     times.setdefault(v, []).append(float(t))
-base = statistics.median(times["none"])
+base = statistics.median(times["none"]) if "none" in times else None
 print(f"{'variant':8} {'median s':>9} {'min..max s':>17} {'overhead':>9}")
 for v in ("none", "hdf5", "vtk", "both"):
+    if v not in times:
+        continue
     t = times[v]
     m = statistics.median(t)
-    print(f"{v:8} {m:9.2f} {min(t):8.2f}..{max(t):<8.2f} {100 * (m - base) / base:8.2f}%")
+    overhead = f"{100 * (m - base) / base:8.2f}%" if base else "       -"
+    print(f"{v:8} {m:9.2f} {min(t):8.2f}..{max(t):<8.2f} {overhead}")
 import re
 print("time in the writers, as the runs measured it (median, min..max over repeats, % of each run's wall time):")
 for v in ("hdf5", "vtk", "both"):
-    shares = []
+    if v not in times:
+        continue
+    shares, h5s, vtks = [], [], []
     for r in range(1, repeats + 1):
         text = open(os.path.join(work, f"run_{v}_{r}", "summary.txt")).read()
         m = re.search(r"output: run.h5 ([\d.]+) s \(([\d.]+) %\), vtk ([\d.]+) s \(([\d.]+) %\)", text)
         shares.append(float(m.group(2)) + float(m.group(4)))
-    print(f"  {v:6} {statistics.median(shares):6.2f} %  ({min(shares):.2f}..{max(shares):.2f})")
+        h5s.append(float(m.group(2)))
+        vtks.append(float(m.group(4)))
+    print(f"  {v:6} {statistics.median(shares):6.2f} %  ({min(shares):.2f}..{max(shares):.2f}); "
+          f"of which run.h5 {statistics.median(h5s):.2f} %, vtk {statistics.median(vtks):.2f} %")
 def size(pattern):
     files = glob.glob(pattern)
     return (sum(os.path.getsize(f) for f in files) / len(files), len(files)) if files else (0, 0)
-run = os.path.join(work, "run_both_1")
+run = os.path.join(work, "run_both_1" if "both" in times else f"run_{sorted(times)[0]}_1")
 for label, pattern in (("particles_*.vtu", "vtk/particles_*.vtu"), ("contacts_*.vtp", "vtk/contacts_*.vtp"),
                        ("plates_*.vtp", "vtk/plates_*.vtp"), ("snapshots/*.h5", "snapshots/*.h5")):
     mean, n = size(os.path.join(run, pattern))

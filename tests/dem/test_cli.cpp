@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +22,8 @@ struct Result {
 };
 
 Result Gouge(const std::string& args) {
-  const fs::path tmp = fs::temp_directory_path() / "gouge_cli_test";
+  // one folder per test process: CTest runs the tests of this file in parallel
+  const fs::path tmp = fs::temp_directory_path() / ("gouge_cli_test_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
   const std::string cmd = std::string(GOUGE_BINARY) + " " + args + " > " + (tmp / "out").string() + " 2> " +
                           (tmp / "err").string();
