@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,25 +13,52 @@ namespace gouge::dem {
 namespace {
 namespace fs = std::filesystem;
 constexpr const char* kExtensions[3] = {".vtu", ".vtp", ".vtp"};
+
+// The value of attribute `name` in an XML line, if present (gouge writes one element per line).
+bool Attribute(const std::string& line, const std::string& name, std::string& value) {
+  const std::string key = " " + name + "=\"";
+  const auto start = line.find(key);
+  if (start == std::string::npos) return false;
+  const auto end = line.find('"', start + key.size());
+  if (end == std::string::npos) return false;
+  value = line.substr(start + key.size(), end - start - key.size());
+  return true;
+}
+
+// The number NNNNNN of a file named kind_NNNNNN.vtu/.vtp (or with .tmp after it), or -1.
+int FileIndex(const std::string& name, bool& temporary) {
+  for (const char* kind : VtkRunWriter::kKinds) {
+    const std::string prefix = std::string(kind) + "_";
+    if (name.rfind(prefix, 0) != 0 || name.size() < prefix.size() + 10) continue;
+    const std::string digits = name.substr(prefix.size(), 6);
+    if (digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+    const std::string rest = name.substr(prefix.size() + 6);
+    temporary = rest == ".vtu.tmp" || rest == ".vtp.tmp";
+    if (!temporary && rest != ".vtu" && rest != ".vtp") return -1;
+    return std::stoi(digits);
+  }
+  return -1;
+}
 }  // namespace
 
 std::vector<PvdEntry> ReadPvd(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw SceneError(path, "", "", "cannot be read (a .pvd collection of the run's vtk/ folder)");
-  static const std::regex kDataSet(R"re(<DataSet\s[^>]*timestep="([^"]*)"[^>]*file="([^"]*)")re");
   std::vector<PvdEntry> out;
-  std::string line;
+  std::string line, time, file;
   bool closed = false;
   while (std::getline(in, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, kDataSet)) {
+    if (line.find("<DataSet") != std::string::npos) {
+      if (!Attribute(line, "timestep", time) || !Attribute(line, "file", file)) {
+        throw SceneError(path, "DataSet", line, "needs timestep=\"...\" and file=\"...\"");
+      }
       PvdEntry e;
       try {
-        e.time = std::stod(m[1].str());
+        e.time = std::stod(time);
       } catch (const std::exception&) {
-        throw SceneError(path, "timestep", m[1].str(), "not a number");
+        throw SceneError(path, "timestep", time, "not a number");
       }
-      e.file = m[2].str();
+      e.file = file;
       out.push_back(e);
     }
     if (line.find("</VTKFile>") != std::string::npos) closed = true;
@@ -82,13 +108,10 @@ VtkRunWriter::VtkRunWriter(const std::string& run_dir, std::vector<double> class
     }
     // delete what is not kept: later snapshots, files written after the last collection update, .tmp
     std::error_code ec;
-    static const std::regex kName(R"re((particles|contacts|plates)_(\d{6})\.(vtu|vtp)(\.tmp)?)re");
     for (const auto& e : fs::directory_iterator(dir_, ec)) {
-      std::smatch m;
-      const std::string name = e.path().filename().string();
-      if (std::regex_match(name, m, kName) && (m[4].matched || std::stoi(m[2].str()) >= snapshots())) {
-        fs::remove(e.path(), ec);
-      }
+      bool temporary = false;
+      const int index = FileIndex(e.path().filename().string(), temporary);
+      if (index >= 0 && (temporary || index >= snapshots())) fs::remove(e.path(), ec);
     }
   }
   WriteCollections();
