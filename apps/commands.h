@@ -16,5 +16,11 @@ void AddBenchCommand(CLI::App& app);
 /// Adds `gouge compare` (DEM and Cosserat layer side by side).
 void AddCompareCommand(CLI::App& app);
 void AddCosseratCommand(CLI::App& app);  ///< Adds `gouge cosserat` (1D Cosserat layer, PETSc).
+/// Adds `gouge render` (a PNG of a run's grains coloured by a field, through VTK offscreen).
+void AddRenderCommand(CLI::App& app);
+
+/// The exit code main() returns after a command that completed without exception (default 0).
+void SetExitCode(int code);
+int ExitCode();
 
 }  // namespace gouge::apps
