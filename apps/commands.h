@@ -13,5 +13,7 @@ void AddCheckCommand(CLI::App& app);
 void AddKeysCommand(CLI::App& app);
 /// Adds `gouge bench throughput` (timed shear steps after compaction).
 void AddBenchCommand(CLI::App& app);
+/// Adds `gouge homogenize` (profiles, steady state, dissipation, band, checks, params.json from run folders).
+void AddHomogenizeCommand(CLI::App& app);
 
 }  // namespace gouge::apps

@@ -15,8 +15,11 @@ int main(int argc, char** argv) {
   gouge::apps::AddCheckCommand(app);
   gouge::apps::AddKeysCommand(app);
   gouge::apps::AddBenchCommand(app);
+  gouge::apps::AddHomogenizeCommand(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a sub-command's own exit code (homogenize: 1 = a check failed)
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;

@@ -9,5 +9,8 @@ else()
 endif()
 if(GOUGE_HOMOGENIZE_SOURCES)
   target_include_directories(gouge_homogenize PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(gouge_homogenize PUBLIC gouge_error Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE gouge_flags)
+  # HDF5 only for the /profiles group of run.h5 (profile_output.cpp).
+  target_include_directories(gouge_homogenize SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(gouge_homogenize PUBLIC gouge_error Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+                        PRIVATE gouge_flags)
 endif()

@@ -1,6 +1,8 @@
 #include "homogenize/coordinates.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace gouge::homogenize {
 
@@ -38,6 +40,28 @@ ProfileGrid MakeProfileGrid(double y_bottom, double y_top, double width, double 
     g.near_plate(i) = g.y(i) < y_bottom + 2.0 * width || g.y(i) > y_top - 2.0 * width;
   }
   return g;
+}
+
+ProfileGrid MakeCoveringGrid(double y_bottom, double y_top, double y_lowest, double y_highest, double width,
+                             double cutoff, double spacing) {
+  ProfileGrid g = MakeProfileGrid(std::min(y_bottom, y_lowest), std::max(y_top, y_highest), width, cutoff, spacing);
+  g.y_bottom = y_bottom;
+  g.y_top = y_top;
+  for (Eigen::Index i = 0; i < g.size(); ++i) {
+    g.near_plate(i) = g.y(i) < y_bottom + 2.0 * width || g.y(i) > y_top - 2.0 * width;
+  }
+  return g;
+}
+
+std::pair<double, double> GrainExtent(const dem::Snapshot& s) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t p = 0; p < s.particles.size(); ++p) {
+    const double y = s.particles.x(1, static_cast<Eigen::Index>(p)), r = s.particles.radius[p];
+    lo = std::min(lo, y - r);
+    hi = std::max(hi, y + r);
+  }
+  if (!(lo <= hi)) return {s.y_bottom, s.y_top};
+  return {lo, hi};
 }
 
 }  // namespace gouge::homogenize

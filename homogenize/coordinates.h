@@ -37,4 +37,14 @@ std::pair<double, double> PlateContactHeights(const dem::Snapshot& s);
 ProfileGrid MakeProfileGrid(double y_bottom, double y_top, double width, double cutoff,
                             double spacing = 0.0);
 
+/// Same, widened so that it also spans [y_lowest - c, y_highest + c]: grains in the valleys of rough
+/// plates sit below the force-weighted mean contact height y_b (by up to the tooth height), and a
+/// grid that starts at y_b - c would cut their kernels off (C4 then fails by the missing mass).
+/// y_bottom, y_top and the near_plate flags are those of MakeProfileGrid.
+ProfileGrid MakeCoveringGrid(double y_bottom, double y_top, double y_lowest, double y_highest, double width,
+                             double cutoff, double spacing = 0.0);
+
+/// Lowest and highest extent of the grains (y_p -+ r_p) and plate contact points of a snapshot, m.
+std::pair<double, double> GrainExtent(const dem::Snapshot& s);
+
 }  // namespace gouge::homogenize

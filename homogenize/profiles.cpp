@@ -66,7 +66,8 @@ double KernelVariance(const dem::Snapshot& s, const CgOptions& o) {
 ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o) {
   const double w = ResolveWidth(s, o);
   const auto [yb, yt] = PlateContactHeights(s);
-  return MakeProfileGrid(yb, yt, w, ResolveCutoff(s, o), o.spacing);
+  const auto [lo, hi] = GrainExtent(s);
+  return MakeCoveringGrid(yb, yt, lo, hi, w, ResolveCutoff(s, o), o.spacing);
 }
 
 Profile ComputeProfile(const dem::Snapshot& s, const CgOptions& o, const ProfileGrid& grid) {

@@ -35,7 +35,8 @@ double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o);
 /// truncated Gaussian): what FwhmThickness subtracts (section 1.2).
 double KernelVariance(const dem::Snapshot& s, const CgOptions& o);
 
-/// Default grid of a snapshot (section 1.1): spacing w/4 from y_b - c to y_t + c.
+/// Default grid of a snapshot (section 1.1): spacing w/4 from y_b - c to y_t + c, widened to cover
+/// every grain's kernel (MakeCoveringGrid).
 ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o);
 
 /// Profile of one snapshot on the given grid.
