@@ -15,6 +15,8 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "apps/commands.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
@@ -60,6 +62,7 @@ struct RunData {
 struct StageResult {
   int stage = 0;
   hz::StageSummary summary;
+  nlohmann::json checks;  // machine-readable check results (homogenize_checks.json)
   std::string extra;  // lines the summary adds (moduli, K0, dissipation over the stage)
 };
 
@@ -386,6 +389,39 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
 
   // Lines the library summary does not print.
   const hz::EnergyBalance stage_balance = hz::CheckEnergyBalance(stage_ledger, 0.01);
+  const hz::StageSummary& sum = res.summary;
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  nlohmann::json& c = res.checks;
+  c["stage"] = k;
+  c["steady"] = {{"found", sum.steady.steady}, {"strain_begin", sum.steady.start_strain},
+                 {"strain_end", sum.steady.end_strain}, {"reason", sum.steady.reason}};
+  c["mu_ss"] = {{"value", num(sum.mu.mean)}, {"standard_error", num(sum.mu.standard_error)}};
+  c["band"] = {{"t_b", num(sum.band.t_b)}, {"se_t_b", num(sum.band.se_t_b)}, {"windows", sum.band.windows},
+               {"wall_attached", sum.band.wall_attached}};
+  c["c1"] = {{"shear_mismatch", num(sum.c1_shear_mismatch)}, {"shear_standard_error", num(sum.c1_shear_error)},
+             {"normal_mismatch", num(sum.c1_normal_mismatch)}, {"snapshots", in.snapshot_checks.size()}};
+  c["identities"] = {{"c2", num(sum.worst_c2)}, {"c3", num(sum.worst_c3)}, {"c4", num(sum.worst_c4)}};
+  if (sum.profile_check) {
+    c["steady_profile"] = {{"shear_max_deviation_se", num(sum.profile_check->shear_max_deviation)},
+                           {"normal_max_deviation_se", num(sum.profile_check->normal_max_deviation)},
+                           {"shear_gradient", num(sum.profile_check->shear_gradient)},
+                           {"moment_residual_rms", num(sum.profile_check->moment_residual_rms)}};
+  }
+  if (sum.energy) {
+    c["energy_steady"] = {{"plate_work", num(sum.energy->input)}, {"accounted", num(sum.energy->accounted)},
+                          {"relative_residual", num(sum.energy->relative_residual)}, {"closed", sum.energy->closed}};
+  }
+  c["energy_stage"] = {{"plate_work", num(stage_balance.input)}, {"accounted", num(stage_balance.accounted)},
+                       {"relative_residual", num(stage_balance.relative_residual)}, {"closed", stage_balance.closed}};
+  if (sum.fractions) {
+    c["dissipation_fractions"] = {{"sliding", sum.fractions->sliding},
+                                  {"rolling_plastic", sum.fractions->rolling_plastic},
+                                  {"rolling_viscous", sum.fractions->rolling_viscous},
+                                  {"normal_viscous", sum.fractions->normal_viscous},
+                                  {"tangential_viscous", sum.fractions->tangential_viscous},
+                                  {"chi_r", sum.fractions->chi_r}, {"chi_v", sum.fractions->chi_v}};
+  }
+  c["failures"] = sum.failures;
   res.extra += "  whole stage: " + stage_balance.Summary() + "\n";
   res.extra += Fmt("  C1 normal: layer-mean sigma_yy vs F_top_y/A mismatch %+.2e; C4 mass: worst %.1e\n",
                    res.summary.c1_normal_mismatch, res.summary.worst_c4);
@@ -436,11 +472,12 @@ int Run(const Options& o) {
       throw SceneError("command line", "RUN_DIR", o.run_dirs[i], "an existing run folder written by `gouge run --out`");
     }
   }
-  for (std::size_t i = 0; i < o.run_dirs.size(); ++i) {
-    runs.push_back(ReadRun(o.run_dirs[i], o, i, o.run_dirs.size()));
-    if (i > 0) CheckSameScene(runs.front(), runs.back());
+  // The stage against the first run's scene, before the long work of reading snapshots.
+  const fs::path first_scene = fs::path(o.run_dirs.front()) / "scene.toml";
+  if (!fs::exists(first_scene)) {
+    throw SceneError(first_scene.string(), "", "", "a run folder with scene.toml (written by `gouge run`)");
   }
-  const dem::Scene& scene = runs.front().scene;
+  const dem::Scene scene = dem::ParseSceneFile(first_scene.string());
   std::vector<int> stages;
   if (o.stage >= 0) {
     if (o.stage >= static_cast<int>(scene.stages.size()) ||
@@ -455,6 +492,10 @@ int Run(const Options& o) {
     }
     if (stages.empty()) throw SceneError(scene.source, "stages", "", "at least one shear stage to homogenize");
   }
+  for (std::size_t i = 0; i < o.run_dirs.size(); ++i) {
+    runs.push_back(ReadRun(o.run_dirs[i], o, i, o.run_dirs.size()));
+    if (i > 0) CheckSameScene(runs.front(), runs.back());
+  }
 
   bool ok = true;
   std::string text;
@@ -462,8 +503,10 @@ int Run(const Options& o) {
   for (const RunData& r : runs) {
     text += "homogenize " + r.dir + " (scene " + r.scene.name + ", seed " + std::to_string(r.scene.seed) + ")\n";
     std::string run_text;
+    nlohmann::json checks = {{"run", r.dir}, {"seed", r.scene.seed}, {"stages", nlohmann::json::array()}};
     for (int k : stages) {
       StageResult s = AnalyzeStage(r, k, o);
+      checks["stages"].push_back(s.checks);
       run_text += s.summary.Text() + s.extra;
       ok = ok && s.summary.ok();
       hz::WriteParams((fs::path(r.dir) / ("params_stage_" + std::to_string(k) + ".json")).string(), s.summary.params);
@@ -472,6 +515,7 @@ int Run(const Options& o) {
     // params.json of the run: the selected stage, or the last shear stage (the fastest in quick.toml).
     hz::WriteParams((fs::path(r.dir) / "params.json").string(), by_stage[stages.back()].back().params);
     WriteText(fs::path(r.dir) / "homogenize_summary.txt", run_text);
+    WriteText(fs::path(r.dir) / "homogenize_checks.json", checks.dump(2) + "\n");
     text += run_text;
   }
   std::string params_path = o.params_path;
