@@ -444,6 +444,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
 void CheckSameScene(const RunData& a, const RunData& b) {
   dem::Scene x = a.scene, y = b.scene;
   x.seed = y.seed = 0;
+  x.source = y.source = "";  // the resolved TOML names its source file in a comment
   if (dem::ResolvedSceneToml(x) != dem::ResolvedSceneToml(y)) {
     throw SceneError("command line", "RUN_DIR", b.dir,
                      "run folders of the same scene differing only in scene.seed (" + a.dir + " has another scene)");
