@@ -347,7 +347,19 @@ SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {
     rms += res * res;
   }
   c.moment_residual_rms = std::sqrt(rms / c.bulk_points);
-  c.constant_stress = c.shear_max_deviation <= 2.0 && c.normal_max_deviation <= 2.0;
+  // "Constant within 2 SE" is tested on the largest of many deviations: with n independent points a
+  // stationary profile exceeds 2 SE somewhere with probability 1 - 0.954^n (40 % for n = 11). The
+  // smoothed noise decorrelates over about 2w, so n = (bulk length) / (2w) and the limit is the
+  // Bonferroni-corrected two-sided 95 % point: P(|z| > limit) = 0.05 / n (2.0 for n = 1, 2.84 for n = 11).
+  c.independent_points = std::max(1, static_cast<int>(std::floor((hi - lo) / (2.0 * m.width))));
+  const double tail = 0.05 / c.independent_points;
+  double a = 0.0, b = 10.0;
+  for (int it = 0; it < 100; ++it) {
+    const double z = 0.5 * (a + b);
+    (std::erfc(z / std::sqrt(2.0)) > tail ? a : b) = z;
+  }
+  c.deviation_limit = std::max(2.0, 0.5 * (a + b));
+  c.constant_stress = c.shear_max_deviation <= c.deviation_limit && c.normal_max_deviation <= c.deviation_limit;
   c.moment_balance = c.moment_residual_rms < 1e-2;
   return c;
 }
@@ -356,11 +368,12 @@ std::string SteadyProfileCheck::Summary() const {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "steady profile: tau = %.6g Pa, sigma_n = %.6g Pa over %d bulk points\n"
-                "  C2 constant stress: max |sigma_xy - mean| = %.2f SE, max |sigma_yy - mean| = %.2f SE -> %s\n"
+                "  C2 constant stress: max |sigma_xy - mean| = %.2f SE, max |sigma_yy - mean| = %.2f SE (limit %.2f for %d "
+                "independent points) -> %s\n"
                 "  C2 max |d sigma_xy/dy| H / tau = %.3g\n"
                 "  C3 moment balance residual / tau: rms %.2e, max %.2e -> %s\n",
-                tau, sigma_n, bulk_points, shear_max_deviation, normal_max_deviation,
-                constant_stress ? "ok" : "FAILED", shear_gradient, moment_residual_rms, moment_residual,
+                tau, sigma_n, bulk_points, shear_max_deviation, normal_max_deviation, deviation_limit,
+                independent_points, constant_stress ? "ok" : "FAILED", shear_gradient, moment_residual_rms, moment_residual,
                 moment_balance ? "ok" : "FAILED");
   return buf;
 }

@@ -103,7 +103,8 @@ WidthStudy StudyWidths(const std::vector<dem::Snapshot>& snapshots, KernelKind k
 void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* standard_error = nullptr);
 
 /// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
-/// (y_b + max(3w, c), y_t - max(3w, c)) within 2 standard errors (C2, steady), and the time-averaged moment balance
+/// (y_b + max(3w, c), y_t - max(3w, c)) within 2 standard errors (C2, steady; the limit on the largest
+/// deviation is corrected for the number of independent points, see deviation_limit), and the time-averaged moment balance
 /// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).
 struct SteadyProfileCheck {
   double tau = 0.0;                  ///< -bulk mean of sigma_xy, Pa
@@ -114,7 +115,9 @@ struct SteadyProfileCheck {
   double moment_residual = 0.0;      ///< max |d_y mu_zy + sigma_yx - sigma_xy + c_z| / tau over the bulk
   double moment_residual_rms = 0.0;  ///< rms of the same over the bulk
   int bulk_points = 0;               ///< grid points in (y_b + max(3w, c), y_t - max(3w, c))
-  bool constant_stress = false;      ///< both deviations <= 2
+  int independent_points = 1;        ///< bulk length / (2w): points whose smoothed noise is independent
+  double deviation_limit = 2.0;      ///< 2, or the Bonferroni 95 % point for independent_points if larger
+  bool constant_stress = false;      ///< both deviations <= deviation_limit
   bool moment_balance = false;       ///< moment_residual_rms < 1e-2
   std::string Summary() const;
 };

@@ -251,7 +251,7 @@ StageSummary SummarizeStage(const StageInput& in) {
     const ProfileStatistics stats = BlockAverage(steady_profiles, bl);
     if (stats.blocks >= 2) {
       out.profile_check = CheckSteadyProfile(stats);
-      if (!out.profile_check->constant_stress) out.failures.push_back("C2: steady sigma_xy or sigma_yy not constant within 2 SE");
+      if (!out.profile_check->constant_stress) out.failures.push_back("C2: steady sigma_xy or sigma_yy not constant (largest deviation beyond the limit in SE)");
       if (!out.profile_check->moment_balance) out.failures.push_back("C3: time-averaged moment balance residual > 1e-2 tau");
     }
     const RotationBoundaryRatio eta = EtaOmega(stats.mean, in.d50);

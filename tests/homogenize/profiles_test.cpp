@@ -212,6 +212,11 @@ TEST(Profiles, SteadyProfileChecksPassForBalancedShearAndFailForAGradient) {
   EXPECT_TRUE(c.constant_stress) << c.Summary();
   EXPECT_TRUE(c.moment_balance) << c.Summary();
   EXPECT_LT(c.shear_gradient, 1e-9);
+  // Limit on the largest deviation: Bonferroni 95 % point for (bulk length)/(2w) independent points.
+  const double bulk = st.mean.BulkHigh() - st.mean.BulkLow();
+  EXPECT_EQ(c.independent_points, static_cast<int>(std::floor(bulk / (2.0 * 0.5e-3))));
+  EXPECT_NEAR(std::erfc(c.deviation_limit / std::sqrt(2.0)) * c.independent_points, 0.05, 1e-9);
+  EXPECT_GT(c.deviation_limit, 2.0);
   // A stress gradient of 10 % across the layer, far beyond the block errors: flagged.
   ProfileStatistics bad = st;
   const double h = grid.y_top - grid.y_bottom;
