@@ -302,10 +302,10 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
     }
   }
   const std::vector<std::size_t> shear0 = StageRows(r.ts, first_shear);
-  std::vector<double> tau0, sn0, mu0;
-  hz::PlateSeries(Pick(r.ts.Column("top_fx"), shear0), Pick(r.ts.Column("bottom_fx"), shear0),
-                  Pick(r.ts.Column("top_fy"), shear0), Pick(r.ts.Column("bottom_fy"), shear0), area, &tau0, &sn0, &mu0);
-  const hz::ModulusEstimate g = hz::ShearModulusFromSeries(Pick(r.ts.Column("stage_strain"), shear0), tau0);
+  // Signed shear stress for the modulus: (F_top_x - F_bot_x) / (2A), positive in steady shear.
+  std::vector<double> tau_signed;
+  for (std::size_t i : shear0) tau_signed.push_back(0.5 * (r.ts.Column("top_fx")[i] - r.ts.Column("bottom_fx")[i]) / area);
+  const hz::ModulusEstimate g = hz::ShearModulusFromSeries(Pick(r.ts.Column("stage_strain"), shear0), tau_signed);
   if (g.found) in.g_measured = g.value;
   hz::ModulusEstimate kmod;
   if (compress_stage >= 0 && k0) {

@@ -50,7 +50,7 @@ ModulusEstimate ShearModulusFromSeries(const std::vector<double>& stage_strain, 
     secant = true;
     x.clear();
     y.clear();
-    for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t i = 0; i < std::min<std::size_t>(3, n); ++i) {
       x.push_back(0.5 * ((i == 0 ? 0.0 : stage_strain[i - 1]) + stage_strain[i]));
       y.push_back(tau[i]);
     }
@@ -61,16 +61,18 @@ ModulusEstimate ShearModulusFromSeries(const std::vector<double>& stage_strain, 
   e.value = slope;
   e.standard_error = SlopeError(x, y, slope, icpt);
   e.strain_begin = 0.0;
-  e.strain_end = secant ? stage_strain[1] : 2.0 * x.back();
+  e.strain_end = secant ? stage_strain[x.size() - 1] : 2.0 * x.back();
   e.points = static_cast<int>(x.size());
   e.method = Format("least-squares slope of interval-mean tau vs strain for strain < %.3g (%.0f intervals)",
                     gamma_max, static_cast<double>(x.size()));
   if (secant) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.0e", gamma_max);
-    e.method = "secant slope of interval-mean tau vs strain over the first two output intervals (to strain " +
+    e.method = "least-squares slope of interval-mean tau vs strain over the first " + std::to_string(x.size()) +
+               " output intervals (to strain " +
                Format("%.3g", e.strain_end, 0.0) + "; the series spacing exceeds the elastic range " + buf +
-               "): a lower bound of the elastic G; an output.timeseries_strain below " + buf + " measures it";
+               "): the initial loading tangent, a lower bound of the elastic G; an output.timeseries_strain below " + buf +
+               " measures the elastic slope";
   }
   return e;
 }
@@ -80,7 +82,7 @@ ModulusEstimate ConfinementModulus(const std::vector<double>& sigma_n, const std
   ModulusEstimate e;
   const std::size_t n = std::min(sigma_n.size(), height.size());
   if (n < 3 || !(target_pressure > 0.0)) return e;
-  // The last loading branch: the last sample at or above P, walking back while sigma_n > 0.5 P.
+  // The loading branch: up to the first sample at or above P, walking back while sigma_n > 0.5 P.
   std::size_t end = n;
   for (std::size_t i = 0; i < n; ++i) {
     if (sigma_n[i] >= target_pressure) {
@@ -88,7 +90,6 @@ ModulusEstimate ConfinementModulus(const std::vector<double>& sigma_n, const std
       break;
     }
   }
-  if (end == n && !(sigma_n[n - 1] >= target_pressure)) end = n;
   std::size_t begin = end;
   while (begin > 0 && sigma_n[begin - 1] > 0.5 * target_pressure) --begin;
   if (end - begin < 3) return e;

@@ -24,16 +24,18 @@ struct ModulusEstimate {
 /// G = initial slope of tau vs gamma (section 2). tau[i] is the mean shear stress over the output
 /// interval (strain[i-1], strain[i]] of the first shear stage, strain[i] its stage strain (strain[-1]
 /// = 0), so it is fitted at the interval midpoints: tau = tau_0 + G gamma_mid over the intervals with
-/// gamma_mid < gamma_max (SCIENCE.md: 1e-4), or, if fewer than two lie there, over the first two
-/// intervals (then a secant: a lower bound of the elastic G, and the method line says so).
+/// gamma_mid < gamma_max (SCIENCE.md: 1e-4), or, if fewer than two lie there, over the first three
+/// intervals (then the initial loading tangent: a lower bound of the elastic G, and the method line
+/// says so). tau is signed (positive in the direction of shear), so a residual shear stress left by
+/// the compaction enters as the intercept, not as stiffness.
 ModulusEstimate ShearModulusFromSeries(const std::vector<double>& stage_strain, const std::vector<double>& tau,
                                        double gamma_max = 1e-4);
 
 /// K = dp/d eps_v in confinement (section 2) from the compress stage: sigma_n[i] (Pa) and height[i]
 /// (m). The layer is compressed uniaxially (x, z periodic and fixed), so d sigma_yy / d eps_yy is
 /// the constrained modulus M; with the K0 of the end of compaction p = sigma_n (1 + 2 K0) / 3 and
-/// K = M (1 + 2 K0) / 3. M is the slope of sigma_n vs eps_v = ln(H_ref / H) over the last loading
-/// branch, where sigma_n first rises from 0.5 P to P. Rearrangement contributes, so this is a lower
+/// K = M (1 + 2 K0) / 3. M is the slope of sigma_n vs eps_v = ln(H_ref / H) over the loading branch
+/// where sigma_n first rises from 0.5 P to P (up to the first sample at or above P). Rearrangement contributes, so this is a lower
 /// bound of the elastic K (the method line says so).
 ModulusEstimate ConfinementModulus(const std::vector<double>& sigma_n, const std::vector<double>& height,
                                    double target_pressure, double k0_mean);
