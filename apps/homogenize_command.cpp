@@ -63,7 +63,8 @@ struct StageResult {
   int stage = 0;
   hz::StageSummary summary;
   nlohmann::json checks;  // machine-readable check results (homogenize_checks.json)
-  std::string extra;  // lines the summary adds (moduli, K0, dissipation over the stage)
+  std::string extra;   // lines the summary adds (profiles, whole-stage balance)
+  std::string moduli;  // G, K, K0 lines (the same for every stage of a run)
 };
 
 std::string Fmt(const char* fmt, double a, double b = 0.0, double c = 0.0) {
@@ -426,17 +427,17 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   res.extra += Fmt("  C1 normal: layer-mean sigma_yy vs F_top_y/A mismatch %+.2e; C4 mass: worst %.1e\n",
                    res.summary.c1_normal_mismatch, res.summary.worst_c4);
   if (g.found) {
-    res.extra += Fmt("  G = %.4g Pa (stage %.0f): ", g.value, first_shear) + g.method + "\n";
+    res.moduli += Fmt("  G = %.4g Pa (stage %.0f): ", g.value, first_shear) + g.method + "\n";
   } else {
-    res.extra += "  G: not measured (no rising tau at the start of the first shear stage)\n";
+    res.moduli += "  G: not measured (no rising tau at the start of the first shear stage)\n";
   }
   if (kmod.found) {
-    res.extra += Fmt("  K = %.4g +- %.2g Pa", kmod.value, kmod.standard_error) + Fmt(" (stage %.0f): ", compress_stage) +
+    res.moduli += Fmt("  K = %.4g +- %.2g Pa", kmod.value, kmod.standard_error) + Fmt(" (stage %.0f): ", compress_stage) +
                  kmod.method + "\n";
   } else {
-    res.extra += "  K: not measured (no compaction branch from 0.5 P to P with 3 rows in the time series)\n";
+    res.moduli += "  K: not measured (no compaction branch from 0.5 P to P with 3 rows in the time series)\n";
   }
-  if (k0) res.extra += Fmt("  K0_x = %.3f, K0_z = %.3f (end of compaction, stage %.0f)\n", k0->first, k0->second, compress_stage);
+  if (k0) res.moduli += Fmt("  K0_x = %.3f, K0_z = %.3f (end of compaction, stage %.0f)\n", k0->first, k0->second, compress_stage);
   return res;
 }
 
@@ -505,14 +506,30 @@ int Run(const Options& o) {
     text += "homogenize " + r.dir + " (scene " + r.scene.name + ", seed " + std::to_string(r.scene.seed) + ")\n";
     std::string run_text;
     nlohmann::json checks = {{"run", r.dir}, {"seed", r.scene.seed}, {"stages", nlohmann::json::array()}};
+    std::string table =
+        "summary  stage  mu_ss +- SE          steady  t_b/d50 +- SE   sliding/roll.pl./roll.visc. %   C1 shear   "
+        "C5 steady  checks\n";
+    std::string moduli;
     for (int k : stages) {
       StageResult s = AnalyzeStage(r, k, o);
       checks["stages"].push_back(s.checks);
       run_text += s.summary.Text() + s.extra;
+      moduli = s.moduli;
+      const hz::StageSummary& m = s.summary;
+      const double d50 = m.params.Has("d50") ? m.params.Get("d50").value : kNaN;
+      char row[512];
+      std::snprintf(row, sizeof row, "         %5d  %.4f +- %.4f    %-6s  %5.2f +- %4.2f     %4.1f / %4.1f / %4.1f             %+.1e   %+.1e   %s\n",
+                    k, m.mu.mean, m.mu.standard_error, m.steady.steady ? "yes" : "NO", m.band.t_b / d50,
+                    m.band.se_t_b / d50, m.fractions ? 100 * m.fractions->sliding : kNaN,
+                    m.fractions ? 100 * m.fractions->rolling_plastic : kNaN,
+                    m.fractions ? 100 * m.fractions->rolling_viscous : kNaN, m.c1_shear_mismatch,
+                    m.energy ? m.energy->relative_residual : kNaN, m.ok() ? "ok" : "FAILED");
+      table += row;
       ok = ok && s.summary.ok();
       hz::WriteParams((fs::path(r.dir) / ("params_stage_" + std::to_string(k) + ".json")).string(), s.summary.params);
       by_stage[k].push_back(std::move(s.summary));
     }
+    run_text += "initial state (all stages):\n" + moduli + table;
     // params.json of the run: the selected stage, or the last shear stage (the fastest in quick.toml).
     hz::WriteParams((fs::path(r.dir) / "params.json").string(), by_stage[stages.back()].back().params);
     WriteText(fs::path(r.dir) / "homogenize_summary.txt", run_text);
