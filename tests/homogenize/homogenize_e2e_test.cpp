@@ -158,6 +158,29 @@ TEST(HomogenizeE2e, TinyRunClosesPlateForceEnergyAndMassChecks) {
   EXPECT_GT(p.Get("t_b").value, 0.0);
   EXPECT_LT(p.Get("t_b").value, last.y_top - last.y_bottom);
 
+  // Ensemble path: a copy of the run under another seed is the same scene; identical data give a
+  // zero spread between seeds. Runs of the same seed are refused.
+  const fs::path twin = TempDir() / "twin";
+  fs::remove_all(twin);
+  fs::copy(run, twin, fs::copy_options::recursive);
+  {
+    std::string scene = Slurp(twin / "scene.toml");
+    const auto pos = scene.find("seed = 12345");
+    ASSERT_NE(pos, std::string::npos);
+    scene.replace(pos, 12, "seed = 54321");
+    std::ofstream(twin / "scene.toml") << scene;
+  }
+  Result en = Gouge("homogenize " + run.string() + " " + twin.string() + " --quiet");
+  ASSERT_TRUE(en.code == 0 || en.code == 1) << en.err;
+  const gouge::homogenize::ParameterSet ens = gouge::homogenize::ReadParams((run / "params_ensemble.json").string());
+  EXPECT_EQ(ens.Get("mu_ss").provenance.seeds, (std::vector<int>{12345, 54321}));
+  EXPECT_EQ(ens.Get("mu_ss").provenance.runs.size(), 2u);
+  EXPECT_NEAR(ens.Get("mu_ss").value, mu.value, 1e-12);
+  EXPECT_NEAR(ens.Get("mu_ss").standard_error, 0.0, 1e-12);
+  en = Gouge("homogenize " + run.string() + " " + run.string() + " --quiet");
+  EXPECT_EQ(en.code, 2);
+  EXPECT_NE(en.err.find("different seeds"), std::string::npos) << en.err;
+
   // Bad input on this real run: one line naming the argument or file, exit code 2.
   Result e = Gouge("homogenize " + run.string() + " --stage 7");
   EXPECT_EQ(e.code, 2);
