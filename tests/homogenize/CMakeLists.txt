@@ -6,6 +6,7 @@ gouge_add_test(homogenize_band_thickness_test SOURCES band_thickness_test.cpp LI
 gouge_add_test(homogenize_export_test SOURCES export_test.cpp LIBS gouge_homogenize LABELS unit)
 gouge_add_test(homogenize_profiles_test SOURCES profiles_test.cpp LIBS gouge_homogenize LABELS physics)
 gouge_add_test(homogenize_run_measures_test SOURCES run_measures_test.cpp LIBS gouge_homogenize LABELS unit)
+gouge_add_test(homogenize_timeseries_reader_test SOURCES timeseries_reader_test.cpp LIBS gouge_dem LABELS unit)
 # `gouge homogenize` on a real tiny run (runs the gouge binary, about 15 s).
 gouge_add_test(homogenize_e2e_test SOURCES homogenize_e2e_test.cpp LIBS gouge_dem gouge_homogenize LABELS e2e)
 add_dependencies(homogenize_e2e_test gouge)
