@@ -22,5 +22,7 @@ void AddRenderCommand(CLI::App& app);
 /// The exit code main() returns after a command that completed without exception (default 0).
 void SetExitCode(int code);
 int ExitCode();
+/// Adds `gouge homogenize` (profiles, steady state, dissipation, band, checks, params.json from run folders).
+void AddHomogenizeCommand(CLI::App& app);
 
 }  // namespace gouge::apps
