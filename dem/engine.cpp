@@ -1,15 +1,23 @@
 #include "dem/engine.h"
 
+#include "dem/threads.h"
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace gouge::dem {
 
 Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y)
+    : Engine(scene, std::move(grains), bottom_base_y, top_base_y, MakeForceKernel) {}
+
+Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y,
+               const KernelFactory& make_kernel)
     : scene_(scene),
       bottom_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, true),
       top_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, false),
-      kernel_(MakeForceKernel(scene, bottom_surface_, top_surface_)) {
+      kernel_(make_kernel(scene, bottom_surface_, top_surface_)) {
+  set_threads(Threads());
   state_.particles = std::move(grains);
   state_.box = PeriodicBox{scene.lx, scene.lz};
   state_.bottom.base_y = bottom_base_y;
@@ -18,12 +26,21 @@ Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, doubl
   Initialise();
 }
 
-Engine::Engine(const Scene& scene, EngineState state)
+Engine::Engine(const Scene& scene, EngineState state) : Engine(scene, std::move(state), MakeForceKernel) {}
+
+Engine::Engine(const Scene& scene, EngineState state, const KernelFactory& make_kernel)
     : scene_(scene),
       bottom_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, true),
       top_surface_(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, false),
-      kernel_(MakeForceKernel(scene, bottom_surface_, top_surface_)),
-      state_(std::move(state)) {}
+      kernel_(make_kernel(scene, bottom_surface_, top_surface_)),
+      state_(std::move(state)) {
+  set_threads(Threads());
+}
+
+void Engine::set_threads(int threads) {
+  threads_ = std::max(1, threads);
+  kernel_->SetThreads(threads_);
+}
 
 void Engine::Initialise() {
   RebuildLists();
@@ -60,6 +77,11 @@ void Engine::Step(StepRecord* record) {
   const double dt = scene_.dt;
   const double half = 0.5 * dt;
   const int n = p.size();
+  const int threads = threads_;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  // every grain on its own: the same arithmetic for any thread count
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int i = 0; i < n; ++i) {
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
     p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
@@ -72,14 +94,20 @@ void Engine::Step(StepRecord* record) {
   s.top.x_offset += dt * s.top.velocity.x();
   s.top.base_y += dt * s.top.velocity.y();
 
-  const double moved = s.list.MaxDisplacement(p, s.box) + std::abs(s.top.base_y - s.top_base_at_build);
-  if (moved > 0.5 * scene_.skin) RebuildLists();
-
-  kernel_->Compute(s, record);
-  if (scene_.effects.gravity) {
-    for (int i = 0; i < n; ++i) p.f.col(i) += p.m[i] * scene_.gravity;
+  const double moved = s.list.MaxDisplacement(p, s.box, threads) + std::abs(s.top.base_y - s.top_base_at_build);
+  const auto t1 = Clock::now();
+  if (moved > 0.5 * scene_.skin) {
+    RebuildLists();
+    ++profile_.builds;
   }
+  const auto t2 = Clock::now();
+  kernel_->Compute(s, record);
+  const auto t3 = Clock::now();
+  const bool gravity = scene_.effects.gravity;
+  const Eigen::Vector3d g = scene_.gravity;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int i = 0; i < n; ++i) {
+    if (gravity) p.f.col(i) += p.m[i] * g;
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
     p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
   }
@@ -91,6 +119,26 @@ void Engine::Step(StepRecord* record) {
   }
   ++s.step;
   s.time += dt;
+  const auto t4 = Clock::now();
+  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  profile_.integrate += sec(t0, t1) + sec(t3, t4);
+  profile_.neighbor += sec(t1, t2);
+  profile_.force += sec(t2, t3);
+  ++profile_.steps;
+}
+
+void WidenHistory(EngineState& s, int from, int to) {
+  if (from == to) return;
+  auto widen = [&](const std::vector<double>& h, std::size_t n) {
+    std::vector<double> w(n * static_cast<std::size_t>(to), 0.0);
+    for (std::size_t c = 0; c < n; ++c) {
+      for (int k = 0; k < std::min(from, to); ++k) w[c * to + k] = h[c * from + k];
+    }
+    return w;
+  };
+  s.list.Restore(s.list.offsets(), s.list.partners(), widen(s.list.history(), s.list.partners().size()), to, s.list.skin(),
+                 s.list.x_at_build(), s.list.builds());
+  s.plate_slots.history = widen(s.plate_slots.history, s.plate_slots.key.size());
 }
 
 double Engine::LayerHeight() const {

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,20 +66,53 @@ class ForceKernel {
   virtual void Compute(EngineState& state, StepRecord* record, bool update_history = true) const = 0;
   virtual int HistorySize() const = 0;
   virtual std::string Name() const = 0;
+  /// OpenMP threads of the force loop; the results are bit-identical for every count.
+  virtual void SetThreads(int threads) = 0;
+  virtual int threads() const = 0;
 };
+
+/// Builds a kernel for a scene with the engine's plate surfaces (Engine's default: MakeForceKernel).
+using KernelFactory =
+    std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
 
 /// The kernel for the scene's effects. Throws SceneError if the combination is not registered.
 std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& scene, const PlateSurface& bottom,
                                              const PlateSurface& top);
 /// The registered combinations, one per line (for error messages and `gouge check`).
 std::string RegisteredKernels();
+/// Tests and benchmarks only: the rolling kernel (spring, plus the dashpot if the scene enables
+/// rolling_damping) whatever the scene's effects say, with the scene's mu_r and eta_r even if zero.
+/// With mu_r = 0 it must give the trajectory of the kernel without rolling resistance.
+std::unique_ptr<ForceKernel> MakeForcedRollingKernel(const Scene& scene, const PlateSurface& bottom,
+                                                     const PlateSurface& top);
+
+/// Re-lays a state's contact history (list and plate slots) from `from` to `to` doubles per contact,
+/// keeping the first min(from, to) entries and zeroing the rest: the tangential spring comes first in
+/// every law (contact_law.h), so a state of a law without rolling continues under a rolling kernel.
+void WidenHistory(EngineState& state, int from, int to);
+
+/// Where the step's wall time goes, accumulated over the engine's steps (steady clock), s.
+struct StepProfile {
+  double integrate = 0.0;  ///< both half kicks, the drift, wrap and the rebuild check
+  double neighbor = 0.0;   ///< neighbour-list rebuilds (cell list, rows, history carry-over, plate lists)
+  double force = 0.0;      ///< the force kernel (pairs and plates)
+  std::int64_t steps = 0;
+  std::int64_t builds = 0;
+  StepProfile operator-(const StepProfile& o) const {
+    return {integrate - o.integrate, neighbor - o.neighbor, force - o.force, steps - o.steps, builds - o.builds};
+  }
+};
 
 class Engine {
  public:
   /// Takes grains already placed (insertion.h) and the plate positions; computes the first forces.
   Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y);
+  /// Same with another kernel than the scene's (tests and benchmarks: MakeForcedRollingKernel).
+  Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y,
+         const KernelFactory& make_kernel);
   /// Restores from a saved state (restart.h).
   Engine(const Scene& scene, EngineState state);
+  Engine(const Scene& scene, EngineState state, const KernelFactory& make_kernel);
 
   /// One velocity-Verlet step. If record is given, the recording kernel runs and fills it.
   void Step(StepRecord* record = nullptr);
@@ -89,6 +123,11 @@ class Engine {
   const PlateSurface& bottom_surface() const { return bottom_surface_; }
   const PlateSurface& top_surface() const { return top_surface_; }
   const ForceKernel& kernel() const { return *kernel_; }
+  /// OpenMP threads of the step (default: dem::Threads() when the engine was built, threads.h).
+  /// The trajectory is bit-identical for every count.
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+  const StepProfile& profile() const { return profile_; }
 
   /// Layer height: distance between the plates' mean surfaces, m.
   double LayerHeight() const;
@@ -107,6 +146,8 @@ class Engine {
   PlateSurface bottom_surface_, top_surface_;
   std::unique_ptr<ForceKernel> kernel_;
   EngineState state_;
+  int threads_ = 1;
+  StepProfile profile_;
 };
 
 }  // namespace gouge::dem

@@ -89,4 +89,20 @@ std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface&
   return it->second(s, bottom, top);
 }
 
+std::unique_ptr<ForceKernel> MakeForcedRollingKernel(const Scene& s, const PlateSurface& bottom,
+                                                     const PlateSurface& top) {
+  // the registry's makers, bypassing the scene's effects (mu_r = 0 allowed: the equivalence test)
+  const bool damping = s.effects.normal_damping;
+  if (s.effects.rolling_damping) {
+    return damping ? Make<RestitutionDamping, MindlinTangential, EpsdRolling<true>>(
+                         s, bottom, top, "hertz+damping+mindlin+epsd-spring-dashpot (forced)")
+                   : Make<NoDamping, MindlinTangential, EpsdRolling<true>>(s, bottom, top,
+                                                                           "hertz+mindlin+epsd-spring-dashpot (forced)");
+  }
+  return damping ? Make<RestitutionDamping, MindlinTangential, EpsdRolling<false>>(
+                       s, bottom, top, "hertz+damping+mindlin+epsd-spring (forced)")
+                 : Make<NoDamping, MindlinTangential, EpsdRolling<false>>(s, bottom, top,
+                                                                          "hertz+mindlin+epsd-spring (forced)");
+}
+
 }  // namespace gouge::dem

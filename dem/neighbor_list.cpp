@@ -47,10 +47,8 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   }
   for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   sorted_.resize(n);
-  {
-    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = i;
-  }
+  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) sorted_[fill_[cell_of_[i]]++] = i;
 
   for (int i = 0; i < n; ++i) {
     const int c = cell_of_[i];
@@ -99,12 +97,25 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   }
   x_at_build_ = p.x;
   ++builds_;
+  BuildReverse(n);
 }
 
-double NeighborList::MaxDisplacement(const Particles& p, const PeriodicBox& box) const {
+void NeighborList::BuildReverse(int n) {
+  rev_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+  const int n_slots = static_cast<int>(partners_.size());
+  for (int s = 0; s < n_slots; ++s) ++rev_offsets_[partners_[s] + 1];
+  for (int k = 0; k < n; ++k) rev_offsets_[k + 1] += rev_offsets_[k];
+  rev_slots_.resize(partners_.size());
+  fill_.assign(rev_offsets_.begin(), rev_offsets_.end() - 1);
+  for (int s = 0; s < n_slots; ++s) rev_slots_[fill_[partners_[s]]++] = s;  // ascending slot = ascending row
+}
+
+double NeighborList::MaxDisplacement(const Particles& p, const PeriodicBox& box, int threads) const {
   if (x_at_build_.cols() != p.size()) return 1e300;
   double max2 = 0.0;
-  for (int i = 0; i < p.size(); ++i) {
+  const int n = p.size();
+#pragma omp parallel for num_threads(threads) reduction(max : max2) schedule(static) if (threads > 1)
+  for (int i = 0; i < n; ++i) {
     const double dx = PeriodicBox::MinImage(p.x(0, i) - x_at_build_(0, i), box.lx);
     const double dy = p.x(1, i) - x_at_build_(1, i);
     const double dz = PeriodicBox::MinImage(p.x(2, i) - x_at_build_(2, i), box.lz);
@@ -127,6 +138,7 @@ void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, 
   skin_ = skin;
   x_at_build_ = x_at_build;
   builds_ = builds;
+  BuildReverse(std::max(0, static_cast<int>(offsets_.size()) - 1));
 }
 
 }  // namespace gouge::dem

@@ -2,6 +2,8 @@
 // image in x and z. Contact history lives in a flat array aligned with the partner slots
 // (history_[slot * history_size + k], as LAMMPS pair_granular does) and is carried to the new slots on
 // every rebuild by searching the old row of the same grain: no hash lookup per pair per step.
+// The reverse list (for each grain, the slots where it is the partner, in slot order) lets the
+// threaded force loop reduce per-slot results to grains without races (force_kernel_impl.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -19,13 +21,16 @@ class NeighborList {
   void Build(const Particles& p, const PeriodicBox& box, double skin, int history_size);
   /// True once some grain moved more than half the skin since the last build.
   bool NeedsRebuild(const Particles& p, const PeriodicBox& box) const;
-  /// Largest displacement of a grain since the last build, m.
-  double MaxDisplacement(const Particles& p, const PeriodicBox& box) const;
+  /// Largest displacement of a grain since the last build, m (threads: OpenMP threads to use).
+  double MaxDisplacement(const Particles& p, const PeriodicBox& box, int threads = 1) const;
 
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& partners() const { return partners_; }
   std::vector<double>& history() { return history_; }
   const std::vector<double>& history() const { return history_; }
+  /// Grain k is the partner on slots reverse_slots()[reverse_offsets()[k] .. reverse_offsets()[k+1]).
+  const std::vector<int>& reverse_offsets() const { return rev_offsets_; }
+  const std::vector<int>& reverse_slots() const { return rev_slots_; }
   int history_size() const { return history_size_; }
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
@@ -43,8 +48,10 @@ class NeighborList {
   double skin_ = 0.0;
   Eigen::Matrix3Xd x_at_build_;
   std::int64_t builds_ = 0;
+  std::vector<int> rev_offsets_{0}, rev_slots_;
+  void BuildReverse(int n);
   // scratch kept between builds to avoid reallocation
-  std::vector<int> cell_start_, cell_of_, sorted_;
+  std::vector<int> cell_start_, cell_of_, sorted_, fill_;
   std::vector<int> old_offsets_, old_partners_;
   std::vector<double> old_history_;
 };

@@ -7,3 +7,4 @@ gouge_add_test(test_dem_rolling SOURCES test_rolling.cpp LIBS gouge_dem LABELS p
 gouge_add_test(test_dem_shear_cell SOURCES test_shear_cell.cpp LIBS gouge_dem LABELS physics e2e)
 gouge_add_test(test_dem_cli SOURCES test_cli.cpp LIBS gouge_dem LABELS e2e)
 gouge_add_test(test_dem_run_h5 SOURCES test_run_h5.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_threads SOURCES test_threads.cpp LIBS gouge_dem LABELS physics)

@@ -1,0 +1,126 @@
+// The speed promises that are about results, not time (issue 6):
+//  - the threaded force loop gives the one-thread trajectory bit for bit (and the same dissipation
+//    ledger and plate work), on a compacted layer sheared with the servo, recording steps included;
+//  - a scene without rolling resistance gives the trajectory of the rolling kernel forced on with
+//    mu_r = 0 ("only the effects a scene calls for": the none part is the zero of the real one).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+
+#include "dem/restart.h"
+#include "dem/run.h"
+#include "dem/scene.h"
+#include "dem/servo.h"
+#include "scene_fixture.h"
+
+namespace gouge::dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The tiny scene (400 grains), compacted once per scene text into a temporary folder.
+EngineState Packed(const Scene& scene, const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("gouge_test_threads_" + tag + "_" + std::to_string(::getpid()));
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.force = true;
+  o.progress = false;
+  o.last_stage = 0;
+  RunScene(scene, o);
+  EngineState s;
+  RunProgress progress;
+  ReadRestart((dir / "restart" / "stage_0.restart").string(), HashText(ResolvedSceneToml(scene)), s, progress);
+  fs::remove_all(dir);
+  return s;
+}
+
+/// Shears `e` for `steps` steps as the first shear stage does; every `record_every` steps a recording step.
+void Shear(Engine& e, int steps, int record_every) {
+  const Scene& scene = e.scene();
+  const StageSpec& st = scene.stages[1];
+  Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
+  servo.set_target(st.normal_stress * scene.lx * scene.lz);
+  EngineState& s = e.state();
+  s.bottom.velocity = Eigen::Vector3d(st.velocity, 0.0, 0.0);
+  for (int k = 0; k < steps; ++k) {
+    StepRecord rec;
+    e.Step(k % record_every == 0 ? &rec : nullptr);
+    s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
+  }
+}
+
+std::string TinyText() {
+  std::ifstream in(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const EngineState packed = Packed(scene, "dashpot");
+  ASSERT_GT(packed.list.partners().size(), 0u);
+  Engine one(scene, packed), three(scene, packed);
+  one.set_threads(1);
+  three.set_threads(3);  // more threads than cores, uneven blocks: still the same sums
+  Shear(one, 3000, 250);
+  Shear(three, 3000, 250);
+  const auto& a = one.state();
+  const auto& b = three.state();
+  EXPECT_GT(a.list.builds(), packed.list.builds());  // the run crossed neighbour rebuilds
+  EXPECT_TRUE(a.particles.x == b.particles.x);
+  EXPECT_TRUE(a.particles.v == b.particles.v);
+  EXPECT_TRUE(a.particles.w == b.particles.w);
+  EXPECT_TRUE(a.particles.f == b.particles.f);
+  EXPECT_TRUE(a.particles.t == b.particles.t);
+  EXPECT_TRUE(a.list.history() == b.list.history());
+  EXPECT_TRUE(a.plate_slots.history == b.plate_slots.history);
+  EXPECT_EQ(a.top.base_y, b.top.base_y);
+  EXPECT_EQ(a.plate_work, b.plate_work);
+  EXPECT_EQ(a.dissipation.sliding, b.dissipation.sliding);
+  EXPECT_EQ(a.dissipation.rolling_plastic, b.dissipation.rolling_plastic);
+  EXPECT_EQ(a.dissipation.rolling_viscous, b.dissipation.rolling_viscous);
+  EXPECT_GT(a.dissipation.sliding, 0.0);
+}
+
+TEST(Threads, NoRollingEqualsRollingKernelWithZeroMuR) {
+  std::string text = TinyText();
+  text = testing::Replace(text, "rolling_resistance = true", "rolling_resistance = false");
+  text = testing::Replace(text, "rolling_damping = true", "rolling_damping = false");
+  text = testing::Replace(text, "rolling_friction = 0.5", "");
+  text = testing::Replace(text, "rolling_damping = 0.5", "");
+  const Scene scene = ParseSceneText(text, "tiny-norolling");
+  ASSERT_FALSE(scene.effects.rolling_resistance);
+  ASSERT_EQ(scene.material.rolling_friction, 0.0);
+  const EngineState packed = Packed(scene, "norolling");
+  Engine plain(scene, packed);
+  EngineState wide = packed;
+  const int h = packed.list.history_size();
+  WidenHistory(wide, h, 6);
+  Engine forced(scene, std::move(wide), MakeForcedRollingKernel);
+  ASSERT_EQ(plain.kernel().Name(), "hertz+mindlin");
+  ASSERT_EQ(forced.kernel().HistorySize(), 6);
+  Shear(plain, 3000, 250);
+  Shear(forced, 3000, 250);
+  const auto& a = plain.state().particles;
+  const auto& b = forced.state().particles;
+  // to round-off (in practice bit for bit: the rolling terms are exact zeros)
+  const double scale_x = a.x.cwiseAbs().maxCoeff(), scale_v = a.v.cwiseAbs().maxCoeff(),
+               scale_w = a.w.cwiseAbs().maxCoeff();
+  EXPECT_LE((a.x - b.x).cwiseAbs().maxCoeff(), 1e-12 * scale_x);
+  EXPECT_LE((a.v - b.v).cwiseAbs().maxCoeff(), 1e-9 * scale_v);
+  EXPECT_LE((a.w - b.w).cwiseAbs().maxCoeff(), 1e-9 * scale_w);
+  EXPECT_GT(scale_w, 0.0);
+  // the rolling springs stayed at zero
+  const auto& hist = forced.state().list.history();
+  for (std::size_t c = 0; c + 6 <= hist.size(); c += 6) {
+    for (int k = 3; k < 6; ++k) ASSERT_EQ(hist[c + k], 0.0);
+  }
+  EXPECT_EQ(forced.state().dissipation.rolling_plastic, 0.0);
+}
+
+}  // namespace
+}  // namespace gouge::dem
