@@ -9,6 +9,7 @@
 // driven and the top-plate servo (dem/run.cpp RunStage), without the stage's output rows (one per
 // output.timeseries_strain, i.e. tens of thousands of steps apart: their cost is timed separately).
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
 #include <unistd.h>
 
 #include "apps/commands.h"
@@ -42,12 +44,21 @@ double ProcStatus(const char* key) {
   return 0.0;
 }
 
+/// CPU time of this process (all threads), s.
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Variant {
   std::string label;
   std::unique_ptr<dem::Engine> engine;
-  std::vector<double> rates;  // particle-steps/s per round
+  std::vector<double> rates;  // particle-steps/s per round (wall clock)
+  std::vector<double> cpu_rates;  // particle-steps/s per round, per second of this process's CPU time
   dem::StepProfile profile;   // over the timed windows
   double contacts = 0.0;      // contacts per grain (2 pairs + plates) / n at the end
+  double pair_contacts = 0.0; // 2 pairs / n
 };
 
 double Median(std::vector<double> v) {
@@ -187,13 +198,16 @@ void AddBenchCommand(CLI::App& app) {
         dem::Engine& e = *v.engine;
         dem::EngineState& s = e.state();
         const dem::StepProfile before = e.profile();
+        const double c0 = CpuSeconds();
         const auto t0 = std::chrono::steady_clock::now();
         for (long long k = 0; k < steps; ++k) {
           e.Step();
           s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
         }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double cpu = CpuSeconds() - c0;
         v.rates.push_back(static_cast<double>(steps) * scene.count / wall);
+        v.cpu_rates.push_back(static_cast<double>(steps) * scene.count / cpu);
         const dem::StepProfile d = e.profile() - before;
         v.profile.integrate += d.integrate;
         v.profile.neighbor += d.neighbor;
@@ -210,8 +224,9 @@ void AddBenchCommand(CLI::App& app) {
       dem::Engine& e = *v.engine;
       // a recording evaluation on a copy, so that the compared trajectories stay untouched
       dem::EngineState copy = e.state();
-      e.kernel().Compute(copy, &rec, /*update_history=*/false);
+      e.kernel().Compute(copy, &rec);
       v.contacts = (2.0 * rec.particle_contacts + rec.plate_contacts) / scene.count;
+      v.pair_contacts = 2.0 * rec.particle_contacts / scene.count;
     }
     double record_ratio = 0.0;
     {
@@ -237,7 +252,11 @@ void AddBenchCommand(CLI::App& app) {
       const double total = pr.integrate + pr.neighbor + pr.force;
       std::printf("variant %s\n", v.label.c_str());
       std::printf("  particle-steps/s %s\n", Spread(v.rates).c_str());
-      std::printf("  contacts per grain %.3f (pairs counted at both grains, plate contacts once)\n", v.contacts);
+      std::printf("  particle-steps per CPU-second %s (all threads' CPU time; robust to a loaded machine for 1 thread)\n",
+                  Spread(v.cpu_rates).c_str());
+      std::printf("  contacts per grain %.3f at the end (pairs counted at both grains, plate contacts once)\n",
+                  v.contacts);
+      std::printf("  pair contacts per grain %.3f (as LIGGGHTS' compute contact/atom)\n", v.pair_contacts);
       std::printf("  step profile: force %.1f %%, neighbour builds %.1f %% (%lld builds, one per %.0f steps), "
                   "integration %.1f %%; %.0f ns per particle-step inside Engine::Step\n",
                   100 * pr.force / total, 100 * pr.neighbor / total, static_cast<long long>(pr.builds),
