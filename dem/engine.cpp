@@ -8,6 +8,10 @@
 
 namespace gouge::dem {
 
+namespace {
+constexpr int kThreadedLoopGrains = 20000;
+}
+
 Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y)
     : Engine(scene, std::move(grains), bottom_base_y, top_base_y, MakeForceKernel) {}
 
@@ -77,7 +81,9 @@ void Engine::Step(StepRecord* record) {
   const double dt = scene_.dt;
   const double half = 0.5 * dt;
   const int n = p.size();
-  const int threads = threads_;
+  // the per-grain loops are a few ns per grain: threads pay off only for large layers (on a 2,500-grain
+  // layer the fork/join costs more than the loop); the force kernel always uses threads_
+  const int threads = n >= kThreadedLoopGrains ? threads_ : 1;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   // every grain on its own: the same arithmetic for any thread count
