@@ -9,6 +9,7 @@
 #include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
+#include "dem/threads.h"
 
 namespace gouge::apps {
 
@@ -17,6 +18,7 @@ void AddRunCommand(CLI::App& app) {
   static std::string scene_path, out_dir, resume_dir;
   static bool force = false, quiet = false;
   static long long max_steps = 0;
+  static int threads = 0;
   cmd->add_option("scene", scene_path, "scene file (TOML)");
   cmd->add_option("--out", out_dir, "run folder to write");
   cmd->add_option("--resume", resume_dir,
@@ -26,7 +28,10 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--max-steps", max_steps,
                   "stop after this many steps in total, writing restart/latest.restart (testing)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or 1); same trajectory for any count")
+      ->check(CLI::Range(1, 1024));
   cmd->callback([] {
+    if (threads > 0) dem::SetThreads(threads);
     const bool resume = !resume_dir.empty();
     if (resume && (!scene_path.empty() || !out_dir.empty() || force)) {
       throw SceneError("command line", "--resume", resume_dir,

@@ -13,3 +13,4 @@ gouge_add_test(test_dem_vtk_files SOURCES test_vtk_files.cpp LIBS gouge_dem LABE
 gouge_add_test(test_dem_output_run SOURCES test_output_run.cpp LIBS gouge_dem VTK::IOImage LABELS e2e)
 target_compile_definitions(test_dem_output_run PRIVATE GOUGE_PYTHON="/usr/bin/python3")
 gouge_add_test(test_dem_restart_files SOURCES test_restart_files.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_threads SOURCES test_threads.cpp LIBS gouge_dem LABELS physics)
