@@ -53,7 +53,8 @@ TEST(CosseratInput, MissingOutOfRangeNullAndWrongUnitAreRejected) {
   ExpectError(WriteVariant("missing", [](nlohmann::json& j) { j.erase("G"); }), "G", "(missing)");
   ExpectError(WriteVariant("range", [](nlohmann::json& j) { j["mu_peak"]["value"] = 3.5; }), "mu_peak", "3.5");
   ExpectError(WriteVariant("negative", [](nlohmann::json& j) { j["K"]["value"] = -1.0; }), "K", "-1");
-  ExpectError(WriteVariant("null", [](nlohmann::json& j) { j["R"]["value"] = nullptr; }), "R", "null");
+  // null is how `gouge homogenize` writes a value it could not measure: it counts as absent
+  ExpectError(WriteVariant("null", [](nlohmann::json& j) { j["R"]["value"] = nullptr; }), "R", "(missing)");
   ExpectError(WriteVariant("unit", [](nlohmann::json& j) { j["G"]["unit"] = "GPa"; }), "G.unit", "GPa");
   ExpectError(WriteVariant("order", [](nlohmann::json& j) { j["mu_ss"]["value"] = 0.7; }), "mu_ss", "0.7");
 }

@@ -164,6 +164,8 @@ class OutputRun : public ::testing::Test {
   static void SetUpTestSuite() {
     // the tiny scene with every output on: VTK and HDF5 every 5 % strain, restarts every 1000 steps
     std::string text = Slurp(fs::path(GOUGE_SOURCE_DIR) / "data/scenes/tiny.toml");
+    const std::string own_period = "snapshot_strain = 0.01";  // tiny's own snapshot period, replaced below
+    if (text.find(own_period) != std::string::npos) text.replace(text.find(own_period), own_period.size(), "");
     const std::string from = "compress_every_steps = 500";
     text.replace(text.find(from), from.size(),
                  from + "\nhdf5 = true\nsnapshot_strain = 0.05\nvtk = true\nvtk_strain = 0.05\nrestart_every_steps = 1000");
