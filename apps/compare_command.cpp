@@ -37,14 +37,19 @@ std::string SelfPath() {
   return ec ? std::string("gouge") : p.string();
 }
 
-void RunStep(const std::string& what, const std::string& command) {
+// Runs one step; `tolerated` is an exit code that still produced the outputs (homogenize: 1 = a
+// consistency check failed, reported in its summary), which is passed on as a warning.
+void RunStep(const std::string& what, const std::string& command, int tolerated = 0) {
   std::printf("gouge compare: %s\n", what.c_str());
   std::fflush(stdout);
   const int status = std::system(command.c_str());
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    throw std::runtime_error(what + " failed (exit code " + std::to_string(code) + "): " + command);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return;
+  if (tolerated != 0 && code == tolerated) {
+    std::printf("gouge compare: WARNING: %s reported failed checks (exit code %d); see its summary\n", what.c_str(), code);
+    return;
   }
+  throw std::runtime_error(what + " failed (exit code " + std::to_string(code) + "): " + command);
 }
 
 // Height at the start of stage k: the first time-series row of that stage.
@@ -104,7 +109,7 @@ void AddCompareCommand(CLI::App& app) {
     const std::string self = SelfPath();
     const fs::path params = dir / "params.json";
     if (rehomogenize || !fs::exists(params)) {
-      RunStep("homogenize", Quote(self) + " homogenize " + Quote(run_dir) + " --stage " + std::to_string(stage));
+      RunStep("homogenize", Quote(self) + " homogenize " + Quote(run_dir) + " --stage " + std::to_string(stage), 1);
     }
     const double h0 = StageStartHeight(dir / "timeseries.csv", stage);
     const fs::path cos_dir = dir / "cosserat";
