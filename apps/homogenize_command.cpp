@@ -27,6 +27,7 @@
 #include "homogenize/dissipation.h"
 #include "homogenize/parameter_export.h"
 #include "homogenize/profile_output.h"
+#include "homogenize/profile_vtr.h"
 #include "homogenize/profiles.h"
 #include "homogenize/run_measures.h"
 #include "homogenize/stage_summary.h"
@@ -383,6 +384,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
     info.width = hz::ResolveWidth(first, cg);
     const fs::path h5 = fs::path(r.dir) / "run.h5";
     if (fs::exists(h5)) hz::WriteProfilesH5(h5.string(), info, stats, window ? &*window : nullptr);
+    hz::WriteProfileVtr(r.dir, info, stats);
     res.extra += Fmt("  profiles: %.0f steady snapshots, blocks of %.0f -> ", static_cast<double>(steady_profiles.size()),
                      static_cast<double>(block)) +
                  base + ".csv, run.h5:/profiles/stage_" + std::to_string(k) + "\n";

@@ -12,5 +12,6 @@ if(GOUGE_HOMOGENIZE_SOURCES)
   # HDF5 only for the /profiles group of run.h5 (profile_output.cpp).
   target_include_directories(gouge_homogenize SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(gouge_homogenize PUBLIC gouge_error Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+                        VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                         PRIVATE gouge_flags)
 endif()

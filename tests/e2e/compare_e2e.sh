@@ -21,4 +21,13 @@ grep -q '^cosserat,' "$work/run/compare/friction.csv" || fail "no Cosserat frict
 grep -q 'steady friction' "$work/run/compare/report.md" || fail "report lacks the friction line"
 [ -s "$work/run/params.json" ] || fail "homogenize wrote no params.json"
 [ -s "$work/run/cosserat/response.csv" ] || fail "cosserat wrote no response.csv"
+# homogenize's profiles for ParaView: a 1 x N x 1 grid with the velocity profile among its arrays
+[ -s "$work/run/vtk/profiles.pvd" ] || fail "no vtk/profiles.pvd"
+/usr/bin/python3 - "$work/run/vtk/profiles_stage_1.vtr" <<'PY' || fail "profiles_stage_1.vtr unreadable"
+import sys, vtk
+r = vtk.vtkXMLRectilinearGridReader(); r.SetFileName(sys.argv[1]); r.Update()
+g = r.GetOutput(); d = g.GetDimensions(); a = g.GetPointData().GetArray("velocity")
+assert d[0] == 1 and d[1] > 10 and d[2] == 1, d
+assert a is not None and a.GetNumberOfComponents() == 3 and a.GetNumberOfTuples() == d[1]
+PY
 echo "compare end to end: ok"
