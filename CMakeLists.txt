@@ -47,6 +47,7 @@ endif()
 add_subdirectory(dem)
 add_subdirectory(homogenize)
 add_subdirectory(cosserat)
+add_subdirectory(study)
 add_subdirectory(apps)
 
 include(CTest)

@@ -1,7 +1,7 @@
 # One binary, one file per sub-command. apps/ holds wiring only; physics lives in the libraries.
 file(GLOB GOUGE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(gouge ${GOUGE_APP_SOURCES})
-target_link_libraries(gouge PRIVATE gouge_dem gouge_homogenize gouge_cosserat CLI11::CLI11 gouge_flags
+target_link_libraries(gouge PRIVATE gouge_dem gouge_study gouge_homogenize gouge_cosserat CLI11::CLI11 gouge_flags
                       VTK::RenderingCore VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::IOImage
                       VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType)
 target_compile_definitions(gouge PRIVATE GOUGE_VERSION="${PROJECT_VERSION}"

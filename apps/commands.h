@@ -24,5 +24,7 @@ void SetExitCode(int code);
 int ExitCode();
 /// Adds `gouge homogenize` (profiles, steady state, dissipation, band, checks, params.json from run folders).
 void AddHomogenizeCommand(CLI::App& app);
+/// Adds `gouge study` (parameter studies over MPI ranks, resumable, aggregated and plotted).
+void AddStudyCommand(CLI::App& app);
 
 }  // namespace gouge::apps
