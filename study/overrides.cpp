@@ -174,6 +174,8 @@ std::string ApplyOverrides(const std::string& base_text, const std::string& base
     toml::value& table = TableOf(root, t.table);
     EraseSpellings(table, t.spellings);
     table.as_table()[t.leaf] = value;
+    // VTK off: its spacing goes too (the parser rejects output.vtk_strain without output.vtk)
+    if (key == "output.vtk" && value.is_boolean() && !value.as_boolean()) table.as_table().erase("vtk_strain");
     const std::string effect = t.decl->effect;
     if (!effect.empty() && IsNumber(value)) {
       const bool zero_means_off = t.decl->min == 0.0 && t.decl->min_open;

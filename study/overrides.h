@@ -8,7 +8,7 @@
 // material.rolling_damping, material.restitution) switches that effect OFF: effects.<effect> = false and
 // every key of the effect is removed (the scene parser rejects them otherwise). Switching
 // rolling_resistance off also switches rolling_damping off (the dashpot belongs to the rolling spring).
-// A nonzero value of such a key switches its effect on.
+// A nonzero value of such a key switches its effect on. "output.vtk" = false removes output.vtk_strain.
 #pragma once
 
 #include <toml.hpp>
