@@ -162,7 +162,7 @@ int Homogenize(const std::string& exe, const std::string& dir, std::string* erro
   return -1;
 }
 
-// The fraction of a run done, from the last row of its timeseries.csv (shear strain over the total).
+// The fraction of a run done, from the last row of its timeseries.csv (shear steps over the total).
 double RunFraction(const RunJob& job, const dem::Scene& scene) {
   std::ifstream in(fs::path(job.dir) / "timeseries.csv", std::ios::binary);
   if (!in) return 0.0;
@@ -182,12 +182,14 @@ double RunFraction(const RunJob& job, const dem::Scene& scene) {
   for (std::string c; std::getline(ls, c, ',');) cols.push_back(std::atof(c.c_str()));
   if (cols.size() < 5) return 0.0;
   const int stage = static_cast<int>(cols[2]);
+  // a shear stage takes steps in proportion to strain / velocity (at about the same layer height)
   double total = 0.0, done = 0.0;
   for (std::size_t k = 0; k < scene.stages.size(); ++k) {
-    if (scene.stages[k].type != dem::StageSpec::Type::kShear) continue;
-    total += scene.stages[k].strain;
-    if (static_cast<int>(k) < stage) done += scene.stages[k].strain;
-    if (static_cast<int>(k) == stage) done += std::min(cols[4], scene.stages[k].strain);
+    const dem::StageSpec& sp = scene.stages[k];
+    if (sp.type != dem::StageSpec::Type::kShear || sp.velocity <= 0.0) continue;
+    total += sp.strain / sp.velocity;
+    if (static_cast<int>(k) < stage) done += sp.strain / sp.velocity;
+    if (static_cast<int>(k) == stage) done += std::min(cols[4], sp.strain) / sp.velocity;
   }
   return total > 0.0 ? std::clamp(done / total, 0.0, 1.0) : 0.0;
 }
