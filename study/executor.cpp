@@ -103,6 +103,20 @@ bool ReadJson(const fs::path& path, nlohmann::json* j) {
   }
 }
 
+// The job's scene and the run folder's scene.toml resolve to the same scene (the job text may be
+// formatted differently by another build, e.g. in the order of its keys).
+bool SameResolvedScene(const RunJob& job, const fs::path& dir) {
+  try {
+    dem::Scene a = dem::ParseSceneText(job.scene_text, job.source);
+    dem::Scene b = dem::ParseSceneFile((dir / "scene.toml").string());
+    a.source.clear();
+    b.source.clear();
+    return dem::ResolvedSceneToml(a) == dem::ResolvedSceneToml(b);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 // The state of a job's folder; throws SceneError if a marker names another scene.
 int Inspect(const RunJob& job) {
   const fs::path dir(job.dir);
@@ -112,7 +126,7 @@ int Inspect(const RunJob& job) {
   for (const char* marker : {kDoneMarker, kRunCompleteMarker}) {
     nlohmann::json j;
     if (!ReadJson(dir / marker, &j)) continue;
-    if (j.value("scene_hash", std::string()) != hash) {
+    if (j.value("scene_hash", std::string()) != hash && !SameResolvedScene(job, dir)) {
       throw SceneError((dir / marker).string(), "scene_hash", j.value("scene_hash", std::string("?")),
                        "the run folder of " + job.id + " holds another scene than the study now asks for (" + hash +
                            "): remove the folder to recompute it, or write the study to another --out");

@@ -1,6 +1,7 @@
 #include "study/overrides.h"
 
 #include <charconv>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -182,10 +183,13 @@ std::string ApplyOverrides(const std::string& base_text, const std::string& base
       effect_states.push_back({effect, !(zero_means_off && Number(value) == 0.0)});
     }
   }
-  for (const auto& [effect, on] : effect_states) {
+  // the last value given for an effect's key decides; "off" wins over dependent effects' "on"
+  std::map<std::string, bool> final_state;
+  for (const auto& [effect, on] : effect_states) final_state[effect] = on;
+  for (const auto& [effect, on] : final_state) {
     if (on) TableOf(root, "effects").as_table()[effect] = true;
   }
-  for (const auto& [effect, on] : effect_states) {
+  for (const auto& [effect, on] : final_state) {
     if (!on) DisableEffect(root, effect);
   }
   const std::string text = toml::format(root);

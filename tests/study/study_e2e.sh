@@ -25,8 +25,8 @@ grep -q -- "--dependency=afterany" "$WORK/slurm/slurm/submit.sh" || fail "submit
 [ ! -e "$WORK/slurm/runs" ] || fail "--slurm ran runs"
 
 # a bad study file: exit 2, one line naming file and key, nothing written
-printf '[study]\nbase = "%s"\n[[axes]]\nlabel = "x"\nkey = "material.no_such_key"\nvalues = [1]\n' \
-  "$(dirname "$STUDY")/../../data/scenes/tiny.toml" > "$WORK/bad.toml"
+TINY="$(cd "$(dirname "$STUDY")/../../data/scenes" && pwd)/tiny.toml"
+printf '[study]\nbase = "%s"\n[[axes]]\nlabel = "x"\nkey = "material.no_such_key"\nvalues = [1]\n' "$TINY" > "$WORK/bad.toml"
 "$GOUGE" study "$WORK/bad.toml" --out "$WORK/bad" 2> "$WORK/bad.err"
 [ $? -eq 2 ] || fail "bad study file: expected exit 2"
 grep -q "bad.toml" "$WORK/bad.err" && grep -q "material.no_such_key" "$WORK/bad.err" || fail "bad study: $(cat "$WORK/bad.err")"
