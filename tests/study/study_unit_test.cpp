@@ -55,7 +55,7 @@ fs::path TempDir(const std::string& name) {
 
 }  // namespace
 
-TEST(Overrides, SetsKeysOfTablesAndStagesWithUnitSpellings) {
+TEST(StudyOverrides, SetsKeysOfTablesAndStagesWithUnitSpellings) {
   const auto s = Apply({{"material.friction", toml::value(0.3)},
                         {"box.lx_mm", toml::value(3.0)},
                         {"stages.1.velocity_um_per_s", toml::value(300.0)},
@@ -69,7 +69,7 @@ TEST(Overrides, SetsKeysOfTablesAndStagesWithUnitSpellings) {
   EXPECT_DOUBLE_EQ(Apply({{"box.lx", toml::value(0.005)}}).lx, 0.005);
 }
 
-TEST(Overrides, ZeroSwitchesTheEffectOffAndRemovesItsKeys) {
+TEST(StudyOverrides, ZeroSwitchesTheEffectOffAndRemovesItsKeys) {
   const auto off = Apply({{"material.rolling_friction", toml::value(0.0)}});
   EXPECT_FALSE(off.effects.rolling_resistance);
   EXPECT_FALSE(off.effects.rolling_damping);  // the dashpot goes with the spring
@@ -86,7 +86,7 @@ TEST(Overrides, ZeroSwitchesTheEffectOffAndRemovesItsKeys) {
   EXPECT_DOUBLE_EQ(on.material.rolling_damping, 0.25);
 }
 
-TEST(Overrides, BadKeysAndValuesNameTheKey) {
+TEST(StudyOverrides, BadKeysAndValuesNameTheKey) {
   const std::string base = ReadText(kTiny);
   std::string source;
   EXPECT_EQ(ErrorKey([&] { st::ApplyOverrides(base, kTiny, {{"material.stiffness", toml::value(1.0)}}, "s.toml"); }, &source),
@@ -156,7 +156,7 @@ TEST(StudyFile, ErrorsNameFileAndKey) {
   fs::remove_all(d);
 }
 
-TEST(Aggregate, EnsembleMeanAndStandardError) {
+TEST(StudyAggregate, EnsembleMeanAndStandardError) {
   // three seeds 0.50, 0.60, 0.70: mean 0.60; s^2 = (0.01 + 0 + 0.01) / 2 = 0.01, SE = 0.1 / sqrt(3)
   const st::EnsembleValue e = st::Ensemble({0.5, 0.6, 0.7}, 99.0);
   EXPECT_NEAR(e.mean, 0.6, 1e-15);
@@ -215,7 +215,7 @@ void FakeRun(const fs::path& dir, const std::string& scene_text, double mu, doub
 
 }  // namespace
 
-TEST(Aggregate, RunRecordsAndEnsemblesByHand) {
+TEST(StudyAggregate, RunRecordsAndEnsemblesByHand) {
   const fs::path d = TempDir("aggregate");
   // a study over two seeds, one point: its plan gives the two run folders
   std::ofstream(d / "s.toml") << "[study]\nbase = \"" << kTiny << "\"\nseeds = [1, 2]\n[[axes]]\nlabel = \"mu_r\"\n"
