@@ -7,6 +7,7 @@ of every run folder, and writes STUDY_DIR/figures/:
   mu_strain_<set>.png     mu against shear strain for every run of the set, stage boundaries dashed
   mu_vs_mu_r.png          steady mu (ensemble mean +- SE) against mu_r, one curve per eta_r, one panel per speed
   mu_vs_speed.png         the same against the shear speed, one panel per mu_r
+  omega_vs_mu_r.png       mean |angular velocity| of the grains against mu_r, like mu_vs_mu_r.png
   mu_vs_eta_r_per_P.png   steady mu against eta_r, one curve per normal stress P, one panel per speed
   omega_table.png/.csv    mean |angular velocity| of the grains per (P, eta_r, speed)
   mu_strain_psd.png       mu against strain per size distribution (a set with a "psd" axis)
@@ -97,7 +98,8 @@ def panels(n):
     return fig, axes[0]
 
 
-def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xname=None, panel_fmt=None):
+def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xname=None, panel_fmt=None,
+               y_key="mu_ss", y_name="steady mu (mean over seeds +- SE)"):
     panels_v = sorted({r[panel_key] for r in ens}, key=num)
     if not panels_v:
         return False
@@ -107,15 +109,15 @@ def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xna
         for cv in sorted({r[curve_label] for r in sub}, key=num):
             pts = sorted([r for r in sub if r[curve_label] == cv], key=lambda r: num(r[x_key]))
             x = [num(r[x_key]) for r in pts]
-            y = [num(r["mu_ss"]) for r in pts]
-            e = [num(r["mu_ss_se"]) for r in pts]
+            y = [num(r[y_key]) for r in pts]
+            e = [num(r[y_key + "_se"]) for r in pts]
             ax.errorbar(x, y, yerr=e, marker="o", ms=4, capsize=3, label=f"{curve_label} = {cv}")
         if xlog:
             ax.set_xscale("log")
         ax.set_xlabel(xname or x_label)
         ax.set_title(panel_fmt(pv) if panel_fmt else f"{panel_key} = {pv}")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("steady mu (mean over seeds +- SE)")
+    axes[0].set_ylabel(y_name)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
@@ -183,6 +185,10 @@ def main():
     note(curve_plot(both, "mu_r", "eta_r", "velocity_um_per_s", "mu_r_value", os.path.join(figs, "mu_vs_mu_r.png"),
                     xname="rolling friction mu_r", panel_fmt=lambda v: f"V = {num(v):g} um/s") if both else False,
          "mu_vs_mu_r.png", "needs axes mu_r and eta_r")
+    note(curve_plot(both, "mu_r", "eta_r", "velocity_um_per_s", "mu_r_value", os.path.join(figs, "omega_vs_mu_r.png"),
+                    xname="rolling friction mu_r", panel_fmt=lambda v: f"V = {num(v):g} um/s",
+                    y_key="omega_abs_mean", y_name="mean |omega| of the grains (rad/s)") if both else False,
+         "omega_vs_mu_r.png", "needs axes mu_r and eta_r")
     speeds = {r["velocity_um_per_s"] for r in both}
     note(curve_plot(both, "speed", "eta_r", "mu_r", "velocity_um_per_s", os.path.join(figs, "mu_vs_speed.png"),
                     xlog=True, xname="shear speed V (um/s)", panel_fmt=lambda v: f"mu_r = {v}")
