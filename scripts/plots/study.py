@@ -111,7 +111,8 @@ def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xna
             x = [num(r[x_key]) for r in pts]
             y = [num(r[y_key]) for r in pts]
             e = [num(r[y_key + "_se"]) for r in pts]
-            ax.errorbar(x, y, yerr=e, marker="o", ms=4, capsize=3, label=f"{curve_label} = {cv}")
+            yerr = e if any(np.isfinite(e)) else None  # one seed: only mu has an error
+            ax.errorbar(x, y, yerr=yerr, marker="o", ms=4, capsize=3, label=f"{curve_label} = {cv}")
         if xlog:
             ax.set_xscale("log")
         ax.set_xlabel(xname or x_label)
