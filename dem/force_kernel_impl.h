@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -130,6 +131,7 @@ class ForceKernelImpl final : public ForceKernel {
       const double ii = p.inertia[i] + p.m[i] * ri * ri, ij = p.inertia[j] + p.m[j] * rj * rj;
       g.i_eff = ii * ij / (ii + ij);
     }
+    if constexpr (Law::kNeedsInertiaShare) g.i_share = std::min(share_[i], share_[j]);
     const double energy = EvaluateOn<kRecord, kUpdate>(g, h, out, ledger);
     po.f = out.force_i;
     if constexpr (kTorque) {
@@ -184,6 +186,7 @@ class ForceKernelImpl final : public ForceKernel {
           g.w_rel = p.w.col(i);
           g.i_eff = p.inertia[i] + p.m[i] * ri * ri;
         }
+        if constexpr (Law::kNeedsInertiaShare) g.i_share = share_[i];
         double* h = slots.history.data() + (i * kPlateSlots + slot) * kH;
         const double energy = EvaluateOn<kRecord, kUpdate>(g, h, out, ledger);
         p.f.col(i) += out.force_i;
@@ -210,6 +213,7 @@ class ForceKernelImpl final : public ForceKernel {
     s.top.force.setZero();
     DissipationLedger ledger;
     double plate_power = 0.0;
+    if constexpr (Law::kNeedsInertiaShare) CountShares(s);
     if (kRecord || threads_ <= 1) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
@@ -219,6 +223,37 @@ class ForceKernelImpl final : public ForceKernel {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
     }
+  }
+
+  // Stable rolling dashpot (rolling.h): each grain's spin-inertia share 1/2 I_i / Z_i from this step's
+  // touching contacts (same test as Pair and PlateGrain), before the contacts are evaluated.
+  void CountShares(const EngineState& s) const {
+    const Particles& p = s.particles;
+    const int n = p.size();
+    const int* offsets = s.list.offsets().data();
+    const int* partners = s.list.partners().data();
+    contacts_.assign(static_cast<std::size_t>(n), 0);
+    share_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+        const int j = partners[slot];
+        const Eigen::Vector3d d(PeriodicBox::MinImage(p.x(0, j) - p.x(0, i), s.box.lx), p.x(1, j) - p.x(1, i),
+                                PeriodicBox::MinImage(p.x(2, j) - p.x(2, i), s.box.lz));
+        const double rsum = p.r[i] + p.r[j];
+        if (d.squaredNorm() < rsum * rsum) {
+          ++contacts_[i];
+          ++contacts_[j];
+        }
+      }
+    }
+    for (int i : s.near_plates) {
+      for (int plate = 0; plate < 2; ++plate) {
+        const PlateState& ps = plate == 0 ? s.bottom : s.top;
+        (plate == 0 ? bottom_ : top_).ForEachNear(p.x(0, i), p.x(1, i), ps.base_y, ps.x_offset, p.r[i],
+                                                  [&](int, const Eigen::Vector3d&, double) { ++contacts_[i]; });
+      }
+    }
+    for (int i = 0; i < n; ++i) share_[i] = 0.5 * p.inertia[i] / std::max(1, contacts_[i]);
   }
 
   template <bool kRecord, bool kUpdate>
@@ -370,6 +405,9 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<DissipationLedger> row_ledger_, plate_ledger_;
   mutable std::vector<int> plate_count_;
   mutable std::vector<std::int8_t> plate_id_;
+  // stable rolling dashpot only: touching contacts and spin-inertia share per grain
+  mutable std::vector<int> contacts_;
+  mutable std::vector<double> share_;
 };
 
 }  // namespace gouge::dem

@@ -15,7 +15,7 @@ namespace gouge::dem {
 
 namespace {
 
-enum class RollingKind { kNone, kSpring, kSpringDashpot };
+enum class RollingKind { kNone, kSpring, kSpringDashpot, kSpringStableDashpot };
 
 using Key = std::tuple<bool /*damping*/, bool /*tangential*/, RollingKind>;
 using Maker = std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
@@ -43,6 +43,7 @@ std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, co
 
 const std::map<Key, Maker>& Registry() {
   using RK = RollingKind;
+  using StableEpsd = EpsdRolling<true, DashpotUpdate::kStable>;
   static const std::map<Key, Maker> registry = {
       GOUGE_KERNEL(false, false, RK::kNone, NoDamping, NoTangential, NoRolling, "hertz"),
       GOUGE_KERNEL(false, true, RK::kNone, NoDamping, MindlinTangential, NoRolling, "hertz+mindlin"),
@@ -50,9 +51,13 @@ const std::map<Key, Maker>& Registry() {
                    "hertz+mindlin+epsd-spring"),
       GOUGE_KERNEL(false, true, RK::kSpringDashpot, NoDamping, MindlinTangential, EpsdRolling<true>,
                    "hertz+mindlin+epsd-spring-dashpot"),
+      GOUGE_KERNEL(false, true, RK::kSpringStableDashpot, NoDamping, MindlinTangential, StableEpsd,
+                   "hertz+mindlin+epsd-spring-stable-dashpot"),
       GOUGE_KERNEL(false, false, RK::kSpring, NoDamping, NoTangential, EpsdRolling<false>, "hertz+epsd-spring"),
       GOUGE_KERNEL(false, false, RK::kSpringDashpot, NoDamping, NoTangential, EpsdRolling<true>,
                    "hertz+epsd-spring-dashpot"),
+      GOUGE_KERNEL(false, false, RK::kSpringStableDashpot, NoDamping, NoTangential, StableEpsd,
+                   "hertz+epsd-spring-stable-dashpot"),
       GOUGE_KERNEL(true, false, RK::kNone, RestitutionDamping, NoTangential, NoRolling, "hertz+damping"),
       GOUGE_KERNEL(true, true, RK::kNone, RestitutionDamping, MindlinTangential, NoRolling,
                    "hertz+damping+mindlin"),
@@ -60,6 +65,8 @@ const std::map<Key, Maker>& Registry() {
                    "hertz+damping+mindlin+epsd-spring"),
       GOUGE_KERNEL(true, true, RK::kSpringDashpot, RestitutionDamping, MindlinTangential, EpsdRolling<true>,
                    "hertz+damping+mindlin+epsd-spring-dashpot"),
+      GOUGE_KERNEL(true, true, RK::kSpringStableDashpot, RestitutionDamping, MindlinTangential, StableEpsd,
+                   "hertz+damping+mindlin+epsd-spring-stable-dashpot"),
   };
   return registry;
 }
@@ -74,15 +81,18 @@ std::string RegisteredKernels() {
     o << "  normal_damping=" << (damping ? "true " : "false") << " tangential_friction="
       << (tangential ? "true " : "false") << " rolling_resistance="
       << (rolling != RollingKind::kNone ? "true " : "false") << " rolling_damping="
-      << (rolling == RollingKind::kSpringDashpot ? "true" : "false") << "\n";
+      << (rolling == RollingKind::kSpringDashpot || rolling == RollingKind::kSpringStableDashpot ? "true" : "false")
+      << (rolling == RollingKind::kSpringStableDashpot ? " time.rolling_dashpot=\"stable\"" : "") << "\n";
   }
   return o.str();
 }
 
 std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface& bottom, const PlateSurface& top) {
   const RollingKind rolling = !s.effects.rolling_resistance ? RollingKind::kNone
-                              : s.effects.rolling_damping   ? RollingKind::kSpringDashpot
-                                                            : RollingKind::kSpring;
+                              : !s.effects.rolling_damping  ? RollingKind::kSpring
+                              : s.rolling_dashpot_scheme == RollingDashpotScheme::kStable
+                                  ? RollingKind::kSpringStableDashpot
+                                  : RollingKind::kSpringDashpot;
   const Key key{s.effects.normal_damping, s.effects.tangential_friction, rolling};
   const auto it = Registry().find(key);
   if (it == Registry().end()) {

@@ -409,7 +409,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
       const std::string s = Suggest(SceneKeys(), key);
       throw SceneError(Where(source, value), key, Written(value),
                        "keys belong in tables ([scene], [effects], [box], [particles], [material], "
-                       "[gravity], [plates], [servo], [time], [neighbor], [output], [[stages]])" +
+                       "[gravity], [plates], [servo], [time], [guards], [neighbor], [output], [[stages]])" +
                            (s.empty() ? std::string() : "; did you mean '" + s + "'?"));
     }
     ReadTable(value, key, SceneKeys(), source, m);
@@ -525,6 +525,9 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.dt = has_dt ? m.at("time.dt").number : m.at("time.dt_rayleigh_fraction").number * dt_r;
   s.dt_rayleigh_fraction = s.dt / dt_r;
   s.allow_unstable = Bool(m, "time.allow_unstable", false);
+  s.rolling_dashpot_scheme = Has(m, "time.rolling_dashpot") && m.at("time.rolling_dashpot").text == "stable"
+                                 ? RollingDashpotScheme::kStable
+                                 : RollingDashpotScheme::kExplicit;
   if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
     const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
     throw SceneError(m.at(key).where, key, m.at(key).written,
@@ -536,6 +539,9 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
 
   s.servo_integral_time = Num(m, "servo.integral_time", 5000.0 * s.dt);
   s.skin = Num(m, "neighbor.skin", 0.25 * s.r_min());
+  s.guards.max_energy_drift = Num(m, "guards.max_energy_drift", s.guards.max_energy_drift);
+  s.guards.max_spin_ratio = Num(m, "guards.max_spin_ratio", s.guards.max_spin_ratio);
+  s.guards.stop_on_guard = Bool(m, "guards.stop_on_guard", false);
   s.timeseries_strain = Num(m, "output.timeseries_strain", 0.002);
   s.compress_output_steps = Int(m, "output.compress_every_steps", 1000);
   s.output_hdf5 = Bool(m, "output.hdf5", true);
@@ -655,8 +661,15 @@ std::string ResolvedSceneToml(const Scene& s) {
   o << "\n[servo]\ngain = " << s.servo_gain << "  # m/s\nmax_velocity = " << s.servo_max_velocity
     << "  # m/s\nintegral_time = " << s.servo_integral_time << "  # s\n\n";
   o << "[time]\ndt = " << s.dt << "  # s (" << s.dt_rayleigh_fraction << " of the Rayleigh step)\n"
-    << "allow_unstable = " << b(s.allow_unstable) << "\n\n";
+    << "allow_unstable = " << b(s.allow_unstable) << "\n";
+  if (s.effects.rolling_damping) {
+    o << "rolling_dashpot = \"" << (s.rolling_dashpot_scheme == RollingDashpotScheme::kStable ? "stable" : "explicit")
+      << "\"\n";
+  }
+  o << "\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";
+  o << "[guards]\nmax_energy_drift = " << s.guards.max_energy_drift << "\nmax_spin_ratio = " << s.guards.max_spin_ratio
+    << "\nstop_on_guard = " << b(s.guards.stop_on_guard) << "\n\n";
   o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\nhdf5 = " << b(s.output_hdf5)
     << "\nsnapshot_strain = " << s.snapshot_strain << "\nvtk = " << b(s.output_vtk);
   if (s.output_vtk) o << "\nvtk_strain = " << s.vtk_strain;

@@ -21,8 +21,9 @@ struct Effects {
 
 enum class Roughness { kSawtooth, kFlat };
 
-/// How the rolling dashpot is integrated (issue 5 adds a stable alternative).
-enum class RollingDashpotScheme { kExplicit };
+/// How the rolling dashpot is integrated (time.rolling_dashpot; dem/contact/rolling.h, docs/STABILITY.md):
+/// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient.
+enum class RollingDashpotScheme { kExplicit, kStable };
 
 struct Material {
   double youngs_modulus = 0.0;  ///< Y, Pa
@@ -32,6 +33,14 @@ struct Material {
   double friction = 0.0;        ///< mu_p (only with tangential_friction)
   double rolling_friction = 0.0;  ///< mu_r (only with rolling_resistance)
   double rolling_damping = 0.0;   ///< eta_r (only with rolling_damping)
+};
+
+/// The run's watchdog (dem/run.cpp; docs/STABILITY.md): thresholds that flag a row of the time series
+/// (column `watchdog`) and the log; a non-finite state always stops the run.
+struct Guards {
+  double max_energy_drift = 0.05;  ///< |energy_residual_rel| above this flags bit 1
+  double max_spin_ratio = 10.0;    ///< spin_ratio above this flags bit 2
+  bool stop_on_guard = false;      ///< true: a flagged row writes restart/latest.restart and stops the run
 };
 
 struct StageSpec {
@@ -75,6 +84,8 @@ struct Scene {
   RollingDashpotScheme rolling_dashpot_scheme = RollingDashpotScheme::kExplicit;
 
   double skin = 0.0;  ///< Verlet skin, m
+
+  Guards guards;
 
   std::vector<StageSpec> stages;
 

@@ -75,6 +75,18 @@ constexpr KeyDecl kSceneKeys[] = {
      "time step as a fraction of the Rayleigh step of the smallest grain"},
     {"time.allow_unstable", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
      "run even if the time step exceeds a hard stability bound (flagged, not refused)"},
+    {"time.rolling_dashpot", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "rolling_damping",
+     "rolling-dashpot update: explicit (the paper's and LIGGGHTS' -C_r w_r; has a step limit) or stable "
+     "(coefficient limited by each grain's spin-inertia share; no step limit of its own); default explicit"},
+
+    {"guards.max_energy_drift", K::kDouble, "", 0, kInf, kOpen, kOpen, "", "",
+     "flag a time-series row when |energy_residual_rel| exceeds this (watchdog bit 1); default 0.05"},
+    {"guards.max_spin_ratio", K::kDouble, "", 0, kInf, kOpen, kOpen, "", "",
+     "flag a row when spin_ratio = omega_rms r50 / max(v_rms, shear rate r50) exceeds this (watchdog bit 2); "
+     "default 10"},
+    {"guards.stop_on_guard", K::kBool, "", 0, 0, kClosed, kClosed, "", "",
+     "true: a flagged row writes restart/latest.restart and stops the run with what to change; default false "
+     "(flagged, not stopped; a non-finite state always stops)"},
 
     {"neighbor.skin", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
      "Verlet skin; default 0.25 r_min (lists are rebuilt when a grain moved half of it)"},

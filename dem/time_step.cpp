@@ -55,9 +55,26 @@ StepBounds ComputeStepBounds(const Scene& s) {
       const double i_star = 0.5 * (inertia + mass * r * r);
       const double c_r = 2.0 * s.material.rolling_damping * std::sqrt(i_star * k_r);
       b.rolling_dashpot_limit = DampedModeStepLimit(2.0 * z * k_r / inertia, 2.0 * z * c_r / inertia);
+      b.rolling_dashpot_stable = s.rolling_dashpot_scheme == RollingDashpotScheme::kStable;
     }
+    // the spring's own checkerboard limit: omega0 dt <= 2 undamped (the explicit dashpot's combined
+    // limit is rolling_dashpot_limit); with the stable dashpot at its
+    // strongest (every grain's damping-map row at 1/2, so g dt <= 1 in every mode) omega0 dt <= sqrt(2)
+    const double w2 = 2.0 * z * k_r / inertia;
+    b.rolling_spring_limit = (b.rolling_dashpot_stable ? std::sqrt(2.0) : 2.0) / std::sqrt(w2);
   }
   return b;
+}
+
+namespace {
+double StepGrowth(double w2, double g, double dt);
+}  // namespace
+
+double DampedModeGrowth(double omega0_sq, double gamma, double dt) { return StepGrowth(omega0_sq, gamma, dt); }
+
+double DampedModeStepLimitClosedForm(double omega0_sq, double gamma) {
+  if (omega0_sq <= 0.0) return gamma > 0.0 ? 2.0 / gamma : 0.0;
+  return (std::sqrt(gamma * gamma + 4.0 * omega0_sq) - gamma) / omega0_sq;
 }
 
 namespace {

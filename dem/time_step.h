@@ -21,6 +21,11 @@ struct StepBounds {
   double hertz_duration = 0.0;       ///< Hertz collision time of two small grains at the largest shear speed, s
   double rolling_spring_period = 0.0;  ///< 2 pi sqrt(I_rel / k_r) for a small-grain pair, s (0 if no rolling)
   double rolling_dashpot_limit = 0.0;  ///< explicit-dashpot limit of the checkerboard spin mode, s (0 if none)
+  /// the scene uses the stable dashpot: no dashpot limit (rolling_dashpot_limit then holds what the
+  /// explicit scheme's limit would be, for the report)
+  bool rolling_dashpot_stable = false;
+  double rolling_spring_limit = 0.0;  ///< checkerboard mode of the spring alone (stable dashpot: with
+                                      ///< its largest damping, g dt = 1), s (0 if no rolling)
   double kappa = 0.0;                ///< contact-stiffness number (Y / (P (1 - nu^2)))^(2/3)
 };
 
@@ -33,5 +38,13 @@ StepBounds ComputeStepBounds(const Scene& scene);
 /// dashpot is): the spectral radius of the one-step map on (theta, omega, acceleration) stays <= 1
 /// below it. Found by bisection; exact for the linear mode, s.
 double DampedModeStepLimit(double omega0_sq, double gamma);
+
+/// The same limit in closed form: the one-step map on (theta, half-step omega) has determinant
+/// 1 - gamma dt and trace 2 - gamma dt - omega0^2 dt^2; Jury's conditions give
+/// omega0^2 dt^2 + 2 gamma dt <= 4, i.e. dt <= (sqrt(gamma^2 + 4 omega0^2) - gamma) / omega0^2, s.
+double DampedModeStepLimitClosedForm(double omega0_sq, double gamma);
+
+/// Spectral radius of gouge's one-step map for theta'' = -omega0_sq theta - gamma theta' at step dt.
+double DampedModeGrowth(double omega0_sq, double gamma, double dt);
 
 }  // namespace gouge::dem

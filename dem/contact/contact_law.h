@@ -28,6 +28,7 @@ concept ContactPart = requires {
 template <class P>
 concept RollingPart = ContactPart<P> && requires {
   { P::kDashpot } -> std::convertible_to<bool>;
+  { P::kStableDashpot } -> std::convertible_to<bool>;
 };
 
 template <ContactPart Normal, ContactPart Damping, ContactPart Tangential, RollingPart Rolling>
@@ -45,6 +46,8 @@ class ContactLaw {
   static constexpr bool kHasTangential = Tangential::kActive;
   static constexpr bool kHasRolling = Rolling::kActive;
   static constexpr bool kHasDamping = Damping::kActive;
+  /// the force loop must count each grain's contacts and fill ContactGeometry::i_share
+  static constexpr bool kNeedsInertiaShare = Rolling::kStableDashpot;
 
   ContactLaw(Normal normal, Damping damping, Tangential tangential, Rolling rolling)
       : normal_(normal), damping_(damping), tangential_(tangential), rolling_(rolling) {}
@@ -121,7 +124,8 @@ class ContactLaw {
       } else {
         out.moment_i = m;
         if constexpr (Rolling::kDashpot) {
-          const double c_r = 2.0 * rolling_.eta_r * std::sqrt(g.i_eff * k_r);
+          double c_r = rolling_.DashpotCoefficient(g.i_eff, k_r);
+          if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, g.i_share, dt);
           out.moment_i -= c_r * w_r;
           ledger.rolling_viscous += c_r * w_r.squaredNorm() * dt;
         }
@@ -147,5 +151,8 @@ class ContactLaw {
 static_assert(ContactLaw<HertzNormal, NoDamping, NoTangential, NoRolling>::kHistorySize == 0);
 static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential, NoRolling>::kHistorySize == 3);
 static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential, EpsdRolling<true>>::kHistorySize == 6);
+static_assert(!ContactLaw<HertzNormal, NoDamping, MindlinTangential, EpsdRolling<true>>::kNeedsInertiaShare);
+static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential,
+                         EpsdRolling<true, DashpotUpdate::kStable>>::kNeedsInertiaShare);
 
 }  // namespace gouge::dem

@@ -18,6 +18,7 @@ struct ContactGeometry {
   double lever_i = 0.0;   ///< distance from i's centre to the contact point along n, m
   Eigen::Vector3d v_rel;  ///< velocity of i's contact point relative to the partner's, m/s
   Eigen::Vector3d w_rel;  ///< w_i - w_partner, rad/s (only filled when a part needs spin)
+  double i_share = 0.0;   ///< 1/2 min(I_i / Z_i, I_j / Z_j) (plate: 1/2 I_i / Z_i), kg m^2; stable dashpot only
 };
 
 /// What a contact gives back to the loop: force and extra moment on i (the partner gets the opposite
