@@ -56,7 +56,13 @@ void AddRunCommand(CLI::App& app) {
     const dem::RunSummary summary = dem::RunScene(scene, options);
     std::printf("%s", dem::FormatSummary(scene, summary).c_str());
     std::printf("run folder: %s\n", options.out_dir.c_str());
-    if (summary.stopped) {
+    if (summary.stopped && !summary.guard_stop.empty()) {
+      std::fprintf(stderr,
+                   "gouge: stopped by the watchdog (guards.stop_on_guard = true) at %s. State saved in %s; after "
+                   "changing the scene, start a new run (or continue this one unchanged with gouge run --resume %s)\n",
+                   summary.guard_stop.c_str(), summary.stop_restart.c_str(), options.out_dir.c_str());
+      SetExitCode(3);
+    } else if (summary.stopped) {
       const char* why = summary.stop_signal == SIGINT    ? "interrupted by SIGINT"
                         : summary.stop_signal == SIGTERM ? "interrupted by SIGTERM"
                                                          : "stopped at --max-steps";

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -180,6 +181,11 @@ class StageRunner {
       if (options_.max_steps > 0 && engine->state().step >= options_.max_steps) break;
       if (options_.last_stage >= 0 && static_cast<int>(k) >= options_.last_stage) break;
     }
+    summary.guard_rows = guard_rows_;
+    summary.guard_bits = guard_bits_;
+    summary.max_spin_ratio = max_spin_ratio_;
+    summary.max_abs_drift = max_abs_drift_;
+    summary.guard_stop = guard_stop_;
     if (stopped_) {
       summary.stopped = true;
       summary.stop_signal = stop_signal_;
@@ -375,7 +381,8 @@ class StageRunner {
       if (output) {
         const Eigen::Vector3d top = Eigen::Vector3d(p.top_sum[0], p.top_sum[1], p.top_sum[2]) / p.sum_steps;
         const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
-        const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k);
+        const double rate = shear ? st.velocity / engine.LayerHeight() : 0.0;
+        const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k, rate);
         ts_->Write(row);
         if (h5_) {
           const auto t0 = Clock::now();
@@ -386,6 +393,12 @@ class StageRunner {
         for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
         p.sum_steps = 0;
         CheckFinite(engine, row);
+        if (Watch(row, k)) {  // guards.stop_on_guard: stop like --max-steps (restart, then return)
+          stopped_ = true;
+          stage_steps_now_ = s.step - start_step;
+          break;
+        }
+        last_finite_ = s;
         if (shear) {
           while (p.next_output <= p.stage_strain + 1e-12) p.next_output += scene_.timeseries_strain;
         } else {
@@ -489,7 +502,8 @@ class StageRunner {
   }
 
   TimeseriesRow MakeRow(const Engine& engine, const StepRecord& rec, const Eigen::Vector3d& top,
-                        const Eigen::Vector3d& bottom, const RunProgress& progress, double target, int k) const {
+                        const Eigen::Vector3d& bottom, const RunProgress& progress, double target, int k,
+                        double shear_rate) const {
     const EngineState& s = engine.state();
     const Particles& p = s.particles;
     const double area = scene_.lx * scene_.lz;
@@ -538,7 +552,72 @@ class StageRunner {
     const double scale = std::max(std::abs(s.plate_work), held);
     r.energy_residual_rel = scale > 0 ? r.energy_residual / scale : 0.0;
     r.neighbor_builds = s.list.builds();
+    // watchdog: the grains' surface speed from spin against the translational speed scale (the rms
+    // grain speed, or the shear rate times r50 if larger); runaway spin (spin jitter) has no
+    // translational counterpart, so the ratio grows without bound while healthy layers stay near 1
+    const double v_rms = std::sqrt(2.0 * r.ke_translational / std::max(TotalMass(engine), 1e-300));
+    const double r50 = 0.5 * scene_.d50();
+    const double ref = std::max(v_rms, shear_rate * r50);
+    r.spin_ratio = ref > 0.0 ? r.omega_rms * r50 / ref : 0.0;
+    const Guards& gd = scene_.guards;
+    if (std::abs(r.energy_residual_rel) > gd.max_energy_drift) r.watchdog |= kGuardEnergyDrift;
+    if (r.spin_ratio > gd.max_spin_ratio) r.watchdog |= kGuardSpin;
+    if (!std::isfinite(held) || !std::isfinite(r.top_fy) || !std::isfinite(r.spin_ratio)) r.watchdog |= kGuardNonFinite;
     return r;
+  }
+
+  // Logs the first row of each stage that raises a flag (and each new kind), counts flagged rows;
+  // returns true if the scene asks to stop on it (the message is then in guard_stop_).
+  bool Watch(const TimeseriesRow& row, int k) {
+    max_spin_ratio_ = std::max(max_spin_ratio_, row.spin_ratio);
+    max_abs_drift_ = std::max(max_abs_drift_, std::abs(row.energy_residual_rel));
+    if (row.watchdog == 0) return false;
+    ++guard_rows_;
+    guard_bits_ |= row.watchdog;
+    if (k != guard_stage_) {
+      guard_stage_ = k;
+      guard_logged_ = 0;
+    }
+    const std::string what = GuardMessage(row);
+    if ((row.watchdog & ~guard_logged_) != 0) {
+      guard_logged_ |= row.watchdog;
+      std::fprintf(stderr, "%sgouge: watchdog: step %lld (stage %d): %s%s\n", is_tty_ && options_.progress ? "\n" : "",
+                   static_cast<long long>(row.step), k, what.c_str(),
+                   scene_.guards.stop_on_guard ? "" : " [flagged, run continues; guards.stop_on_guard = true stops it]");
+    }
+    if (!scene_.guards.stop_on_guard) return false;
+    guard_stop_ = "step " + std::to_string(row.step) + " (stage " + std::to_string(k) + "): " + what;
+    return true;
+  }
+
+  std::string GuardMessage(const TimeseriesRow& row) const {
+    const Guards& gd = scene_.guards;
+    std::string m;
+    char buf[640];
+    if (row.watchdog & kGuardEnergyDrift) {
+      std::snprintf(buf, sizeof buf,
+                    "energy ledger drift |energy_residual_rel| = %.3g exceeds guards.max_energy_drift = %.3g "
+                    "(plate work no longer matches kinetic + elastic + dissipated energy: the step is inaccurate "
+                    "or unstable); lower time.dt%s, or raise guards.max_energy_drift",
+                    std::abs(row.energy_residual_rel), gd.max_energy_drift,
+                    scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
+                        ? " or set time.rolling_dashpot = \"stable\""
+                        : "");
+      m += buf;
+    }
+    if (row.watchdog & kGuardSpin) {
+      std::snprintf(buf, sizeof buf,
+                    "%sgrains spin too fast: spin_ratio = %.3g (omega_rms r50 over the translational speed scale) "
+                    "exceeds guards.max_spin_ratio = %.3g (spin jitter, typically the explicit rolling dashpot "
+                    "above its step limit, see gouge check); %slower time.dt, or raise guards.max_spin_ratio",
+                    m.empty() ? "" : "; ", row.spin_ratio, gd.max_spin_ratio,
+                    scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
+                        ? "set time.rolling_dashpot = \"stable\", "
+                        : "");
+      m += buf;
+    }
+    if (row.watchdog & kGuardNonFinite) m += std::string(m.empty() ? "" : "; ") + "the state is non-finite";
+    return m;
   }
 
   void CheckFinite(const Engine& engine, const TimeseriesRow& row) const {
@@ -556,15 +635,24 @@ class StageRunner {
       const fs::path path = fs::path(options_.out_dir) / "restart" / "failed.restart";
       RunProgress p;
       p.scene_hash = HashText(scene_text_);
-      WriteRestart(path.string(), s, p);
+      // the last output state that was still finite, if there is one (for inspection; resume
+      // never picks failed.restart)
+      const bool have_finite = last_finite_.has_value();
+      WriteRestart(path.string(), have_finite ? *last_finite_ : s, p);
       std::ostringstream msg;
       msg << "step " << s.step << ": ";
       if (!finite) msg << "the state turned non-finite (energy or plate force is NaN/inf)";
       else msg << "grain " << s.particles.id[escaped] << " left the gap between the plates";
       msg << ". The time step (" << scene_.dt << " s, " << scene_.dt_rayleigh_fraction
           << " of the Rayleigh step) is probably too large for this pressure and stiffness, or the servo "
-             "too fast; lower time.dt / servo.gain. State saved in "
-          << path.string();
+             "too fast; lower time.dt / servo.gain"
+          << (scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
+                  ? ", or set time.rolling_dashpot = \"stable\""
+                  : "")
+          << ". "
+          << (have_finite ? "State of step " + std::to_string(last_finite_->step) + " (the last good output row)"
+                          : std::string("State"))
+          << " saved in " << path.string();
       throw std::runtime_error(msg.str());
     }
   }
@@ -613,6 +701,12 @@ class StageRunner {
   double h5_seconds_ = 0.0, vtk_seconds_ = 0.0;  // wall time in the writers
   bool stage_settled_ = false;
   bool stopped_ = false;
+  // watchdog
+  std::optional<EngineState> last_finite_;  // state at the last output row that passed CheckFinite
+  int guard_rows_ = 0, guard_bits_ = 0;
+  int guard_stage_ = -1, guard_logged_ = 0;  // flags already logged in the current stage
+  double max_spin_ratio_ = 0.0, max_abs_drift_ = 0.0;
+  std::string guard_stop_;
   int stop_signal_ = 0;
   bool is_tty_ = isatty(STDERR_FILENO) != 0;
 };
@@ -655,6 +749,18 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
                   s.hdf5_seconds, 100.0 * s.hdf5_seconds / wall, s.vtk_seconds, 100.0 * s.vtk_seconds / wall);
     o << buf;
   }
+  if (s.guard_rows > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "WARNING: watchdog flagged %d time-series rows (%s%s); largest spin_ratio %.3g, largest "
+                  "|energy_residual_rel| %.3g (column watchdog; docs/STABILITY.md)\n",
+                  s.guard_rows, s.guard_bits & kGuardEnergyDrift ? "ledger drift " : "",
+                  s.guard_bits & kGuardSpin ? "spin ratio" : "", s.max_spin_ratio, s.max_abs_drift);
+  } else {
+    std::snprintf(buf, sizeof buf, "watchdog: no flags (largest spin_ratio %.3g, largest |energy_residual_rel| %.3g)\n",
+                  s.max_spin_ratio, s.max_abs_drift);
+  }
+  o << buf;
+  if (!s.guard_stop.empty()) o << "STOPPED by the watchdog at " << s.guard_stop << "\n";
   for (const auto& st : s.stages) {
     if (!st.completed) {
       if (st.spec.type == StageSpec::Type::kCompress) {
@@ -698,14 +804,34 @@ std::string DescribeScene(const Scene& scene) {
                   b.rolling_spring_period / scene.dt);
     o << buf;
   }
-  if (b.rolling_dashpot_limit > 0) {
+  if (b.rolling_spring_limit > 0) {
+    std::snprintf(buf, sizeof buf, "  rolling spring limit (checkerboard spin mode, Z = 5%s) %.4g s (dt is %.2f of it)\n",
+                  b.rolling_dashpot_stable ? ", with the strongest stable damping" : "", b.rolling_spring_limit,
+                  scene.dt / b.rolling_spring_limit);
+    o << buf;
+    if (scene.dt > b.rolling_spring_limit) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: the time step exceeds the rolling-spring limit: expect the rolling springs to "
+                    "oscillate unstably; use time.dt < %.3g s or a smaller material.rolling_friction\n",
+                    b.rolling_spring_limit);
+      o << buf;
+    }
+  }
+  if (b.rolling_dashpot_limit > 0 && b.rolling_dashpot_stable) {
+    std::snprintf(buf, sizeof buf,
+                  "  rolling dashpot: stable scheme (time.rolling_dashpot = \"stable\"), step limit: none "
+                  "(the explicit scheme's would be %.4g s, dt is %.2f of it)\n",
+                  b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
+    o << buf;
+  } else if (b.rolling_dashpot_limit > 0) {
     std::snprintf(buf, sizeof buf, "  rolling dashpot explicit-stability limit (checkerboard spin mode, Z = 5) %.4g s (dt is %.2f of it)\n",
                   b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
     o << buf;
     if (scene.dt > b.rolling_dashpot_limit) {
       std::snprintf(buf, sizeof buf,
                     "  WARNING: the time step exceeds the explicit rolling-dashpot limit: expect grains to "
-                    "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s to avoid it\n",
+                    "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s or time.rolling_dashpot = \"stable\" "
+                    "to avoid it\n",
                     b.rolling_dashpot_limit);
       o << buf;
     }

@@ -58,12 +58,22 @@ struct RunSummary {
   std::int64_t resumed_from_step = -1;  ///< step of the restart this run continued from (-1: fresh run)
   double hdf5_seconds = 0.0;      ///< wall time spent writing run.h5 and its snapshots (this process)
   double vtk_seconds = 0.0;       ///< wall time spent writing vtk/ (this process)
+  // watchdog (scene [guards]; docs/STABILITY.md)
+  int guard_rows = 0;             ///< time-series rows of this process with a watchdog flag
+  int guard_bits = 0;             ///< OR of every flag seen (kGuardEnergyDrift | kGuardSpin)
+  double max_spin_ratio = 0.0;    ///< largest spin_ratio of this process's rows
+  double max_abs_drift = 0.0;     ///< largest |energy_residual_rel| of this process's rows
+  /// set when guards.stop_on_guard stopped the run: what went wrong and what to change (the state is
+  /// in stop_restart, as for any stop)
+  std::string guard_stop;
 };
 
 /// Runs every stage of the scene into options.out_dir (or, with options.resume, continues the run in
 /// it from its newest restart file; the scene must then be that folder's scene.toml, see
 /// ReadResumeScene in resume.h). Throws SceneError for input problems (before anything is written)
-/// and std::runtime_error if the state turns non-finite.
+/// and std::runtime_error if the state turns non-finite (restart/failed.restart then holds the last
+/// finite output state). The watchdog flags rows (column `watchdog`) and the log; with
+/// guards.stop_on_guard it stops the run like --max-steps, with RunSummary::guard_stop set.
 RunSummary RunScene(const Scene& scene, const RunOptions& options);
 
 /// The one-screen summary of a run.

@@ -2,8 +2,11 @@
 
 #include <cstdio>
 #include <stdexcept>
+#include <string_view>
 
 namespace gouge::dem {
+
+static_assert(std::string_view(kTimeseriesColumns[33]) == "neighbor_builds", "integer column index in Write");
 
 std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& r) {
   return {static_cast<double>(r.step), r.time, static_cast<double>(r.stage), r.strain, r.stage_strain, r.height,
@@ -12,7 +15,7 @@ std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& r) {
           r.omega_rms, r.coordination, r.sliding_fraction, r.rolling_fraction, r.plate_work, r.elastic_energy,
           r.dissipated_sliding, r.dissipated_rolling_plastic, r.dissipated_rolling_viscous,
           r.dissipated_normal_viscous, r.dissipated_tangential_viscous, r.energy_residual, r.energy_residual_rel,
-          static_cast<double>(r.neighbor_builds)};
+          static_cast<double>(r.neighbor_builds), r.spin_ratio, static_cast<double>(r.watchdog)};
 }
 
 TimeseriesWriter::TimeseriesWriter(const std::string& path, bool append)
@@ -29,8 +32,8 @@ void TimeseriesWriter::Write(const TimeseriesRow& r) {
   const auto values = RowValues(r);
   char buf[40];
   for (std::size_t k = 0; k < values.size(); ++k) {
-    // integer columns (step, stage, builds) exactly, the rest with 9 significant digits
-    const bool integral = k == 0 || k == 2 || k + 1 == values.size();
+    // integer columns (step, stage, builds, watchdog) exactly, the rest with 9 significant digits
+    const bool integral = k == 0 || k == 2 || k == 33 || k + 1 == values.size();
     if (integral) std::snprintf(buf, sizeof buf, "%s%lld", k ? "," : "", static_cast<long long>(values[k]));
     else std::snprintf(buf, sizeof buf, "%s%.9g", k ? "," : "", values[k]);
     out_ << buf;

@@ -33,9 +33,16 @@ struct TimeseriesRow {
   double energy_residual = 0;      // J: plate_work - kinetic - elastic - dissipated
   double energy_residual_rel = 0;  // energy_residual / max(|plate_work|, kinetic + elastic + dissipated)
   std::int64_t neighbor_builds = 0;
+  double spin_ratio = 0;           // omega_rms r50 / max(v_rms, shear rate r50) (watchdog; docs/STABILITY.md)
+  int watchdog = 0;                // bit flags: 1 ledger drift, 2 spin ratio, 4 non-finite state
 };
 
-inline constexpr std::size_t kTimeseriesColumnCount = 34;
+/// Bits of the `watchdog` column.
+inline constexpr int kGuardEnergyDrift = 1;
+inline constexpr int kGuardSpin = 2;
+inline constexpr int kGuardNonFinite = 4;
+
+inline constexpr std::size_t kTimeseriesColumnCount = 36;
 
 /// Column names, in file order.
 inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesColumns = {
@@ -44,12 +51,12 @@ inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesColu
     "ke_rotational", "omega_z_mean", "omega_abs_mean", "omega_rms", "coordination", "sliding_fraction",
     "rolling_fraction", "plate_work", "elastic_energy", "dissipated_sliding", "dissipated_rolling_plastic",
     "dissipated_rolling_viscous", "dissipated_normal_viscous", "dissipated_tangential_viscous",
-    "energy_residual", "energy_residual_rel", "neighbor_builds"};
+    "energy_residual", "energy_residual_rel", "neighbor_builds", "spin_ratio", "watchdog"};
 
 /// SI unit of each column ("1" for dimensionless, counts and ids).
 inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesUnits = {
     "1", "s", "1", "1", "1", "m", "N", "N", "N", "N", "N", "N", "1", "Pa", "Pa", "1", "J", "J", "rad/s", "rad/s",
-    "rad/s", "1", "1", "1", "J", "J", "J", "J", "J", "J", "J", "J", "1", "1"};
+    "rad/s", "1", "1", "1", "J", "J", "J", "J", "J", "J", "J", "J", "1", "1", "1", "1"};
 
 /// The row's values in column order.
 std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& row);
