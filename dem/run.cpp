@@ -804,6 +804,19 @@ std::string DescribeScene(const Scene& scene) {
                   b.rolling_spring_period / scene.dt);
     o << buf;
   }
+  if (b.tangential_spin_limit > 0) {
+    std::snprintf(buf, sizeof buf, "  tangential-spring spin limit (same-sense spin mode, Z = 5) %.4g s (dt is %.2f of it)\n",
+                  b.tangential_spin_limit, scene.dt / b.tangential_spin_limit);
+    o << buf;
+    if (scene.dt > b.tangential_spin_limit) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: the time step exceeds the tangential-spring spin limit: expect the contact springs to "
+                    "oscillate unstably (energy ledger drift, grains leaving the gap; no dashpot option helps); use "
+                    "time.dt < %.3g s (%.2f of the Rayleigh step)\n",
+                    b.tangential_spin_limit, b.tangential_spin_limit / b.rayleigh);
+      o << buf;
+    }
+  }
   if (b.rolling_spring_limit > 0) {
     std::snprintf(buf, sizeof buf, "  rolling spring limit (checkerboard spin mode, Z = 5%s) %.4g s (dt is %.2f of it)\n",
                   b.rolling_dashpot_stable ? ", with the strongest stable damping" : "", b.rolling_spring_limit,

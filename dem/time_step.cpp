@@ -43,6 +43,12 @@ StepBounds ComputeStepBounds(const Scene& s) {
   const double v = std::max(v_max, 1e-6);
   b.hertz_duration = 2.87 * std::pow(m_eff * m_eff / (r_eff * y_star * y_star * v), 0.2);
 
+  if (s.effects.tangential_friction && delta > 0.0) {
+    const double k_t = 8.0 * EffectiveShear(s.material.youngs_modulus, nu) * std::sqrt(r_eff * delta);
+    const double inertia = 0.4 * mass * r * r;
+    b.tangential_spin_limit = 2.0 / std::sqrt(2.0 * z * k_t * r * r / inertia);
+  }
+
   if (s.effects.rolling_resistance && delta > 0.0) {
     const double k_n = 4.0 / 3.0 * y_star * std::sqrt(r_eff * delta);
     const double k_r = 2.25 * k_n * std::pow(s.material.rolling_friction * r_eff, 2);

@@ -27,6 +27,9 @@ struct StepBounds {
   double rolling_spring_limit = 0.0;  ///< checkerboard mode of the spring alone (stable dashpot: with
                                       ///< its largest damping, g dt = 1), s (0 if no rolling)
   double kappa = 0.0;                ///< contact-stiffness number (Y / (P (1 - nu^2)))^(2/3)
+  /// tangential-spring spin mode: neighbours of small grains spinning in the same sense (gears), each
+  /// contact sliding 2 r w: I theta'' = -2 Z k_t r^2 theta, limit 2 / omega, s (0 without friction)
+  double tangential_spin_limit = 0.0;
 };
 
 /// The bounds above for the scene's grains, material and largest normal stress.

@@ -1,0 +1,438 @@
+// Hard cases that must run stably (issue 5): each a small but real sheared layer (300 grains of the
+// paper's size mix between sawtooth plates, compressed by the servo, then sheared), run through the
+// engine with the servo as `gouge run` drives it. Each asserts: no NaN, the largest |omega| below
+// kNetworkOmegaBound times the shear rate (rms below kRmsOmegaBound), the servo's stress error bounded, the energy-ledger drift under
+// kDriftBound. Where the explicit rolling dashpot is unstable at a setting, `gouge check`'s text
+// (DescribeScene) must say so and the case runs with time.rolling_dashpot = "stable".
+// The measured figures are recorded as test properties (ctest --output-junit) and in
+// docs/STABILITY.md.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/engine.h"
+#include "dem/insertion.h"
+#include "dem/run.h"
+#include "dem/servo.h"
+#include "dem/time_step.h"
+#include "tests/dem/scene_fixture.h"
+
+namespace gouge::dem {
+namespace {
+
+using testing::Replace;
+
+// Stated bounds (docs/STABILITY.md, with the measured figures). A grain rolling on a neighbour spins
+// at about their relative speed over its radius; in these small, loosely packed layers (Z ~ 1-3 at
+// the start of the shear, as `gouge run` compresses them) the rms spin is 5-45 times the shear rate
+// and single grains in bursts a few hundred times. A spin-jitter instability grows past these by
+// orders of magnitude (7.4e3 x the shear rate for the explicit dashpot at 1.8 x its limit).
+constexpr double kRmsOmegaBound = 60.0;       // rms |omega| / shear rate
+constexpr double kNetworkOmegaBound = 1000.0;  // max |omega| / shear rate of grains with >= 2 contacts
+constexpr double kDriftBound = 0.05;   // |ledger residual| / energy scale (guards.max_energy_drift default)
+constexpr double kServoBound = 0.15;   // |mean stress error| over the second half of the shear
+
+struct HardCase {
+  double pressure = 10e6;      // Pa
+  double mu_r = 0.5, eta_r = 0.5;
+  double dt_fraction = 0.2;    // of the Rayleigh step
+  double density = 2.0e8;      // kg/m^3 (tiny.toml's scaling: I ~ 1e-3 at 10 MPa)
+  double velocity = 1.5e-3;    // m/s
+  double strain = 0.05;        // shear strain
+  bool stable = false;         // use the stable dashpot
+  double overlap_growth = 0.0;  // grow every radius by this fraction after compression
+  double servo_start = 1.0;     // the shear stage's target is pressure; compression went to servo_start * it
+};
+
+std::string SceneText(const HardCase& c) {
+  char text[2048];
+  std::snprintf(text, sizeof text, R"(
+[scene]
+name = "hard"
+seed = 2024
+
+[effects]
+normal_damping = false
+tangential_friction = true
+rolling_resistance = true
+rolling_damping = true
+
+[box]
+lx_mm = 2.0
+ly_mm = 3.0
+lz_mm = 1.4
+
+[particles]
+count = 300
+radii_mm = [0.2, 0.15, 0.1]
+mass_fractions = [0.14, 0.29, 0.57]
+
+[material]
+youngs_modulus_gpa = 70.0
+poisson_ratio = 0.3
+density = %.17g
+friction = 0.5
+rolling_friction = %.17g
+rolling_damping = %.17g
+
+[plates]
+roughness = "sawtooth"
+
+[time]
+dt_rayleigh_fraction = %.17g
+rolling_dashpot = "%s"
+
+[[stages]]
+type = "compress"
+normal_stress = %.17g
+
+[[stages]]
+type = "shear"
+normal_stress = %.17g
+velocity = %.17g
+strain = %.17g
+)",
+                c.density, c.mu_r, c.eta_r, c.dt_fraction, c.stable ? "stable" : "explicit",
+                c.pressure * c.servo_start, c.pressure, c.velocity, c.strain);
+  return text;
+}
+
+struct Figures {
+  bool finite = true;
+  bool explicit_unstable = false;  // the explicit dashpot's limit is below dt
+  bool check_warns = false;        // and DescribeScene says so
+  bool tangential_warned = false;  // dt above the tangential-spring spin limit, and DescribeScene says so
+  double omega_ratio = 0.0;        // max |omega| / shear rate during the shear, every grain
+  double network_omega_ratio = 0.0;  // same over grains with at least 2 contacts (rattlers excluded)
+  double rms_omega_ratio = 0.0;    // largest rms |omega| / shear rate
+  double servo_error = 0.0;        // |mean error| over the second half of the shear
+  double servo_error_max = 0.0;    // largest |error| of a sample window in the second half
+  double drift = 0.0;              // largest |ledger residual| / scale
+  int ridge_caught = 0;            // samples of grains touching a tooth tip and a neighbour
+  int periodic_tooth = 0;          // samples of pair contacts across x = 0 whose grain touches a plate
+  double ridge_omega_ratio = 0.0;  // max |omega| / shear rate of the ridge-caught grains
+  double rms_speed = 0.0;          // rms grain speed at the end of the shear, m/s
+  int compress_steps = 0;          // steps the compression took
+  double coordination = 0.0;       // contacts per grain (2 pairs + plate) at the start of the shear
+  double compress_error = 0.0;     // servo error at its end
+  double seconds = 0.0;
+};
+
+double MaxOmega(const Particles& p) {
+  double w = 0.0;
+  for (int i = 0; i < p.size(); ++i) w = std::max(w, p.w.col(i).norm());
+  return w;
+}
+
+// Tooth tips of a plate: odd vertices, x = x_offset + (2m + 1) w / 2; is the point one of them?
+bool AtTip(const PlateSurface& surface, const PlateState& plate, double lx, const Eigen::Vector3d& point) {
+  const double half = 0.5 * surface.width();
+  double u = std::fmod(point.x() - plate.x_offset, lx);
+  if (u < 0) u += lx;
+  const double m = std::round((u - half) / surface.width());
+  const double tip_x = half + m * surface.width();
+  const double tip_y = surface.TipHeight(plate.base_y);
+  return std::hypot(u - tip_x, point.y() - tip_y) < 1e-9;
+}
+
+// finite, and every grain between the plates
+bool Healthy(const Engine& e) {
+  const EngineState& s = e.state();
+  if (!s.particles.x.allFinite() || !s.particles.v.allFinite() || !s.particles.w.allFinite()) return false;
+  const double lo = e.bottom_surface().MeanHeight(s.bottom.base_y) - e.bottom_surface().height();
+  const double hi = e.top_surface().MeanHeight(s.top.base_y) + e.top_surface().height();
+  for (int i = 0; i < s.particles.size(); ++i) {
+    if (!(s.particles.x(1, i) > lo && s.particles.x(1, i) < hi)) return false;
+  }
+  return std::isfinite(s.top.force.y());
+}
+
+Figures RunCase(HardCase c) {
+  Figures f;
+  const Scene explicit_scene = ParseSceneText(SceneText(c), "hard.toml");
+  const StepBounds b = ComputeStepBounds(explicit_scene);
+  f.explicit_unstable = !c.stable && explicit_scene.dt > b.rolling_dashpot_limit;
+  f.tangential_warned = explicit_scene.dt > b.tangential_spin_limit &&
+                        DescribeScene(explicit_scene).find("WARNING: the time step exceeds the tangential-spring spin "
+                                                           "limit") != std::string::npos;
+  if (f.explicit_unstable) {
+    f.check_warns = DescribeScene(explicit_scene).find("WARNING: the time step exceeds the explicit rolling-dashpot "
+                                                       "limit") != std::string::npos;
+    c.stable = true;
+  }
+  const Scene scene = ParseSceneText(SceneText(c), "hard.toml");
+  // The layer is prepared (inserted and compressed) with the paper's rolling parameters (0.5, 0.5)
+  // at most: with mu_r = 1 the servo's approach stops on a single load-bearing column of grains
+  // (about 20 contacts for 300 grains) and the rest float, which is no layer to shear. The case's
+  // own parameters take over for the shear.
+  HardCase prep = c;
+  prep.mu_r = std::min(c.mu_r, 0.5);
+  prep.eta_r = std::min(c.eta_r, 0.5);
+  const Scene prep_scene = ParseSceneText(SceneText(prep), "hard_prepare.toml");
+  const double t0 = static_cast<double>(std::clock());
+  InsertedLayer layer = InsertGrains(prep_scene);
+  auto engine =
+      std::make_unique<Engine>(prep_scene, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
+  const double area = scene.lx * scene.lz;
+
+  // compression to the first stage's stress, settled as a compress stage of `gouge run` settles: for
+  // 5 rows of 500 steps the stress within 1 %, the height steady to 1e-4 and the rms grain speed
+  // below 0.01 sqrt(P / rho)
+  {
+    Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
+    servo.set_target(scene.stages[0].normal_stress * area);
+    servo.set_approach(true);
+    EngineState& s = engine->state();
+    double mass = 0.0;
+    for (double m : s.particles.m) mass += m;
+    const double settle_v = 0.01 * std::sqrt(scene.stages[0].normal_stress / scene.material.density);
+    int settled = 0, k = 0;
+    double last_height = 0.0;
+    for (; k < 150000 && settled < 5; ++k) {
+      engine->Step();
+      s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
+      if (k % 500 != 499) continue;
+      if (!Healthy(*engine)) {
+        f.finite = false;
+        return f;
+      }
+      const double v_rms = std::sqrt(2.0 * engine->TranslationalEnergy() / mass);
+      const double h = engine->LayerHeight();
+      const bool ok = std::abs(s.top.force.y() / servo.target() - 1.0) < 0.01 && v_rms < settle_v &&
+                      std::abs(h - last_height) < 1e-4 * h;
+      settled = ok ? settled + 1 : 0;
+      last_height = h;
+    }
+    f.compress_steps = k;
+    f.compress_error = s.top.force.y() / servo.target() - 1.0;
+  }
+  if (prep.mu_r != c.mu_r || prep.eta_r != c.eta_r) {
+    engine = std::make_unique<Engine>(scene, EngineState(engine->state()));
+  }
+  if (c.overlap_growth > 0.0) {
+    // every radius grows: each touching pair now overlaps by about 2 x growth of its radius
+    EngineState s = engine->state();
+    Particles p = s.particles;
+    for (int i = 0; i < p.size(); ++i) {
+      p.SetGrain(i, p.r[i] * (1.0 + c.overlap_growth), scene.material.density, p.size_class[i]);
+      p.v.col(i).setZero();
+      p.w.col(i).setZero();
+    }
+    engine = std::make_unique<Engine>(scene, std::move(p), s.bottom.base_y, s.top.base_y);
+  }
+
+  // shear
+  EngineState& s = engine->state();
+  const StageSpec& st = scene.stages[1];
+  Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
+  servo.set_target(st.normal_stress * area);
+  s.bottom.velocity = Eigen::Vector3d(st.velocity, 0.0, 0.0);
+  const double rate = st.velocity / engine->LayerHeight();
+  const auto steps = static_cast<int>(std::min(st.strain / (rate * scene.dt), 2.0e5));
+  constexpr int kSample = 100;
+  double held0 = 0.0, work0 = 0.0;
+  double err_sum = 0.0, window = 0.0;
+  int err_n = 0, window_n = 0;
+  for (int k = 0; k <= steps; ++k) {
+    const bool sample = k % kSample == 0;
+    StepRecord rec;
+    ContactSnapshot contacts;
+    rec.contacts = &contacts;
+    engine->Step(sample ? &rec : nullptr);
+    s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
+    window += s.top.force.y() / servo.target() - 1.0;
+    ++window_n;
+    if (!sample) continue;
+    const Particles& p = s.particles;
+    const double held = engine->TranslationalEnergy() + engine->RotationalEnergy() + rec.elastic_energy +
+                        s.dissipation.Total();
+    if (!std::isfinite(held) || !Healthy(*engine)) {
+      f.finite = false;
+      break;
+    }
+    if (k == 0) {
+      held0 = held;
+      work0 = s.plate_work;
+      f.coordination = (2.0 * rec.particle_contacts + rec.plate_contacts) / p.size();
+    }
+    const double work = s.plate_work - work0;
+    const double scale = std::max({std::abs(work), held, 1e-300});
+    f.drift = std::max(f.drift, std::abs(work - (held - held0)) / scale);
+    f.omega_ratio = std::max(f.omega_ratio, MaxOmega(p) / rate);
+    if (k > 0 && k >= steps / 2) {
+      const double e = window / window_n;
+      err_sum += e;
+      ++err_n;
+      f.servo_error_max = std::max(f.servo_error_max, std::abs(e));
+    }
+    window = 0.0;
+    window_n = 0;
+    // the geometric hard cases, found in the flow: a grain pressed between a tooth tip and a
+    // neighbour, and a pair contact across the periodic boundary of a grain that touches a plate
+    std::vector<int> pairs(static_cast<std::size_t>(p.size()), 0), plate(static_cast<std::size_t>(p.size()), 0);
+    std::vector<char> tip(static_cast<std::size_t>(p.size()), 0);
+    for (std::size_t q = 0; q < contacts.size(); ++q) {
+      const int i = contacts.p[q];
+      if (contacts.partner[q] == PartnerKind::kParticle) {
+        ++pairs[i];
+        ++pairs[contacts.q[q]];
+      } else {
+        ++plate[i];
+        const bool bottom = contacts.partner[q] == PartnerKind::kBottomPlate;
+        if (AtTip(bottom ? engine->bottom_surface() : engine->top_surface(), bottom ? s.bottom : s.top, scene.lx,
+                  contacts.point.col(static_cast<Eigen::Index>(q)))) {
+          tip[i] = 1;
+        }
+      }
+    }
+    double w2 = 0.0;
+    for (int i = 0; i < p.size(); ++i) {
+      w2 += p.w.col(i).squaredNorm();
+      if (pairs[i] + plate[i] >= 2) f.network_omega_ratio = std::max(f.network_omega_ratio, p.w.col(i).norm() / rate);
+    }
+    f.rms_omega_ratio = std::max(f.rms_omega_ratio, std::sqrt(w2 / p.size()) / rate);
+    for (int i = 0; i < p.size(); ++i) {
+      if (tip[i] && pairs[i] > 0) {
+        ++f.ridge_caught;
+        f.ridge_omega_ratio = std::max(f.ridge_omega_ratio, p.w.col(i).norm() / rate);
+      }
+    }
+    for (std::size_t q = 0; q < contacts.size(); ++q) {
+      if (contacts.partner[q] != PartnerKind::kParticle) continue;
+      const int i = contacts.p[q], j = contacts.q[q];
+      if (std::abs(p.x(0, i) - p.x(0, j)) > 0.5 * scene.lx && (plate[i] > 0 || plate[j] > 0)) ++f.periodic_tooth;
+    }
+  }
+  f.servo_error = err_n > 0 ? std::abs(err_sum / err_n) : 0.0;
+  double mass = 0.0;
+  for (double m : s.particles.m) mass += m;
+  f.rms_speed = std::sqrt(2.0 * engine->TranslationalEnergy() / mass);
+  f.seconds = (static_cast<double>(std::clock()) - t0) / CLOCKS_PER_SEC;
+  return f;
+}
+
+void Report(const Figures& f) {
+  ::testing::Test::RecordProperty("explicit_unstable", f.explicit_unstable ? 1 : 0);
+  ::testing::Test::RecordProperty("omega_ratio", std::to_string(f.omega_ratio));
+  ::testing::Test::RecordProperty("network_omega_ratio", std::to_string(f.network_omega_ratio));
+  ::testing::Test::RecordProperty("rms_omega_ratio", std::to_string(f.rms_omega_ratio));
+  ::testing::Test::RecordProperty("servo_error", std::to_string(f.servo_error));
+  ::testing::Test::RecordProperty("servo_error_max", std::to_string(f.servo_error_max));
+  ::testing::Test::RecordProperty("drift", std::to_string(f.drift));
+  ::testing::Test::RecordProperty("ridge_caught", f.ridge_caught);
+  ::testing::Test::RecordProperty("periodic_tooth", f.periodic_tooth);
+  std::printf("hard case: explicit %s, max|omega|/rate %.3g (network %.3g, rms %.3g), servo error %.3g (window max %.3g), drift %.3g, "
+              "ridge-caught %d (max|omega|/rate %.3g), periodic+tooth %d, rms speed %.3g m/s, compress %d steps "
+              "(error %.3g, Z %.2f), %.1f s CPU\n",
+              f.explicit_unstable ? (f.check_warns ? "unstable (warned, ran stable)" : "unstable (NOT warned)")
+                                  : "stable",
+              f.omega_ratio, f.network_omega_ratio, f.rms_omega_ratio, f.servo_error, f.servo_error_max, f.drift, f.ridge_caught, f.ridge_omega_ratio,
+              f.periodic_tooth, f.rms_speed, f.compress_steps, f.compress_error, f.coordination, f.seconds);
+}
+
+void ExpectStable(const Figures& f, double rms_bound = kRmsOmegaBound, double network_bound = kNetworkOmegaBound) {
+  Report(f);
+  EXPECT_TRUE(f.finite);
+  if (f.explicit_unstable) {
+    EXPECT_TRUE(f.check_warns) << "gouge check must say the explicit dashpot is unstable";
+  }
+  EXPECT_LT(f.rms_omega_ratio, rms_bound);
+  EXPECT_LT(f.network_omega_ratio, network_bound);
+  EXPECT_LT(f.servo_error, kServoBound);
+  EXPECT_LT(f.drift, kDriftBound);
+}
+
+TEST(HardCases, Pressure100MPa) {
+  HardCase c;
+  c.pressure = 100e6;
+  ExpectStable(RunCase(c));
+}
+
+TEST(HardCases, RollingFriction1Damping075) {
+  HardCase c;
+  c.mu_r = 1.0;
+  c.eta_r = 0.75;
+  ExpectStable(RunCase(c));
+}
+
+TEST(HardCases, Pressure100MPaRollingFriction1Damping075) {
+  HardCase c;
+  c.pressure = 100e6;
+  c.mu_r = 1.0;
+  c.eta_r = 0.75;
+  ExpectStable(RunCase(c));
+}
+
+TEST(HardCases, StepAt09OfRayleighIsRefusedByTheCheckAndFlagged) {
+  // 0.9 of the Rayleigh step is above the tangential-spring spin limit (0.48 of it here; the layer
+  // goes unstable between 0.60 and 0.65): no dashpot scheme helps. The check says so at start, and
+  // the run, with the stable dashpot, is stopped (a grain leaves the gap) or flagged by the ledger.
+  HardCase c;
+  c.dt_fraction = 0.9;
+  const Figures f = RunCase(c);
+  Report(f);
+  EXPECT_TRUE(f.tangential_warned) << "gouge check must warn about the tangential-spring spin limit";
+  EXPECT_TRUE(f.explicit_unstable && f.check_warns) << "and about the explicit dashpot";
+  EXPECT_TRUE(!f.finite || f.drift > kDriftBound) << "the run goes wrong and the watchdog's measures see it";
+}
+
+TEST(HardCases, StepAt045OfRayleighBelowEveryLimitRunsStably) {
+  HardCase c;
+  c.dt_fraction = 0.45;  // the largest step below the tangential-spring spin limit (0.48)
+  const Figures f = RunCase(c);
+  EXPECT_FALSE(f.tangential_warned);
+  ExpectStable(f);
+}
+
+TEST(HardCases, DensityScaledToInertialNumber1e3At100MPa) {
+  // I = rate d50 sqrt(rho / P): the density that gives I = 1e-3 at 100 MPa for this layer's rate
+  HardCase c;
+  c.pressure = 100e6;
+  const Scene probe = ParseSceneText(SceneText(c), "probe.toml");
+  const double solid = [&] {
+    const auto counts = GrainsPerClass(probe);
+    double v = 0.0;
+    for (std::size_t k = 0; k < counts.size(); ++k) v += counts[k] * 4.0 / 3.0 * M_PI * std::pow(probe.radii[k], 3);
+    return v;
+  }();
+  const double h = solid / (probe.lx * probe.lz * 0.6);  // packed height at solid fraction 0.6
+  const double rate = c.velocity / h;
+  c.density = c.pressure * std::pow(1e-3 / (rate * probe.d50()), 2);
+  const Figures f = RunCase(c);
+  RecordProperty("density", std::to_string(c.density));
+  ExpectStable(f);
+}
+
+TEST(HardCases, InsertedWithFivePercentOverlapRelaxes) {
+  HardCase c;
+  c.overlap_growth = 0.05;  // radius +5 %: touching pairs overlap by about 10 % of a radius
+  const Figures f = RunCase(c);
+  // the released elastic energy (no normal damping: e = 1) stays in the grains as rattling and spin,
+  // so the spin bounds are those of a hot layer: 5x the others
+  ExpectStable(f, 5.0 * kRmsOmegaBound, 2.0 * kNetworkOmegaBound);
+}
+
+TEST(HardCases, ServoStartedFarFromItsTarget) {
+  HardCase c;
+  c.servo_start = 0.1;  // compressed to 1 MPa, sheared at 10 MPa
+  c.strain = 0.08;
+  ExpectStable(RunCase(c));
+}
+
+TEST(HardCases, GrainsCaughtAtARidgeAndContactsAcrossThePeriodicBoundaryAtATooth) {
+  HardCase c;
+  const Figures f = RunCase(c);
+  ExpectStable(f);
+  EXPECT_GT(f.ridge_caught, 0) << "the layer shows grains pressed between a tooth tip and a neighbour";
+  EXPECT_GT(f.periodic_tooth, 0) << "and contacts across x = 0 of grains touching a plate";
+  EXPECT_LT(f.ridge_omega_ratio, kNetworkOmegaBound);
+}
+
+}  // namespace
+}  // namespace gouge::dem
