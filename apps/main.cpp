@@ -24,8 +24,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a sub-command's own exit code (homogenize: 1 = a check failed)
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // one line, as every input error (CLI11's own adds a second "Run with --help" line)
+    std::fprintf(stderr, "gouge: command line: %s; allowed: see gouge --help\n", e.what());
+    return 2;
   } catch (const gouge::SceneError& e) {
     std::fprintf(stderr, "gouge: %s\n", e.what());
     return 2;

@@ -810,9 +810,9 @@ std::string DescribeScene(const Scene& scene) {
     o << buf;
     if (scene.dt > b.tangential_spin_limit) {
       std::snprintf(buf, sizeof buf,
-                    "  WARNING: the time step exceeds the tangential-spring spin limit: expect the contact springs to "
-                    "oscillate unstably (energy ledger drift, grains leaving the gap; no dashpot option helps); use "
-                    "time.dt < %.3g s (%.2f of the Rayleigh step)\n",
+                    "  WARNING: the time step exceeds the tangential-spring spin limit: the contact springs may "
+                    "oscillate unstably (energy ledger drift, grains leaving the gap; measured onset near 1.3x this "
+                    "estimate; no dashpot option helps); use time.dt < %.3g s (%.2f of the Rayleigh step)\n",
                     b.tangential_spin_limit, b.tangential_spin_limit / b.rayleigh);
       o << buf;
     }

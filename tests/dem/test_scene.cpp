@@ -147,7 +147,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"same key twice through an alias", "lx = 0.01", "lx = 0.01\nlx_mm = 10.0", "box.lx", "given twice"},
         BadCase{"missing required key", "lx = 0.01\n", "", "box.lx", "required"},
         BadCase{"integer count not whole", "count = 2", "count = 2.5", "particles.count", "wrong type"},
-        BadCase{"syntax error", "[box]", "[box", "(syntax)", "not valid TOML"}),
+        BadCase{"syntax error", "[box]", "[box", "(syntax)", "not valid TOML"},
+        BadCase{"dashpot scheme without the dashpot", "dt = 1.0e-8", "dt = 1.0e-8\nrolling_dashpot = \"stable\"",
+                "time.rolling_dashpot", "effects.rolling_damping"},
+        BadCase{"guard threshold zero", "[time]", "[guards]\nmax_energy_drift = 0.0\n\n[time]",
+                "guards.max_energy_drift", "(0, inf)"},
+        BadCase{"guard threshold NaN", "[time]", "[guards]\nmax_spin_ratio = nan\n\n[time]", "guards.max_spin_ratio",
+                "not a finite number"},
+        BadCase{"guard key misspelt", "[time]", "[guards]\nstop_on_gaurd = true\n\n[time]", "guards.stop_on_gaurd",
+                "did you mean 'guards.stop_on_guard'"}),
     [](const auto& param_info) {
       std::string n = param_info.param.name;
       for (char& ch : n) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';

@@ -1,0 +1,45 @@
+# libFuzzer target for the scene parser, bounded in time as a CTest (issue 5). CMake cannot mix two
+# C++ compilers in one project, so the target is built by a custom command that calls clang++
+# directly on the parser's sources, with ASan and UBSan; skipped when clang++ is not installed.
+find_program(GOUGE_FUZZ_CLANGXX NAMES clang++-14 clang++)
+if(NOT GOUGE_FUZZ_CLANGXX)
+  message(STATUS "clang++ not found: the scene-parser fuzzer is not built")
+  return()
+endif()
+
+set(fuzz_sources
+    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene.cpp
+    ${PROJECT_SOURCE_DIR}/dem/scene.cpp
+    ${PROJECT_SOURCE_DIR}/dem/scene_schema.cpp
+    ${PROJECT_SOURCE_DIR}/dem/scene_error.cpp
+    ${PROJECT_SOURCE_DIR}/dem/time_step.cpp)
+get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+get_target_property(toml_includes toml11::toml11 INTERFACE_INCLUDE_DIRECTORIES)
+set(fuzz_includes -I${PROJECT_SOURCE_DIR})
+foreach(dir ${eigen_includes} ${toml_includes})
+  # the compiler's own system folder must not be re-declared (#include_next in libstdc++ breaks)
+  if(NOT dir STREQUAL "/usr/include" AND NOT dir STREQUAL "/usr/local/include")
+    list(APPEND fuzz_includes -isystem ${dir})
+  endif()
+endforeach()
+set(fuzz_binary ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scene)
+add_custom_command(
+  OUTPUT ${fuzz_binary}
+  COMMAND ${GOUGE_FUZZ_CLANGXX} -std=c++20 -O1 -g -fno-omit-frame-pointer
+          -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+          -Wall -Wextra -Werror -Wno-unused-parameter ${fuzz_includes} ${fuzz_sources} -o ${fuzz_binary}
+  DEPENDS ${fuzz_sources} ${PROJECT_SOURCE_DIR}/dem/scene.h ${PROJECT_SOURCE_DIR}/dem/scene_schema.h
+          ${PROJECT_SOURCE_DIR}/dem/scene_error.h ${PROJECT_SOURCE_DIR}/dem/time_step.h
+  COMMENT "clang++ libFuzzer target for the scene parser"
+  VERBATIM)
+add_custom_target(fuzz_scene_target ALL DEPENDS ${fuzz_binary})
+
+# the corpus grows in the build folder; data/scenes/*.toml are the read-only seeds
+set(fuzz_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+file(MAKE_DIRECTORY ${fuzz_corpus})
+add_test(NAME fuzz_scene_parser
+         COMMAND ${fuzz_binary} -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -max_len=8192
+                 -dict=${CMAKE_CURRENT_SOURCE_DIR}/scene.dict -print_final_stats=1
+                 ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/data/scenes)
+set_tests_properties(fuzz_scene_parser PROPERTIES LABELS "unit;fuzz" TIMEOUT 120
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
