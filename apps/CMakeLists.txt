@@ -5,6 +5,7 @@ target_link_libraries(gouge PRIVATE gouge_dem gouge_homogenize gouge_cosserat CL
                       VTK::RenderingCore VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::IOImage
                       VTK::FiltersSources VTK::RenderingAnnotation VTK::RenderingFreeType)
 target_compile_definitions(gouge PRIVATE GOUGE_VERSION="${PROJECT_VERSION}"
-                                         GOUGE_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+                                         GOUGE_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
+                                         GOUGE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 # `gouge render`: VTK's object factories pick the OpenGL2 implementations of the rendering classes
 vtk_module_autoinit(TARGETS gouge MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::RenderingFreeType)

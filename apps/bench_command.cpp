@@ -86,6 +86,7 @@ bool SameState(const dem::EngineState& a, const dem::EngineState& b) {
 void AddBenchCommand(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "benchmarks");
   bench->require_subcommand(1);
+  AddBenchAccuracyCommand(*bench);
   auto* cmd = bench->add_subcommand("throughput", "time N steps of the first shear stage after compaction");
   static std::string scene_path, out_dir, packed_dir, threads_text;
   static long long steps = 20000;

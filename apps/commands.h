@@ -13,6 +13,8 @@ void AddCheckCommand(CLI::App& app);
 void AddKeysCommand(CLI::App& app);
 /// Adds `gouge bench throughput` (timed shear steps after compaction).
 void AddBenchCommand(CLI::App& app);
+/// Adds `gouge bench accuracy` under `gouge bench` (apps/bench_accuracy_command.cpp).
+void AddBenchAccuracyCommand(CLI::App& bench);
 /// Adds `gouge compare` (DEM and Cosserat layer side by side).
 void AddCompareCommand(CLI::App& app);
 void AddCosseratCommand(CLI::App& app);  ///< Adds `gouge cosserat` (1D Cosserat layer, PETSc).
@@ -22,6 +24,8 @@ void AddRenderCommand(CLI::App& app);
 /// The exit code main() returns after a command that completed without exception (default 0).
 void SetExitCode(int code);
 int ExitCode();
+/// Adds `gouge pipeline` (DEM run, homogenize, Cosserat layer, comparison and report.md in one command).
+void AddPipelineCommand(CLI::App& app);
 /// Adds `gouge homogenize` (profiles, steady state, dissipation, band, checks, params.json from run folders).
 void AddHomogenizeCommand(CLI::App& app);
 

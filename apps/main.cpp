@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddCosseratCommand(app);
   gouge::apps::AddRenderCommand(app);
   gouge::apps::AddHomogenizeCommand(app);
+  gouge::apps::AddPipelineCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -3,3 +3,14 @@ add_test(NAME compare_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/compare_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/compare_work)
 set_tests_properties(compare_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
+
+# `gouge pipeline` on the tiny scene: the report and the summary are written and well formed.
+add_test(NAME pipeline_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/pipeline_work)
+set_tests_properties(pipeline_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
+# `gouge bench accuracy`: two axes of three points on the tiny scene.
+add_test(NAME accuracy_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/accuracy_work)
+set_tests_properties(accuracy_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
