@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddRenderCommand(app);
   gouge::apps::AddHomogenizeCommand(app);
   gouge::apps::AddPipelineCommand(app);
+  gouge::apps::AddStudyCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
