@@ -346,6 +346,14 @@ std::string Cell(double x) {
   return buf;
 }
 
+// A CSV field, quoted when it holds a comma or a quote.
+std::string Field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 double Rel(double x, double ref) { return std::isfinite(x) && std::isfinite(ref) && ref != 0 ? (x - ref) / std::fabs(ref) : kNaN; }
 
 }  // namespace
@@ -549,6 +557,14 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         } else {
           p.scene_text = ApplyAxis(ref.text, scene_path, ref, axis, v, "", &p.note);
           const dem::Scene s = dem::ParseSceneText(p.scene_text, scene_path + " (" + p.id + ")");
+          if (axis == "dt") {
+            const dem::StepBounds b = dem::ComputeStepBounds(s);
+            if (b.rolling_dashpot_limit > 0) {
+              const double limit = b.rolling_dashpot_limit / b.rayleigh;
+              p.note += std::string(p.note.empty() ? "" : "; ") + "explicit rolling-dashpot limit " + Num(limit) +
+                        " Rayleigh steps" + (v > limit ? " (above it: spin-jitter expected)" : "");
+            }
+          }
           if (axis == "grains") {
             p.value = s.count;
             p.value_text = std::to_string(s.count);
@@ -688,7 +704,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
       double worst = same ? 0.0 : kNaN;
       std::string worst_key;
       csv << p.axis << "," << (std::isfinite(p.value) ? Cell(p.value) : p.value_text) << "," << AxisUnit(p.axis) << ","
-          << (same ? 1 : 0) << "," << p.id << "," << r.status << "," << Cell(r.wall) << "," << Cell(r.steps) << ","
+          << (same ? 1 : 0) << "," << p.id << "," << Field(r.status) << "," << Cell(r.wall) << "," << Cell(r.steps) << ","
           << Cell(r.inertial) << "," << Cell(r.mu.value) << "," << Cell(r.mu.se) << "," << Cell(same ? 0.0 : dmu) << ","
           << Cell(dmu_se) << "," << verdict << "," << Cell(r.omega.value) << "," << Cell(r.omega.se) << ","
           << Cell(same ? 0.0 : dom) << "," << Cell(r.t_b.value) << "," << Cell(r.t_b.se) << "," << Cell(same ? 0.0 : dtb);
@@ -701,7 +717,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         }
         csv << "," << Cell(m.value) << "," << Cell(m.se) << "," << Cell(d);
       }
-      csv << "," << p.note << "\n";
+      csv << "," << Field(p.note) << "\n";
       char dmu_text[64], mu_text[64];
       std::snprintf(mu_text, sizeof mu_text, "%.4f +- %.4f", r.mu.value, r.mu.se);
       std::snprintf(dmu_text, sizeof dmu_text, "%+.4f (+- %.4f) %s", same ? 0.0 : dmu, dmu_se,
