@@ -29,7 +29,7 @@ run() {  # NAME SCENE AXES...
 }
 for p in 10 100; do
   run "mr0.5_er0.5_${p}mpa" "$out/scenes/mr0.5_er0.5_${p}mpa.toml" --axes dt,density,grains,speed,cg_width \
-    --values density=0.003,0.01,0.03 --values grains=714,1429 --values speed=0.001,0.003 --values cg_width=0.25,0.5,1,2
+    --values density=0.003,0.01,0.03 --values grains=1072,1429 --values speed=0.001,0.003 --values cg_width=0.25,0.5,1,2
   run "mr0.5_er0_${p}mpa" "$out/scenes/mr0.5_er0_${p}mpa.toml" --axes dt
   run "mr1_er0.5_${p}mpa" "$out/scenes/mr1_er0.5_${p}mpa.toml" --axes dt
 done

@@ -148,8 +148,12 @@ def main():
 
     # the consistency checks
     failures = [f"stage {s['stage']}: {f}" for s in stages for f in s["failures"]]
+    # the summary names each failed check (the text before its first colon); the report has the whole text
+    short = [f"stage {s['stage']}: {f.split(':')[0]}" for s in stages for f in s["failures"]]
     check_line = ("all passed" if info["homogenize_exit"] == 0 and not failures
                   else "FAILED: " + "; ".join(failures) if failures else "FAILED (see homogenize.log)")
+    check_short = ("all passed" if info["homogenize_exit"] == 0 and not failures
+                   else "FAILED: " + "; ".join(short) + " (report.md)" if failures else "FAILED (see homogenize.log)")
 
     # the one-screen summary
     lines = [f"== gouge pipeline: {info['scene_name']} ({info['grains']} grains), {run}"]
@@ -175,7 +179,7 @@ def main():
             row = []
     if row:
         lines.append("  " + ";  ".join(row))
-    lines.append(f"consistency checks (homogenize): {check_line}")
+    lines.append(f"consistency checks (homogenize): {check_short}")
     lines.append("wall time: " + ", ".join(f"{p['name']} {duration(p['seconds'])}" for p in phases) +
                  f"; total {duration(total)}")
     lines.append(f"report: {os.path.join(run, 'report.md')}")
