@@ -57,8 +57,12 @@ def main():
     for r in rows:
         p = {"value": r["value"], "x": num(r["value"]), "wall": num(r["wall_s"]), "mu": num(r["mu"]),
              "mu_se": num(r["mu_se"]), "dmu": num(r["dmu"]), "dmu_se": num(r["dmu_se"]),
-             "ref": r["reference"] == "1", "status": r["status"], "unit": r["unit"], "verdict": r["mu_verdict"]}
+             "ref": r["reference"] == "1", "status": r["status"], "unit": r["unit"], "verdict": r["mu_verdict"],
+             "note": r.get("note", "")}
         p["err"] = abs(p["dmu"]) if math.isfinite(p["dmu"]) else math.nan
+        rel = [abs(num(r[k])) for k in r if k.startswith("d") and k.endswith("_rel") and k not in ("domega_rel", "dt_b_rel")]
+        rel = [x for x in rel if math.isfinite(x)]
+        p["param_err"] = max(rel) if rel else math.nan
         by_axis[r["axis"]].append(p)
     n = len(axes)
     cols = min(3, n)
@@ -68,6 +72,19 @@ def main():
     fig, axs = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.8 * nrows), squeeze=False)
     for i, ax_name in enumerate(axes):
         ax = axs[i // cols][i % cols]
+        if ax_name == "cg_width":
+            # the same run at every width: mu does not move; show what does, the profile parameters
+            pts = sorted([p for p in by_axis[ax_name] if math.isfinite(p["param_err"])], key=lambda p: p["x"])
+            ax.plot([p["x"] for p in pts], [100 * p["param_err"] for p in pts], "o-", color="C0")
+            for p in pts:
+                ax.annotate(f"{p['wall']:.1f} s", (p["x"], 100 * p["param_err"]), textcoords="offset points",
+                            xytext=(4, 4), fontsize=7)
+            ax.set_xscale("log")
+            ax.set_xlabel("coarse-graining width / d50 (labels: homogenize wall time)")
+            ax.set_ylabel("largest |relative change| of G, Gc, M_roll, zeta_r, mu_rho, chi_r, %", fontsize=7)
+            ax.set_title("cg_width: mu unchanged (same run)", fontsize=9)
+            ax.grid(alpha=0.3)
+            continue
         pts = [p for p in by_axis[ax_name] if math.isfinite(p["wall"]) and math.isfinite(p["err"])]
         for p in pts:
             color = "C2" if p["ref"] else ("C0" if p["verdict"] == "within noise" else "C3")
@@ -136,7 +153,18 @@ def main():
     for ax_name in axes:
         pts = [p for p in by_axis[ax_name] if math.isfinite(p["wall"]) and math.isfinite(p["err"])]
         ref = [p for p in pts if p["ref"]]
-        ok = [p for p in pts if p["err"] <= a.tolerance]
+        if ax_name == "cg_width":
+            # one run homogenized at several widths: mu (plate forces) is the same, only the profile
+            # parameters move (their relative changes are in accuracy.csv)
+            text.append("  cg_width: no trade in mu (the same run's plate friction at every width); the profile "
+                        "parameters zeta_r, mu_rho, ... change with it, see accuracy.csv")
+            lines.append("| cg_width | (no trade in mu) | | | | | | the same run at every width; see the parameter columns |")
+            continue
+        # a point whose explicit rolling dashpot is unstable, or whose consistency checks failed, is not
+        # recommended even when its mu happens to land within the tolerance
+        bad = [p for p in pts if "above it" in p["note"] or p["status"] == "check failed" or p["status"].startswith("failed")]
+        ok = [p for p in pts if p["err"] <= a.tolerance and p not in bad]
+        excluded = [p["value"] for p in bad if p["err"] <= a.tolerance]
         if not ok or not ref:
             text.append(f"  {ax_name}: no point within the tolerance")
             lines.append(f"| {ax_name} | none | | | | | | |")
@@ -145,8 +173,9 @@ def main():
         note = ""
         if math.isfinite(best["dmu_se"]) and best["dmu_se"] > a.tolerance:
             note = "noise above the tolerance: longer runs or more seeds needed to resolve it"
-        if ax_name == "cg_width":
-            note = (note + "; " if note else "") + "wall time is homogenize's (no new run)"
+        if excluded:
+            note = (note + "; " if note else "") + ("not recommended although within the tolerance in mu: " +
+                                                   ", ".join(excluded) + " (unstable rolling dashpot or failed checks)")
         speed = ref[0]["wall"] / best["wall"] if best["wall"] > 0 else math.nan
         text.append(f"  {ax_name} = {best['value']} ({best['unit']}): {best['wall']:.1f} s, {speed:.2f}x faster than "
                     f"the reference, mu - mu_ref = {best['dmu']:+.4f} +- {best['dmu_se']:.4f}" +
