@@ -195,7 +195,8 @@ std::vector<double> ParseNumbers(const std::string& axis, const std::string& lis
 
 // Applies one axis value to a scene text (user's units replaced by SI keys).
 std::string ApplyAxis(const std::string& text, const std::string& source, const Reference& ref,
-                      const std::string& axis, double value, const std::string& scheme, std::string* note) {
+                      const std::string& axis, double value, const std::string& scheme, std::string* note,
+                      bool scale_times = true) {
   toml::value root = ParseToml(text, source);
   if (axis == "dt") {
     toml::table& t = Table(root, "time");
@@ -209,6 +210,18 @@ std::string ApplyAxis(const std::string& text, const std::string& source, const 
     const double rho = ref.scene.material.density * std::pow(value / ref.inertial, 2);
     SetKey(Table(root, "material"), "density", rho);
     *note = "density " + Num(rho) + " kg/m^3";
+    // a point's compaction time limit given in seconds keeps the reference's length in the grains'
+    // inertial time (sqrt(rho)), as the default (4e5 Rayleigh-based steps) does: heavier grains
+    // settle more slowly (the reference itself keeps the scene's limit)
+    const double f = std::sqrt(rho / ref.scene.material.density);
+    toml::value& stages = root.as_table()["stages"];
+    for (std::size_t k = 0; scale_times && stages.is_array() && k < stages.as_array().size(); ++k) {
+      toml::table& st = stages.as_array()[k].as_table();
+      if (st.count("max_time") && k < ref.scene.stages.size()) {
+        st["max_time"] = ref.scene.stages[k].max_time * f;
+        *note += "; compaction max_time " + Num(ref.scene.stages[k].max_time * f) + " s";
+      }
+    }
   } else if (axis == "grains") {
     const double f = value / ref.grains;
     double lx = ref.scene.lx * f;
@@ -459,7 +472,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         ref.dashpot = v;
       }
       const double x = axis == "dashpot" ? kNaN : ParseNumbers(axis, v).at(0);
-      ref.text = ApplyAxis(ref.text, scene_path, ref, axis, x, v, &note);
+      ref.text = ApplyAxis(ref.text, scene_path, ref, axis, x, v, &note, false);
       ref.scene = dem::ParseSceneText(ref.text, scene_path + " with --reference " + axis + "=" + v);
       fill();
     }
