@@ -89,7 +89,7 @@ def main():
             ax.axvline(b[1], color=f"C{i}", ls=":", lw=1)
     ax.axhline(0, color="0.5", lw=0.8)
     ax.set_xscale("log")
-    ax.set_xlabel("time step / Rayleigh step (dotted: explicit rolling-dashpot limit at eta_r = 0.5)")
+    ax.set_xlabel("time step / Rayleigh step (dotted: dashpot limit, eta_r = 0.5)")
     ax.set_ylabel("mu(eta_r = 0) - mu(eta_r = 0.5), mu_r = 0.5")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
