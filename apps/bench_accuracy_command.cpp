@@ -574,8 +574,12 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
             const dem::StepBounds b = dem::ComputeStepBounds(s);
             if (b.rolling_dashpot_limit > 0) {
               const double limit = b.rolling_dashpot_limit / b.rayleigh;
-              p.note += std::string(p.note.empty() ? "" : "; ") + "explicit rolling-dashpot limit " + Num(limit) +
-                        " Rayleigh steps" + (v > limit ? " (above it: spin-jitter expected)" : "");
+              // the stable scheme has no dashpot limit: the explicit one is named for comparison only,
+              // and a point beyond it is not flagged (accuracy.py excludes flagged points)
+              p.note += std::string(p.note.empty() ? "" : "; ") +
+                        (b.rolling_dashpot_stable ? "stable dashpot (the explicit scheme's limit: " + Num(limit) + " Rayleigh steps)"
+                                                  : "explicit rolling-dashpot limit " + Num(limit) + " Rayleigh steps" +
+                                                        (v > limit ? " (above it: spin-jitter expected)" : ""));
             }
           }
           if (axis == "grains") {
