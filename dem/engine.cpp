@@ -58,6 +58,18 @@ void Engine::Initialise() {
 
 void Engine::RebuildLists() {
   EngineState& s = state_;
+  if (reorder_) {
+    NeighborList::SpatialOrder(s.particles, s.box, scene_.skin, order_);
+    bool identity = true;
+    for (int k = 0; k < static_cast<int>(order_.size()) && identity; ++k) identity = order_[k] == k;
+    if (!identity) {
+      new_of_old_.resize(order_.size());
+      for (int k = 0; k < static_cast<int>(order_.size()); ++k) new_of_old_[order_[k]] = k;
+      s.particles.Permute(order_);
+      s.plate_slots.Permute(order_);
+      s.list.Relabel(new_of_old_);
+    }
+  }
   s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize());
   const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
   const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
@@ -182,17 +194,32 @@ Snapshot Engine::MakeSnapshot(int stage, double strain, ContactSnapshot contacts
   snap.bottom_plate_force = s.bottom.force;
   snap.top_plate_force = s.top.force;
   auto& sp = snap.particles;
-  sp.id = p.id;
-  sp.x = p.x;
-  sp.v = p.v;
-  sp.w = p.w;
-  sp.theta = p.theta;
-  sp.unwrapped_x.resize(3, p.size());
-  for (int i = 0; i < p.size(); ++i) sp.unwrapped_x.col(i) = p.Unwrapped(i, s.box);
-  sp.radius = p.r;
-  sp.mass = p.m;
-  sp.inertia = p.inertia;
+  // id order (the engine re-sorts grains by cell): by_id[k] is the index of the k-th smallest id
+  const int n = p.size();
+  std::vector<int> by_id(static_cast<std::size_t>(n)), pos(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) by_id[i] = i;
+  std::sort(by_id.begin(), by_id.end(), [&](int a, int b) { return p.id[a] < p.id[b]; });
+  for (int k = 0; k < n; ++k) pos[by_id[k]] = k;
+  sp.id.resize(n);
+  sp.radius.resize(n);
+  sp.mass.resize(n);
+  sp.inertia.resize(n);
+  for (auto* m : {&sp.x, &sp.v, &sp.w, &sp.theta, &sp.unwrapped_x}) m->resize(3, n);
+  for (int k = 0; k < n; ++k) {
+    const int i = by_id[k];
+    sp.id[k] = p.id[i];
+    sp.x.col(k) = p.x.col(i);
+    sp.v.col(k) = p.v.col(i);
+    sp.w.col(k) = p.w.col(i);
+    sp.theta.col(k) = p.theta.col(i);
+    sp.unwrapped_x.col(k) = p.Unwrapped(i, s.box);
+    sp.radius[k] = p.r[i];
+    sp.mass[k] = p.m[i];
+    sp.inertia[k] = p.inertia[i];
+  }
   snap.contacts = std::move(contacts);
+  for (auto& c : snap.contacts.p) c = c >= 0 ? pos[c] : c;
+  for (auto& c : snap.contacts.q) c = c >= 0 ? pos[c] : c;
   const auto n_contacts = static_cast<Eigen::Index>(snap.contacts.p.size());
   for (auto* m : {&snap.contacts.force, &snap.contacts.moment, &snap.contacts.point, &snap.contacts.branch}) {
     m->conservativeResize(3, n_contacts);

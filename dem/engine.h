@@ -28,6 +28,21 @@ struct PlateContactSlots {
     key.assign(static_cast<std::size_t>(n) * kSlots, -1);
     history.assign(static_cast<std::size_t>(n) * kSlots * history_size, 0.0);
   }
+  /// Follows Particles::Permute: the slots of the grain at index order[k] move to index k.
+  void Permute(const std::vector<int>& order) {
+    const std::size_t n = order.size();
+    if (n == 0 || key.size() != n * kSlots) return;
+    const std::size_t h = history.size() / (n * kSlots);
+    std::vector<std::int32_t> k2(key.size());
+    std::vector<double> h2(history.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto from = static_cast<std::size_t>(order[k]);
+      for (std::size_t c = 0; c < kSlots; ++c) k2[k * kSlots + c] = key[from * kSlots + c];
+      for (std::size_t c = 0; c < kSlots * h; ++c) h2[k * kSlots * h + c] = history[from * kSlots * h + c];
+    }
+    key.swap(k2);
+    history.swap(h2);
+  }
 };
 
 /// Everything that evolves in time; a restart file stores exactly this.
@@ -128,6 +143,11 @@ class Engine {
   void set_threads(int threads);
   int threads() const { return threads_; }
   const StepProfile& profile() const { return profile_; }
+  /// Re-sorts the grains by cell (NeighborList::SpatialOrder) at every neighbour rebuild (default on):
+  /// partners sit close in memory, which keeps the cost per grain flat for large layers. Changes the
+  /// summation order, not the physics; ids keep the original numbering and MakeSnapshot restores it.
+  void set_reorder(bool on) { reorder_ = on; }
+  bool reorder() const { return reorder_; }
 
   /// Layer height: distance between the plates' mean surfaces, m.
   double LayerHeight() const;
@@ -135,7 +155,8 @@ class Engine {
   double TranslationalEnergy() const;
   double RotationalEnergy() const;
   /// The full picture for homogenize/: the grains now, and the contacts recorded by the last
-  /// Step(record) whose record.contacts pointed at `contacts`.
+  /// Step(record) whose record.contacts pointed at `contacts`. Grains are listed in id order and the
+  /// contacts' p, q refer to that order, whatever order the engine keeps them in.
   Snapshot MakeSnapshot(int stage, double strain, ContactSnapshot contacts) const;
 
  private:
@@ -147,7 +168,9 @@ class Engine {
   std::unique_ptr<ForceKernel> kernel_;
   EngineState state_;
   int threads_ = 1;
+  bool reorder_ = true;
   StepProfile profile_;
+  std::vector<int> order_, new_of_old_;  // scratch of the re-sort
 };
 
 }  // namespace gouge::dem

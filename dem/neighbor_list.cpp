@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
+#include <utility>
 
 namespace gouge::dem {
 
@@ -108,6 +110,98 @@ void NeighborList::BuildReverse(int n) {
   rev_slots_.resize(partners_.size());
   fill_.assign(rev_offsets_.begin(), rev_offsets_.end() - 1);
   for (int s = 0; s < n_slots; ++s) rev_slots_[fill_[partners_[s]]++] = s;  // ascending slot = ascending row
+}
+
+namespace {
+/// Interleaves the low 21 bits of x, y, z (Morton / Z-order key).
+std::uint64_t Spread3(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order) {
+  const int n = p.size();
+  order.resize(static_cast<std::size_t>(n));
+  if (n == 0) return;
+  double r_max = 0.0, y_lo = p.x(1, 0);
+  for (int i = 0; i < n; ++i) {
+    r_max = std::max(r_max, p.r[i]);
+    y_lo = std::min(y_lo, p.x(1, i));
+  }
+  const double cutoff = 2.0 * r_max + skin;
+  const int ncx = std::max(1, static_cast<int>(std::floor(box.lx / cutoff)));
+  const int ncz = std::max(1, static_cast<int>(std::floor(box.lz / cutoff)));
+  const double csx = box.lx / ncx, csz = box.lz / ncz;
+  // key per grain, then a stable sort of the indices by key (ties in index order)
+  std::vector<std::pair<std::uint64_t, int>> keyed(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const auto cx = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(0, i) / csx), 0, ncx - 1));
+    const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
+    const auto cz = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(2, i) / csz), 0, ncz - 1));
+    keyed[static_cast<std::size_t>(i)] = {Spread3(cx) | Spread3(cy) << 1 | Spread3(cz) << 2, i};
+  }
+  std::sort(keyed.begin(), keyed.end());  // pairs: equal keys ordered by index, deterministic
+  for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = keyed[static_cast<std::size_t>(k)].second;
+}
+
+void NeighborList::Relabel(const std::vector<int>& new_of_old) {
+  const int n = static_cast<int>(offsets_.size()) - 1;
+  if (n <= 0 || static_cast<int>(new_of_old.size()) != n) return;
+  const int n_slots = static_cast<int>(partners_.size());
+  const int h = history_size_;
+  // rows in the new names: pair (a, b) goes to row min(a', b') with partner max(a', b')
+  std::vector<int> new_offsets(static_cast<std::size_t>(n) + 1, 0);
+  relabel_row_.resize(static_cast<std::size_t>(n_slots));
+  for (int a = 0; a < n; ++a) {
+    for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
+      const int ia = new_of_old[a], ib = new_of_old[partners_[s]];
+      relabel_row_[s] = std::min(ia, ib);
+      ++new_offsets[relabel_row_[s] + 1];
+    }
+  }
+  for (int k = 0; k < n; ++k) new_offsets[k + 1] += new_offsets[k];
+  std::vector<int> new_partners(static_cast<std::size_t>(n_slots));
+  std::vector<double> new_history(static_cast<std::size_t>(n_slots) * h);
+  fill_.assign(new_offsets.begin(), new_offsets.end() - 1);
+  for (int a = 0; a < n; ++a) {
+    for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
+      const int row = relabel_row_[s];
+      const int t = fill_[row]++;
+      new_partners[t] = std::max(new_of_old[a], new_of_old[partners_[s]]);
+      std::copy_n(history_.begin() + static_cast<long>(s) * h, h, new_history.begin() + static_cast<long>(t) * h);
+    }
+  }
+  // rows sorted by partner (insertion sort: rows hold a few entries), history moved along
+  std::vector<double> tmp(static_cast<std::size_t>(h));
+  for (int row = 0; row < n; ++row) {
+    for (int s = new_offsets[row] + 1; s < new_offsets[row + 1]; ++s) {
+      const int key = new_partners[s];
+      std::copy_n(new_history.begin() + static_cast<long>(s) * h, h, tmp.begin());
+      int t = s;
+      while (t > new_offsets[row] && new_partners[t - 1] > key) {
+        new_partners[t] = new_partners[t - 1];
+        std::copy_n(new_history.begin() + static_cast<long>(t - 1) * h, h, new_history.begin() + static_cast<long>(t) * h);
+        --t;
+      }
+      new_partners[t] = key;
+      std::copy_n(tmp.begin(), h, new_history.begin() + static_cast<long>(t) * h);
+    }
+  }
+  offsets_.swap(new_offsets);
+  partners_.swap(new_partners);
+  history_.swap(new_history);
+  if (x_at_build_.cols() == n) {
+    Eigen::Matrix3Xd x(3, n);
+    for (int a = 0; a < n; ++a) x.col(new_of_old[a]) = x_at_build_.col(a);
+    x_at_build_.swap(x);
+  }
+  BuildReverse(n);
 }
 
 double NeighborList::MaxDisplacement(const Particles& p, const PeriodicBox& box, int threads) const {

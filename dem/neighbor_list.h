@@ -35,6 +35,16 @@ class NeighborList {
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
 
+  /// Spatial order of the grains: order[k] is the grain that should sit at index k, grains sorted by
+  /// the Morton (Z-order) index of their cell in the list's cell grid (cells of 2 r_max + skin), ties
+  /// kept in index order. Depends only on the positions, radii and box, so every run, thread count and
+  /// resumed run computes the same order.
+  static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order);
+  /// Renames the grains: grain i becomes new_of_old[i] (a permutation). Rows, partners, history and
+  /// the positions at the last build follow, rows stay sorted and j > i, so the next Build carries the
+  /// history over as if nothing had moved.
+  void Relabel(const std::vector<int>& new_of_old);
+
   /// Restores a list exactly (restart files).
   void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
@@ -54,6 +64,7 @@ class NeighborList {
   std::vector<int> cell_start_, cell_of_, sorted_, fill_;
   std::vector<int> old_offsets_, old_partners_;
   std::vector<double> old_history_;
+  std::vector<int> relabel_row_;
 };
 
 }  // namespace gouge::dem

@@ -27,6 +27,29 @@ void Particles::SetGrain(int i, double radius, double density, int size_class_in
   size_class[i] = size_class_index;
 }
 
+void Particles::Permute(const std::vector<int>& order) {
+  const int n = size();
+  Eigen::Matrix3Xd tmp(3, n);
+  for (auto* mtx : {&x, &v, &w, &f, &t, &theta}) {
+    for (int k = 0; k < n; ++k) tmp.col(k) = mtx->col(order[k]);
+    mtx->swap(tmp);
+  }
+  auto permute = [&](auto& vec) {
+    auto out = vec;
+    for (int k = 0; k < n; ++k) out[k] = vec[order[k]];
+    vec.swap(out);
+  };
+  permute(image_x);
+  permute(image_z);
+  permute(r);
+  permute(m);
+  permute(inv_m);
+  permute(inertia);
+  permute(inv_inertia);
+  permute(id);
+  permute(size_class);
+}
+
 void Particles::Wrap(int i, const PeriodicBox& box) {
   while (x(0, i) >= box.lx) { x(0, i) -= box.lx; ++image_x[i]; }
   while (x(0, i) < 0.0) { x(0, i) += box.lx; --image_x[i]; }

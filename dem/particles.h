@@ -42,6 +42,9 @@ struct Particles {
   Eigen::Vector3d Unwrapped(int i, const PeriodicBox& box) const {
     return x.col(i) + Eigen::Vector3d(image_x[i] * box.lx, 0.0, image_z[i] * box.lz);
   }
+  /// Reorders the grains: the grain at index order[k] moves to index k (every per-grain array,
+  /// ids included, so that outputs can restore the original order by id).
+  void Permute(const std::vector<int>& order);
   /// Wraps grain i back into the box, counting images.
   void Wrap(int i, const PeriodicBox& box);
 };

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <vector>
 #include <set>
 #include <utility>
 
@@ -87,6 +89,85 @@ TEST(NeighborList, HistoryFollowsThePairAcrossRebuildsAndTheBoundary) {
   }
   EXPECT_GT(checked, 100);
   EXPECT_EQ(l.builds(), 2);
+}
+
+TEST(NeighborList, SpatialOrderIsAPermutationThatGroupsNeighbours) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  const Particles p = RandomGrains(600, box, 2e-3, 17);
+  std::vector<int> order;
+  NeighborList::SpatialOrder(p, box, 3e-5, order);
+  std::vector<int> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < p.size(); ++k) ASSERT_EQ(sorted[k], k);
+  std::vector<int> again;
+  NeighborList::SpatialOrder(p, box, 3e-5, again);
+  EXPECT_EQ(order, again);
+  // after the re-sort, list partners sit closer in memory than in the random insertion order
+  Particles q = p;
+  q.Permute(order);
+  NeighborList a, b;
+  a.Build(p, box, 3e-5, 0);
+  b.Build(q, box, 3e-5, 0);
+  auto mean_gap = [](const NeighborList& l) {
+    double sum = 0.0;
+    for (int i = 0; i + 1 < static_cast<int>(l.offsets().size()); ++i) {
+      for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) sum += l.partners()[s] - i;
+    }
+    return sum / static_cast<double>(l.partners().size());
+  };
+  EXPECT_EQ(a.partners().size(), b.partners().size());
+  EXPECT_LT(mean_gap(b), 0.5 * mean_gap(a));
+  for (int k = 0; k < q.size(); ++k) ASSERT_EQ(q.id[k], order[k]);  // ids travel with the grains
+}
+
+TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(400, box, 2e-3, 23);
+  NeighborList l;
+  const int hs = 3;
+  l.Build(p, box, 3e-5, hs);
+  // tag every pair's history with the ids of its grains
+  auto tag = [](std::int64_t i, std::int64_t j, int k) {
+    return static_cast<double>(std::min(i, j)) * 1000.0 + static_cast<double>(std::max(i, j)) + 0.001 * k;
+  };
+  for (int i = 0; i < p.size(); ++i) {
+    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) {
+      for (int k = 0; k < hs; ++k) l.history()[s * hs + k] = tag(p.id[i], p.id[l.partners()[s]], k);
+    }
+  }
+  const std::size_t pairs = l.partners().size();
+  std::vector<int> order, new_of_old(p.size());
+  NeighborList::SpatialOrder(p, box, 3e-5, order);
+  for (int k = 0; k < p.size(); ++k) new_of_old[order[k]] = k;
+  p.Permute(order);
+  l.Relabel(new_of_old);
+  auto check = [&](const NeighborList& list) {
+    int checked = 0;
+    for (int i = 0; i < p.size(); ++i) {
+      for (int s = list.offsets()[i]; s < list.offsets()[i + 1]; ++s) {
+        const int j = list.partners()[s];
+        EXPECT_GT(j, i);
+        if (s > list.offsets()[i]) {
+          EXPECT_GT(j, list.partners()[s - 1]);  // rows stay sorted
+        }
+        for (int k = 0; k < hs; ++k) EXPECT_EQ(list.history()[s * hs + k], tag(p.id[i], p.id[j], k));
+        ++checked;
+      }
+    }
+    return checked;
+  };
+  EXPECT_EQ(l.partners().size(), pairs);
+  EXPECT_EQ(check(l), static_cast<int>(pairs));
+  EXPECT_EQ(Listed(l), BruteForce(p, box, 3e-5));
+  // the rebuild on the new order carries the relabelled history over unchanged
+  l.Build(p, box, 3e-5, hs);
+  EXPECT_EQ(check(l), static_cast<int>(pairs));
+  // reverse list in the new names: every slot once, at its partner
+  for (int k = 0; k < p.size(); ++k) {
+    for (int r = l.reverse_offsets()[k]; r < l.reverse_offsets()[k + 1]; ++r) {
+      EXPECT_EQ(l.partners()[l.reverse_slots()[r]], k);
+    }
+  }
 }
 
 TEST(NeighborList, RebuildIsRequestedAfterHalfTheSkin) {

@@ -86,6 +86,51 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
   EXPECT_GT(a.dissipation.sliding, 0.0);
 }
 
+TEST(Threads, ResortedGrainsKeepTheirIdsAndSnapshotsListThemInIdOrder) {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const EngineState packed = Packed(scene, "resort");
+  Engine e(scene, packed);
+  ASSERT_TRUE(e.reorder());
+  Shear(e, 1500, 1000000);
+  const EngineState& s = e.state();
+  ASSERT_GT(s.list.builds(), packed.list.builds());
+  // the engine keeps the grains in cell order, not in id order
+  int moved = 0;
+  for (int i = 0; i < s.particles.size(); ++i) moved += s.particles.id[i] != i ? 1 : 0;
+  EXPECT_GT(moved, 0);
+  // partners of a row are near in memory: mean index gap well below a random order's n/3
+  double gap = 0.0;
+  for (int i = 0; i < s.particles.size(); ++i) {
+    for (int k = s.list.offsets()[i]; k < s.list.offsets()[i + 1]; ++k) gap += s.list.partners()[k] - i;
+  }
+  gap /= static_cast<double>(s.list.partners().size());
+  EXPECT_LT(gap, s.particles.size() / 6.0);
+  ContactSnapshot contacts;
+  StepRecord rec;
+  rec.contacts = &contacts;
+  e.Step(&rec);
+  const Snapshot snap = e.MakeSnapshot(1, 0.0, std::move(contacts));
+  const EngineState& t = e.state();
+  ASSERT_EQ(snap.particles.size(), static_cast<std::size_t>(t.particles.size()));
+  for (int k = 0; k < t.particles.size(); ++k) ASSERT_EQ(snap.particles.id[k], k);
+  for (int i = 0; i < t.particles.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(t.particles.id[i]);
+    ASSERT_TRUE(snap.particles.x.col(k) == t.particles.x.col(i));
+    ASSERT_EQ(snap.particles.radius[k], t.particles.r[i]);
+  }
+  // contacts name grains in the snapshot's order: the branch vector joins p to q
+  int pairs = 0;
+  for (std::size_t c = 0; c < snap.contacts.p.size(); ++c) {
+    if (snap.contacts.q[c] < 0) continue;
+    const Eigen::Vector3d xp = snap.particles.x.col(snap.contacts.p[c]), xq = snap.particles.x.col(snap.contacts.q[c]);
+    const Eigen::Vector3d d(PeriodicBox::MinImage(xq.x() - xp.x(), t.box.lx), xq.y() - xp.y(),
+                            PeriodicBox::MinImage(xq.z() - xp.z(), t.box.lz));
+    EXPECT_LT((d - snap.contacts.branch.col(static_cast<Eigen::Index>(c))).norm(), 1e-12);
+    ++pairs;
+  }
+  EXPECT_GT(pairs, 100);
+}
+
 TEST(Threads, NoRollingEqualsRollingKernelWithZeroMuR) {
   std::string text = TinyText();
   text = testing::Replace(text, "rolling_resistance = true", "rolling_resistance = false");
