@@ -59,6 +59,9 @@ struct Variant {
   dem::StepProfile profile;   // over the timed windows
   double contacts = 0.0;      // contacts per grain (2 pairs + plates) / n at the end
   double pair_contacts = 0.0; // 2 pairs / n
+  double sliding = 0.0;       // fraction of contacts at the Coulomb cap at the end
+  double rolling_at_cap = 0.0;  // fraction of contacts with the rolling spring at its cap
+  bool same_law = true;       // false for --law variants: another trajectory, no bit comparison
 };
 
 double Median(std::vector<double> v) {
@@ -91,6 +94,7 @@ void AddBenchCommand(CLI::App& app) {
   static long long steps = 20000;
   static int repeat = 1;
   static bool forced_rolling = false;
+  static std::vector<std::string> law_scenes;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("--steps", steps, "shear steps to time per window")->check(CLI::Range(1LL, 1000000000LL));
   cmd->add_option("--threads", threads_text,
@@ -100,6 +104,10 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_flag("--forced-rolling", forced_rolling,
                 "also time the rolling kernel forced on with the scene's mu_r (0 if the scene has no rolling "
                 "resistance), side by side; its trajectory must equal the scene kernel's");
+  cmd->add_option("--law", law_scenes,
+                  "also time the contact law of this scene (same grains and dt) on the same packed state, side by "
+                  "side (diagnosis: the cost of a law on a given packing); repeatable")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--packed", packed_dir,
                   "folder caching the compacted state (compacts into it once; reused while the scene is unchanged)");
   cmd->add_option("--out", out_dir, "run folder of the compaction (default: a temporary folder, removed afterwards)");
@@ -139,7 +147,8 @@ void AddBenchCommand(CLI::App& app) {
       try {
         dem::ReadRestart(restart, hash, packed, progress);
         cached = true;
-      } catch (const gouge::SceneError&) {
+      } catch (const gouge::SceneError& e) {
+        std::printf("packed state not reused (%s): compacting again\n", e.what());
         cached = false;  // another scene: compact again
       }
     }
@@ -182,6 +191,24 @@ void AddBenchCommand(CLI::App& app) {
                   std::to_string(t) + " thread" + (t > 1 ? "s" : "");
         variants.push_back(std::move(f));
       }
+    }
+    for (const std::string& law_path : law_scenes) {
+      const dem::Scene other = dem::ParseSceneFile(law_path);
+      if (other.count != scene.count || other.dt != scene.dt) {
+        throw gouge::SceneError(law_path, "particles.count", std::to_string(other.count),
+                                "the same grain count and dt as the benchmarked scene");
+      }
+      Variant v;
+      dem::EngineState copy = packed;
+      const dem::PlateSurface probe_bottom(other.roughness, other.lx, other.tooth_width, other.tooth_height, true);
+      const dem::PlateSurface probe_top(other.roughness, other.lx, other.tooth_width, other.tooth_height, false);
+      dem::WidenHistory(copy, scene_history, dem::MakeForceKernel(other, probe_bottom, probe_top)->HistorySize());
+      v.engine = std::make_unique<dem::Engine>(other, std::move(copy));
+      v.engine->set_threads(thread_counts.front());
+      v.label = v.engine->kernel().Name() + " (law of " + other.name + ") on this packing, " +
+                std::to_string(thread_counts.front()) + " thread" + (thread_counts.front() > 1 ? "s" : "");
+      v.same_law = false;
+      variants.push_back(std::move(v));
     }
     const dem::StageSpec& st = scene.stages[first_shear];
     const double area = scene.lx * scene.lz;
@@ -227,6 +254,9 @@ void AddBenchCommand(CLI::App& app) {
       e.kernel().Compute(copy, &rec);
       v.contacts = (2.0 * rec.particle_contacts + rec.plate_contacts) / scene.count;
       v.pair_contacts = 2.0 * rec.particle_contacts / scene.count;
+      const double all = std::max(1, rec.particle_contacts + rec.plate_contacts);
+      v.sliding = rec.sliding / all;
+      v.rolling_at_cap = rec.rolling_at_cap / all;
     }
     double record_ratio = 0.0;
     {
@@ -257,6 +287,10 @@ void AddBenchCommand(CLI::App& app) {
       std::printf("  contacts per grain %.3f at the end (pairs counted at both grains, plate contacts once)\n",
                   v.contacts);
       std::printf("  pair contacts per grain %.3f (as LIGGGHTS' compute contact/atom)\n", v.pair_contacts);
+      std::printf("  contacts sliding (Coulomb cap) %.1f %%, rolling spring at its cap %.1f %%; neighbour-list "
+                  "pairs per grain %.2f\n",
+                  100 * v.sliding, 100 * v.rolling_at_cap,
+                  static_cast<double>(v.engine->state().list.partners().size()) / scene.count);
       std::printf("  step profile: force %.1f %%, neighbour builds %.1f %% (%lld builds, one per %.0f steps), "
                   "integration %.1f %%; %.0f ns per particle-step inside Engine::Step\n",
                   100 * pr.force / total, 100 * pr.neighbor / total, static_cast<long long>(pr.builds),
@@ -266,7 +300,7 @@ void AddBenchCommand(CLI::App& app) {
         std::vector<double> ratio;
         for (std::size_t r = 0; r < v.rates.size(); ++r) ratio.push_back(v.rates[r] / ref.rates[r]);
         std::printf("  ratio to the first variant, round by round: %s\n", Spread(ratio).c_str());
-        std::printf("  state after %lld steps bit-identical to the first variant's: %s\n",
+        if (v.same_law) std::printf("  state after %lld steps bit-identical to the first variant's: %s\n",
                     static_cast<long long>(v.profile.steps),
                     SameState(v.engine->state(), ref.engine->state()) ? "yes" : "NO");
       }
