@@ -65,8 +65,8 @@ void Engine::RebuildLists() {
     if (!identity) {
       new_of_old_.resize(order_.size());
       for (int k = 0; k < static_cast<int>(order_.size()); ++k) new_of_old_[order_[k]] = k;
-      s.particles.Permute(order_);
-      s.plate_slots.Permute(order_);
+      s.particles.Permute(order_, particles_scratch_);
+      s.plate_slots.Permute(order_, slots_scratch_);
       s.list.Relabel(new_of_old_);
     }
   }

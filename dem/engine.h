@@ -28,20 +28,21 @@ struct PlateContactSlots {
     key.assign(static_cast<std::size_t>(n) * kSlots, -1);
     history.assign(static_cast<std::size_t>(n) * kSlots * history_size, 0.0);
   }
-  /// Follows Particles::Permute: the slots of the grain at index order[k] move to index k.
-  void Permute(const std::vector<int>& order) {
+  /// Follows Particles::Permute: the slots of the grain at index order[k] move to index k
+  /// (`scratch` receives the old arrays, so that repeated re-sorts do not allocate).
+  void Permute(const std::vector<int>& order, PlateContactSlots& scratch) {
     const std::size_t n = order.size();
     if (n == 0 || key.size() != n * kSlots) return;
     const std::size_t h = history.size() / (n * kSlots);
-    std::vector<std::int32_t> k2(key.size());
-    std::vector<double> h2(history.size());
+    scratch.key.resize(key.size());
+    scratch.history.resize(history.size());
     for (std::size_t k = 0; k < n; ++k) {
       const auto from = static_cast<std::size_t>(order[k]);
-      for (std::size_t c = 0; c < kSlots; ++c) k2[k * kSlots + c] = key[from * kSlots + c];
-      for (std::size_t c = 0; c < kSlots * h; ++c) h2[k * kSlots * h + c] = history[from * kSlots * h + c];
+      for (std::size_t c = 0; c < kSlots; ++c) scratch.key[k * kSlots + c] = key[from * kSlots + c];
+      for (std::size_t c = 0; c < kSlots * h; ++c) scratch.history[k * kSlots * h + c] = history[from * kSlots * h + c];
     }
-    key.swap(k2);
-    history.swap(h2);
+    key.swap(scratch.key);
+    history.swap(scratch.history);
   }
 };
 
@@ -170,7 +171,9 @@ class Engine {
   int threads_ = 1;
   bool reorder_ = true;
   StepProfile profile_;
-  std::vector<int> order_, new_of_old_;  // scratch of the re-sort
+  std::vector<int> order_, new_of_old_;  // scratch of the re-sort (kept: no allocation per rebuild)
+  Particles particles_scratch_;
+  PlateContactSlots slots_scratch_;
 };
 
 }  // namespace gouge::dem

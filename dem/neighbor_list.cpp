@@ -156,7 +156,8 @@ void NeighborList::Relabel(const std::vector<int>& new_of_old) {
   const int n_slots = static_cast<int>(partners_.size());
   const int h = history_size_;
   // rows in the new names: pair (a, b) goes to row min(a', b') with partner max(a', b')
-  std::vector<int> new_offsets(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<int>& new_offsets = relabel_offsets_;  // members: no allocation per rebuild
+  new_offsets.assign(static_cast<std::size_t>(n) + 1, 0);
   relabel_row_.resize(static_cast<std::size_t>(n_slots));
   for (int a = 0; a < n; ++a) {
     for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
@@ -166,8 +167,10 @@ void NeighborList::Relabel(const std::vector<int>& new_of_old) {
     }
   }
   for (int k = 0; k < n; ++k) new_offsets[k + 1] += new_offsets[k];
-  std::vector<int> new_partners(static_cast<std::size_t>(n_slots));
-  std::vector<double> new_history(static_cast<std::size_t>(n_slots) * h);
+  std::vector<int>& new_partners = relabel_partners_;
+  std::vector<double>& new_history = relabel_history_;
+  new_partners.resize(static_cast<std::size_t>(n_slots));
+  new_history.resize(static_cast<std::size_t>(n_slots) * h);
   fill_.assign(new_offsets.begin(), new_offsets.end() - 1);
   for (int a = 0; a < n; ++a) {
     for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
@@ -178,7 +181,8 @@ void NeighborList::Relabel(const std::vector<int>& new_of_old) {
     }
   }
   // rows sorted by partner (insertion sort: rows hold a few entries), history moved along
-  std::vector<double> tmp(static_cast<std::size_t>(h));
+  std::vector<double>& tmp = relabel_tmp_;
+  tmp.resize(static_cast<std::size_t>(h));
   for (int row = 0; row < n; ++row) {
     for (int s = new_offsets[row] + 1; s < new_offsets[row + 1]; ++s) {
       const int key = new_partners[s];
@@ -197,9 +201,9 @@ void NeighborList::Relabel(const std::vector<int>& new_of_old) {
   partners_.swap(new_partners);
   history_.swap(new_history);
   if (x_at_build_.cols() == n) {
-    Eigen::Matrix3Xd x(3, n);
-    for (int a = 0; a < n; ++a) x.col(new_of_old[a]) = x_at_build_.col(a);
-    x_at_build_.swap(x);
+    relabel_x_.resize(3, n);
+    for (int a = 0; a < n; ++a) relabel_x_.col(new_of_old[a]) = x_at_build_.col(a);
+    x_at_build_.swap(relabel_x_);
   }
   BuildReverse(n);
 }

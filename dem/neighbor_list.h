@@ -64,7 +64,9 @@ class NeighborList {
   std::vector<int> cell_start_, cell_of_, sorted_, fill_;
   std::vector<int> old_offsets_, old_partners_;
   std::vector<double> old_history_;
-  std::vector<int> relabel_row_;
+  std::vector<int> relabel_row_, relabel_offsets_, relabel_partners_;
+  std::vector<double> relabel_history_, relabel_tmp_;
+  Eigen::Matrix3Xd relabel_x_;
 };
 
 }  // namespace gouge::dem

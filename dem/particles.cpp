@@ -1,6 +1,7 @@
 #include "dem/particles.h"
 
 #include <cmath>
+#include <utility>
 
 namespace gouge::dem {
 
@@ -27,27 +28,32 @@ void Particles::SetGrain(int i, double radius, double density, int size_class_in
   size_class[i] = size_class_index;
 }
 
-void Particles::Permute(const std::vector<int>& order) {
+void Particles::Permute(const std::vector<int>& order, Particles& scratch) {
   const int n = size();
-  Eigen::Matrix3Xd tmp(3, n);
-  for (auto* mtx : {&x, &v, &w, &f, &t, &theta}) {
-    for (int k = 0; k < n; ++k) tmp.col(k) = mtx->col(order[k]);
-    mtx->swap(tmp);
-  }
-  auto permute = [&](auto& vec) {
-    auto out = vec;
-    for (int k = 0; k < n; ++k) out[k] = vec[order[k]];
-    vec.swap(out);
+  auto mat = [&](const Eigen::Matrix3Xd& from, Eigen::Matrix3Xd& to) {
+    to.resize(3, n);  // no reallocation once the scratch has this size
+    for (int k = 0; k < n; ++k) to.col(k) = from.col(order[k]);
   };
-  permute(image_x);
-  permute(image_z);
-  permute(r);
-  permute(m);
-  permute(inv_m);
-  permute(inertia);
-  permute(inv_inertia);
-  permute(id);
-  permute(size_class);
+  auto vec = [&](const auto& from, auto& to) {
+    to.resize(from.size());
+    for (int k = 0; k < n; ++k) to[k] = from[order[k]];
+  };
+  mat(x, scratch.x);
+  mat(v, scratch.v);
+  mat(w, scratch.w);
+  mat(f, scratch.f);
+  mat(t, scratch.t);
+  mat(theta, scratch.theta);
+  vec(image_x, scratch.image_x);
+  vec(image_z, scratch.image_z);
+  vec(r, scratch.r);
+  vec(m, scratch.m);
+  vec(inv_m, scratch.inv_m);
+  vec(inertia, scratch.inertia);
+  vec(inv_inertia, scratch.inv_inertia);
+  vec(id, scratch.id);
+  vec(size_class, scratch.size_class);
+  std::swap(*this, scratch);
 }
 
 void Particles::Wrap(int i, const PeriodicBox& box) {

@@ -44,7 +44,8 @@ struct Particles {
   }
   /// Reorders the grains: the grain at index order[k] moves to index k (every per-grain array,
   /// ids included, so that outputs can restore the original order by id).
-  void Permute(const std::vector<int>& order);
+  /// `scratch` receives the old arrays (kept by the caller so that repeated re-sorts do not allocate).
+  void Permute(const std::vector<int>& order, Particles& scratch);
   /// Wraps grain i back into the box, counting images.
   void Wrap(int i, const PeriodicBox& box);
 };

@@ -104,7 +104,8 @@ TEST(NeighborList, SpatialOrderIsAPermutationThatGroupsNeighbours) {
   EXPECT_EQ(order, again);
   // after the re-sort, list partners sit closer in memory than in the random insertion order
   Particles q = p;
-  q.Permute(order);
+  Particles scratch;
+  q.Permute(order, scratch);
   NeighborList a, b;
   a.Build(p, box, 3e-5, 0);
   b.Build(q, box, 3e-5, 0);
@@ -139,7 +140,8 @@ TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
   std::vector<int> order, new_of_old(p.size());
   NeighborList::SpatialOrder(p, box, 3e-5, order);
   for (int k = 0; k < p.size(); ++k) new_of_old[order[k]] = k;
-  p.Permute(order);
+  Particles scratch;
+  p.Permute(order, scratch);
   l.Relabel(new_of_old);
   auto check = [&](const NeighborList& list) {
     int checked = 0;
