@@ -9,6 +9,7 @@
 set -euo pipefail
 a=${1:?gouge binary A} b=${2:?gouge binary B} rounds=${3:-3} steps=${4:-1000}; shift 4
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || { echo "no scenes" >&2; exit 2; }
+for k in "${!scenes[@]}"; do scenes[$k]=$(realpath "${scenes[$k]}"); done  # one spelling: the packed cache is keyed by it
 work=${WORKDIR:-/tmp/gouge-bench/builds}
 mkdir -p "$work"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load $(cut -d' ' -f1-3 /proc/loadavg)"
