@@ -112,9 +112,17 @@ void Engine::Step(StepRecord* record) {
   s.top.x_offset += dt * s.top.velocity.x();
   s.top.base_y += dt * s.top.velocity.y();
 
-  const double moved = s.list.MaxDisplacement(p, s.box, threads) + std::abs(s.top.base_y - s.top_base_at_build);
+  // The list holds every pair closer than r_i + r_j + skin and every grain within skin of a plate's
+  // tips. A missing pair can touch only once the two grains approached by more than the skin, i.e.
+  // after first + second > skin (the two largest displacements); a grain missing from the plate list
+  // only after its displacement plus the top plate's exceeds the skin. (Before issue 6 the test was
+  // 2 x first + plate > skin; with the two largest the rebuild waits while a lone rattler moves.)
+  double first = 0.0, second = 0.0;
+  s.list.TwoLargestDisplacements(p, s.box, threads, first, second);
+  const double plate_moved = std::abs(s.top.base_y - s.top_base_at_build);
+  const double reach = (1.0 - 1e-9) * scene_.skin;  // margin for the round-off of the displacements
   const auto t1 = Clock::now();
-  if (moved > 0.5 * scene_.skin) {
+  if (first + second > reach || first + plate_moved > reach) {
     RebuildLists();
     ++profile_.builds;
   }

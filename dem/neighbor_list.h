@@ -23,6 +23,10 @@ class NeighborList {
   bool NeedsRebuild(const Particles& p, const PeriodicBox& box) const;
   /// Largest displacement of a grain since the last build, m (threads: OpenMP threads to use).
   double MaxDisplacement(const Particles& p, const PeriodicBox& box, int threads = 1) const;
+  /// The two largest displacements since the last build (first >= second), m. Two grains can have
+  /// approached by at most first + second, so the list is complete while first + second < skin.
+  void TwoLargestDisplacements(const Particles& p, const PeriodicBox& box, int threads, double& first,
+                               double& second) const;
 
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& partners() const { return partners_; }

@@ -172,6 +172,46 @@ TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
   }
 }
 
+TEST(NeighborList, ListStaysCompleteWhileTheTwoLargestDisplacementsSumBelowTheSkin) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(800, box, 2e-3, 31);
+  const double skin = 4e-5;
+  NeighborList l;
+  l.Build(p, box, skin, 0);
+  // every grain moves a random distance, two of them (a pair that approaches head-on) almost half
+  // the skin each: first + second stays just below the skin
+  Random rng(7);
+  for (int i = 0; i < p.size(); ++i) {
+    Eigen::Vector3d u(rng.Uniform() - 0.5, rng.Uniform() - 0.5, rng.Uniform() - 0.5);
+    p.x.col(i) += 0.2 * skin * u.normalized() * rng.Uniform();
+  }
+  // a pair near the edge of the list brought into contact by the two largest moves: 0.99 skin apart
+  p.x.col(0) = Eigen::Vector3d(1e-3, 1e-3, 1e-3);
+  p.x.col(1) = p.x.col(0) + Eigen::Vector3d(p.r[0] + p.r[1] + 0.99 * skin, 0.0, 0.0);
+  l.Build(p, box, skin, 0);
+  p.x(0, 0) += 0.4995 * skin;
+  p.x(0, 1) -= 0.4995 * skin;
+  double first = 0.0, second = 0.0;
+  l.TwoLargestDisplacements(p, box, 1, first, second);
+  EXPECT_NEAR(first, 0.4995 * skin, 1e-15);
+  EXPECT_NEAR(second, 0.4995 * skin, 1e-15);
+  EXPECT_LT(first + second, skin);
+  double t_first = 0.0, t_second = 0.0;
+  l.TwoLargestDisplacements(p, box, 3, t_first, t_second);
+  EXPECT_EQ(first, t_first);
+  EXPECT_EQ(second, t_second);
+  EXPECT_LT(first, l.MaxDisplacement(p, box) + 1e-18);
+  // every touching pair is in the list
+  const auto listed = Listed(l);
+  EXPECT_TRUE(BruteForce(p, box, 0.0).count({0, 1}));  // the pair at the edge now touches
+  int touching = 0;
+  for (auto [i, j] : BruteForce(p, box, 0.0)) {
+    EXPECT_TRUE(listed.count({i, j})) << i << " " << j;
+    ++touching;
+  }
+  EXPECT_GT(touching, 0);
+}
+
 TEST(NeighborList, RebuildIsRequestedAfterHalfTheSkin) {
   const PeriodicBox box{3e-3, 2.4e-3};
   Particles p = RandomGrains(50, box, 2e-3, 3);
