@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "apps/commands.h"
+#include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
 #include "study/aggregate.h"
@@ -84,6 +85,20 @@ std::string DescribePlan(const st::Study& study, const st::StudyPlan& plan) {
   if (shared > 0) o << " (" << shared << " share the folder of an identical scene, e.g. eta_r at mu_r = 0)";
   o << "\n";
   return o.str();
+}
+
+// The scene warnings of every run (e.g. a time step beyond the explicit rolling-dashpot bound, which
+// grows with mu_r: the runs that will spin-jitter), one line each.
+std::string Warnings(const st::StudyPlan& plan) {
+  std::string out;
+  for (const auto& job : plan.jobs) {
+    std::stringstream ss(dem::DescribeScene(dem::ParseSceneText(job.scene_text, job.source)));
+    for (std::string line; std::getline(ss, line);) {
+      const auto at = line.find("WARNING: ");
+      if (at != std::string::npos) out += "  warning: " + job.id + ": " + line.substr(at + 9) + "\n";
+    }
+  }
+  return out;
 }
 
 std::string DryRunList(const st::StudyPlan& plan) {
@@ -183,7 +198,7 @@ int Run(const Options& o) {
                      "a run index 0.." + std::to_string(plan.jobs.size() - 1) + " (see --dry-run)");
   }
   if (o.dry_run) {
-    std::printf("%s%s", DescribePlan(study, plan).c_str(), DryRunList(plan).c_str());
+    std::printf("%s%s%s", DescribePlan(study, plan).c_str(), DryRunList(plan).c_str(), Warnings(plan).c_str());
     return 0;
   }
   if (o.slurm) {
@@ -196,8 +211,8 @@ int Run(const Options& o) {
     fs::create_directories(o.out_dir);
     fs::copy_file(o.study_path, fs::path(o.out_dir) / "study.toml", fs::copy_options::overwrite_existing);
     if (!o.quiet) {
-      std::printf("%s  %d MPI rank%s, %d thread%s per run\n", DescribePlan(study, plan).c_str(), size,
-                  size == 1 ? "" : "s", o.threads, o.threads == 1 ? "" : "s");
+      std::printf("%s%s  %d MPI rank%s, %d thread%s per run\n", DescribePlan(study, plan).c_str(),
+                  Warnings(plan).c_str(), size, size == 1 ? "" : "s", o.threads, o.threads == 1 ? "" : "s");
       std::fflush(stdout);
     }
   }
