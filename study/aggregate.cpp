@@ -174,9 +174,10 @@ std::vector<StageRecord> ReadRunRecords(const std::string& run_dir, std::size_t 
     r.q["f_rolling_viscous"] = Num(f, "rolling_viscous");
     r.q["f_normal_viscous"] = Num(f, "normal_viscous");
     r.q["f_tangential_viscous"] = Num(f, "tangential_viscous");
-    // Time-series means over the steady window of the stage (the stage's second half if none was found).
-    const double begin = r.steady ? Num(steady, "strain_begin") : kNaN;
-    const double end = r.steady ? Num(steady, "strain_end") : kNaN;
+    // Time-series means over the window of mu_ss (the stage's second half if homogenize gave none).
+    // homogenize's window (also when its trend test failed: mu_ss is computed over it); none if empty
+    double begin = Num(steady, "strain_begin"), end = Num(steady, "strain_end");
+    if (!(end > begin)) begin = end = kNaN;
     const auto& stage = ts.Column("stage");
     const auto& strain = ts.Column("strain");
     std::vector<std::size_t> rows;

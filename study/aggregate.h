@@ -5,9 +5,10 @@
 //
 // Per run and stage (StageRecord):
 //   mu_ss, mu_ss_se        params_stage_K.json (homogenize: steady window, batch-means SE)
-//   omega_z_mean, omega_abs_mean, omega_rms   timeseries.csv rows of the stage inside the steady window
-//                                             of mu_ss (means of the per-row values; the stage's
-//                                             second half when homogenize found no steady window), rad/s
+//   omega_z_mean, omega_abs_mean, omega_rms   timeseries.csv rows of the stage inside the window of
+//                                             mu_ss (homogenize's steady window, or its best window when
+//                                             the trend test failed, steady = 0; the stage's second half
+//                                             when it gave none), means of the per-row values, rad/s
 //   height                 same rows, mean layer height, m
 //   t_b, t_b_over_d50      params_stage_K.json (band thickness, erf fit)
 //   f_sliding, f_rolling_plastic, f_rolling_viscous, f_normal_viscous, f_tangential_viscous
