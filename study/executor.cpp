@@ -490,6 +490,14 @@ std::vector<JobOutcome> ExecuteJobs(const std::vector<RunJob>& jobs, const Execu
       }
       mine.push_back({i, RunOne(jobs[i], scenes[i], initial[i], options, rank, &interrupted)});
     }
+    // Wait for the other ranks without spinning (OpenMPI's blocking collectives busy-poll, which would
+    // take a core from the ranks still running), with rank 0's progress lines going on meanwhile.
+    MPI_Request request;
+    MPI_Ibarrier(MPI_COMM_WORLD, &request);
+    for (int finished = 0; !finished;) {
+      MPI_Test(&request, &finished, MPI_STATUS_IGNORE);
+      if (!finished) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
   }
 
   // Every rank learns every outcome.
