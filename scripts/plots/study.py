@@ -99,7 +99,7 @@ def panels(n):
 
 
 def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xname=None, panel_fmt=None,
-               y_key="mu_ss", y_name="steady mu (mean over seeds +- SE)"):
+               y_key="mu_ss", y_name="steady mu (mean over seeds +- SE)", legend_name=None):
     panels_v = sorted({r[panel_key] for r in ens}, key=num)
     if not panels_v:
         return False
@@ -112,7 +112,7 @@ def curve_plot(ens, x_label, curve_label, panel_key, x_key, out, xlog=False, xna
             y = [num(r[y_key]) for r in pts]
             e = [num(r[y_key + "_se"]) for r in pts]
             yerr = e if any(np.isfinite(e)) else None  # one seed: only mu has an error
-            ax.errorbar(x, y, yerr=yerr, marker="o", ms=4, capsize=3, label=f"{curve_label} = {cv}")
+            ax.errorbar(x, y, yerr=yerr, marker="o", ms=4, capsize=3, label=f"{legend_name or curve_label} = {cv}")
         if xlog:
             ax.set_xscale("log")
         ax.set_xlabel(xname or x_label)
@@ -200,7 +200,7 @@ def main():
             r["P_label"] = r["normal_stress_mpa"]
     note(curve_plot(pe, "eta_r", "P_label", "velocity_um_per_s", "eta_r_value",
                     os.path.join(figs, "mu_vs_eta_r_per_P.png"), xname="rolling damping eta_r",
-                    panel_fmt=lambda v: f"V = {num(v):g} um/s (curves: P in MPa)") if pe else False,
+                    panel_fmt=lambda v: f"V = {num(v):g} um/s", legend_name="P (MPa)") if pe else False,
          "mu_vs_eta_r_per_P.png", "needs axes P and eta_r")
     table_rows = pe if pe else [r for r in ens if r.get("eta_r", "") != ""]
     note(omega_table(table_rows, os.path.join(figs, "omega_table.png"), os.path.join(figs, "omega_table.csv")),
