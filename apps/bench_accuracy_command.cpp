@@ -33,6 +33,7 @@
 #include <toml.hpp>
 
 #include "apps/commands.h"
+#include "apps/shell.h"
 #include "apps/point_runner.h"
 #include "dem/restart.h"
 #include "dem/scene.h"
@@ -56,18 +57,6 @@ std::string Num(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4g", x);
   return buf;
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string SelfPath() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("gouge") : p.string();
 }
 
 std::string ReadText(const std::string& path) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/shell.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
 
@@ -24,18 +25,6 @@ namespace gouge::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string SelfPath() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("gouge") : p.string();
-}
 
 // Runs one step; `tolerated` is an exit code that still produced the outputs (homogenize: 1 = a
 // consistency check failed, reported in its summary), which is passed on as a warning.

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "apps/commands.h"
+#include "apps/shell.h"
 #include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
@@ -40,18 +41,6 @@ struct Options {
   bool no_plots = false;
   bool quiet = false;
 };
-
-std::string Self() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("gouge") : p.string();
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 void WriteFile(const fs::path& path, const std::string& text, bool executable = false) {
   {
@@ -121,7 +110,7 @@ std::string DryRunList(const st::StudyPlan& plan) {
 void WriteSlurm(const Options& o, const st::Study& study, const st::StudyPlan& plan) {
   const fs::path out = fs::absolute(o.out_dir);
   fs::create_directories(out / "slurm");
-  const std::string gouge = Self();
+  const std::string gouge = SelfPath();
   const std::string file = fs::absolute(o.study_path).string();
   std::ostringstream runs;
   runs << "#!/bin/bash\n"
