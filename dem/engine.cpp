@@ -5,12 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 
 namespace gouge::dem {
-
-namespace {
-constexpr int kThreadedLoopGrains = 20000;
-}
 
 Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, double top_base_y)
     : Engine(scene, std::move(grains), bottom_base_y, top_base_y, MakeForceKernel) {}
@@ -88,18 +85,58 @@ void Engine::RebuildLists() {
 }
 
 void Engine::Step(StepRecord* record) {
+  if (threads_ > 1 && record == nullptr) {
+    StepInTeam();
+  } else {
+    StepSerial(record);
+  }
+  ++state_.step;
+  state_.time += scene_.dt;
+  ++profile_.steps;
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+}  // namespace
+
+bool Engine::NeedsRebuild(double first, double second) const {
+  // The list holds every pair closer than r_i + r_j + skin and every grain within skin of a plate's
+  // tips. A missing pair can touch only once the two grains approached by more than the skin, i.e.
+  // after first + second > skin (the two largest displacements); a grain missing from the plate list
+  // only after its displacement plus the top plate's exceeds the skin. (Before issue 6 the test was
+  // 2 x first + plate > skin; with the two largest the rebuild waits while a lone rattler moves.)
+  const double plate_moved = std::abs(state_.top.base_y - state_.top_base_at_build);
+  const double reach = (1.0 - 1e-9) * scene_.skin;  // margin for the round-off of the displacements
+  return first + second > reach || first + plate_moved > reach;
+}
+
+void Engine::MovePlates() {
+  EngineState& s = state_;
+  const double dt = scene_.dt;
+  s.bottom.x_offset += dt * s.bottom.velocity.x();
+  s.bottom.base_y += dt * s.bottom.velocity.y();
+  s.top.x_offset += dt * s.top.velocity.x();
+  s.top.base_y += dt * s.top.velocity.y();
+}
+
+void Engine::AddGravityWork() {
+  if (!scene_.effects.gravity) return;
+  // work of gravity enters the ledger like plate work (it is external)
+  const Particles& p = state_.particles;
+  double power = 0.0;
+  for (int i = 0; i < p.size(); ++i) power += p.m[i] * scene_.gravity.dot(p.v.col(i));
+  state_.plate_work += power * scene_.dt;
+}
+
+void Engine::StepSerial(StepRecord* record) {
   EngineState& s = state_;
   Particles& p = s.particles;
   const double dt = scene_.dt;
   const double half = 0.5 * dt;
   const int n = p.size();
-  // the per-grain loops are a few ns per grain: threads pay off only for large layers (on a 2,500-grain
-  // layer the fork/join costs more than the loop); the force kernel always uses threads_
-  const int threads = n >= kThreadedLoopGrains ? threads_ : 1;
-  using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  // every grain on its own: the same arithmetic for any thread count
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int i = 0; i < n; ++i) {
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
     p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
@@ -107,22 +144,11 @@ void Engine::Step(StepRecord* record) {
     p.theta.col(i) += dt * p.w.col(i);
     p.Wrap(i, s.box);
   }
-  s.bottom.x_offset += dt * s.bottom.velocity.x();
-  s.bottom.base_y += dt * s.bottom.velocity.y();
-  s.top.x_offset += dt * s.top.velocity.x();
-  s.top.base_y += dt * s.top.velocity.y();
-
-  // The list holds every pair closer than r_i + r_j + skin and every grain within skin of a plate's
-  // tips. A missing pair can touch only once the two grains approached by more than the skin, i.e.
-  // after first + second > skin (the two largest displacements); a grain missing from the plate list
-  // only after its displacement plus the top plate's exceeds the skin. (Before issue 6 the test was
-  // 2 x first + plate > skin; with the two largest the rebuild waits while a lone rattler moves.)
+  MovePlates();
   double first = 0.0, second = 0.0;
-  s.list.TwoLargestDisplacements(p, s.box, threads, first, second);
-  const double plate_moved = std::abs(s.top.base_y - s.top_base_at_build);
-  const double reach = (1.0 - 1e-9) * scene_.skin;  // margin for the round-off of the displacements
+  s.list.TwoLargestDisplacements(p, s.box, 1, first, second);
   const auto t1 = Clock::now();
-  if (first + second > reach || first + plate_moved > reach) {
+  if (NeedsRebuild(first, second)) {
     RebuildLists();
     ++profile_.builds;
   }
@@ -131,26 +157,89 @@ void Engine::Step(StepRecord* record) {
   const auto t3 = Clock::now();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int i = 0; i < n; ++i) {
     if (gravity) p.f.col(i) += p.m[i] * g;
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
     p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
   }
-  if (scene_.effects.gravity) {
-    // work of gravity enters the ledger like plate work (it is external)
-    double power = 0.0;
-    for (int i = 0; i < n; ++i) power += p.m[i] * scene_.gravity.dot(p.v.col(i));
-    s.plate_work += power * dt;
-  }
-  ++s.step;
-  s.time += dt;
+  AddGravityWork();
   const auto t4 = Clock::now();
-  const auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  profile_.integrate += sec(t0, t1) + sec(t3, t4);
-  profile_.neighbor += sec(t1, t2);
-  profile_.force += sec(t2, t3);
-  ++profile_.steps;
+  profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
+  profile_.neighbor += Seconds(t1, t2);
+  profile_.force += Seconds(t2, t3);
+}
+
+// The whole step in one parallel region (a region costs a fork and a join, 10-15 us on this VM, against
+// a step of about 300 us per thread at 2,500 grains). Every per-grain loop runs in contiguous static
+// blocks, the blocks of the force kernel's per-grain sums (force_kernel_impl.h): each thread kicks the
+// grains whose forces it summed and whose rows it evaluated, so a grain's data stays in one core's cache.
+// (Before, the kicks ran on one thread and the kernel in 64-row chunks: every step moved all positions,
+// velocities and forces between the cores, and 2 threads ran 1.02x one on an idle machine.) The
+// arithmetic is StepSerial's, grain by grain, so the trajectory is the same bit for bit.
+void Engine::StepInTeam() {
+  EngineState& s = state_;
+  Particles& p = s.particles;
+  const double dt = scene_.dt;
+  const double half = 0.5 * dt;
+  const int n = p.size();
+  const bool gravity = scene_.effects.gravity;
+  const Eigen::Vector3d g = scene_.gravity;
+  const bool have_x0 = s.list.x_at_build().cols() == n;
+  TwoLargest moved;
+  std::exception_ptr failure;
+  Clock::time_point t1, t2, t3;
+  const auto t0 = Clock::now();
+#pragma omp parallel num_threads(threads_)
+  {
+    TwoLargest mine;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+      p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+      p.x.col(i) += dt * p.v.col(i);
+      p.theta.col(i) += dt * p.w.col(i);
+      p.Wrap(i, s.box);
+      if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
+    }
+#pragma omp critical
+    {
+      moved.Offer(mine.first);
+      moved.Offer(mine.second);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      t1 = Clock::now();
+      MovePlates();
+      const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
+      try {
+        if (NeedsRebuild(first, second)) {
+          RebuildLists();
+          ++profile_.builds;
+        }
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      t2 = Clock::now();
+    }
+    if (!failure) {
+      kernel_->ComputeInTeam(s);
+#pragma omp master
+      t3 = Clock::now();
+#pragma omp for schedule(static)
+      for (int i = 0; i < n; ++i) {
+        if (gravity) p.f.col(i) += p.m[i] * g;
+        p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+        p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+      }
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  AddGravityWork();
+  const auto t4 = Clock::now();
+  profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
+  profile_.neighbor += Seconds(t1, t2);
+  profile_.force += Seconds(t2, t3);
 }
 
 void WidenHistory(EngineState& s, int from, int to) {

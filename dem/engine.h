@@ -85,6 +85,9 @@ class ForceKernel {
   /// OpenMP threads of the force loop; the results are bit-identical for every count.
   virtual void SetThreads(int threads) = 0;
   virtual int threads() const = 0;
+  /// Compute(state, nullptr) for threads() > 1, called by every thread of an enclosing parallel region
+  /// of threads() threads (Engine::Step's): work-sharing loops only, no region of its own.
+  virtual void ComputeInTeam(EngineState& state) const = 0;
 };
 
 /// Builds a kernel for a scene with the engine's plate surfaces (Engine's default: MakeForceKernel).
@@ -163,6 +166,12 @@ class Engine {
  private:
   void RebuildLists();
   void Initialise();
+  /// Step's two paths: one thread (or a recording step), and one parallel region for the whole step.
+  void StepSerial(StepRecord* record);
+  void StepInTeam();
+  bool NeedsRebuild(double first, double second) const;  ///< from the two largest displacements since the build
+  void MovePlates();                                     ///< the plates' drift of the step
+  void AddGravityWork();                                 ///< gravity's work of the step into the ledger
 
   Scene scene_;
   PlateSurface bottom_surface_, top_surface_;

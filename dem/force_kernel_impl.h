@@ -45,6 +45,13 @@ class ForceKernelImpl final : public ForceKernel {
   std::string Name() const override { return name_; }
   void SetThreads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
   int threads() const override { return threads_; }
+  void ComputeInTeam(EngineState& s) const override {
+#pragma omp single
+    TeamPrologue(s);
+    TeamPasses<true>(s);
+#pragma omp single
+    TeamEpilogue<true>(s);
+  }
 
  private:
   static constexpr int kH = Law::kHistorySize;
@@ -206,6 +213,13 @@ class ForceKernelImpl final : public ForceKernel {
 
   template <bool kRecord, bool kUpdate>
   void Run(EngineState& s, StepRecord* rec) const {
+    if (!kRecord && threads_ > 1) {
+      TeamPrologue(s);
+#pragma omp parallel num_threads(threads_)
+      TeamPasses<kUpdate>(s);
+      TeamEpilogue<kUpdate>(s);
+      return;
+    }
     Particles& p = s.particles;
     p.f.setZero();
     p.t.setZero();
@@ -214,11 +228,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if (kRecord || threads_ <= 1) {
-      Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
-    } else {
-      Parallel<kUpdate>(s, ledger, plate_power);
-    }
+    Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
@@ -292,19 +302,17 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  template <bool kUpdate>
-  void Parallel(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
-    Particles& p = s.particles;
-    const int n = p.size();
-    const PeriodicBox box = s.box;
-    const int* offsets = s.list.offsets().data();
-    const int* partners = s.list.partners().data();
-    const int* rev_offsets = s.list.reverse_offsets().data();
-    const int* rev_slots = s.list.reverse_slots().data();
-    double* hist = s.list.history().data();
-    const int n_slots = offsets[n];
+  // The threaded evaluation in three parts, so that Engine::Step can run it inside the step's one
+  // parallel region (ComputeInTeam) and Run inside a region of its own.
+  // Part 1, one thread: plate forces zeroed, spin shares counted, scratch grown (only grown: no
+  // allocation once the list has reached its size).
+  void TeamPrologue(EngineState& s) const {
+    s.bottom.force.setZero();
+    s.top.force.setZero();
+    if constexpr (Law::kNeedsInertiaShare) CountShares(s);
+    const int n = s.particles.size();
+    const int n_slots = s.list.offsets()[n];
     const int n_near = static_cast<int>(s.near_plates.size());
-    // scratch, grown only (no allocation once the list has reached its size)
     if (slot_f_.cols() < n_slots) {
       const Eigen::Index cap = n_slots + n_slots / 4 + 64;
       slot_f_.resize(3, cap);
@@ -321,67 +329,89 @@ class ForceKernelImpl final : public ForceKernel {
       plate_id_.resize(static_cast<std::size_t>(n_near) * kPlateSlots);
       plate_f_.resize(3, static_cast<Eigen::Index>(n_near) * kPlateSlots);
     }
+  }
+
+  // Part 2, every thread of the team (orphaned work-sharing loops, each ending in a barrier).
+  template <bool kUpdate>
+  void TeamPasses(EngineState& s) const {
+    Particles& p = s.particles;
+    const int n = p.size();
+    const PeriodicBox box = s.box;
+    const int* offsets = s.list.offsets().data();
+    const int* partners = s.list.partners().data();
+    const int* rev_offsets = s.list.reverse_offsets().data();
+    const int* rev_slots = s.list.reverse_slots().data();
+    double* hist = s.list.history().data();
+    const int n_near = static_cast<int>(s.near_plates.size());
     double* sf = slot_f_.data();
     double* sti = slot_ti_.data();
     double* stj = slot_tj_.data();
     std::uint8_t* touch = touch_.data();
     DissipationLedger* row_ledger = row_ledger_.data();
-
-#pragma omp parallel num_threads(threads_)
-    {
-      PairOut po;
-      // 1. every contact of the half list, into its slot
-#pragma omp for schedule(static, 64)
-      for (int i = 0; i < n; ++i) {
-        const Eigen::Vector3d xi = p.x.col(i);
-        const double ri = p.r[i];
-        DissipationLedger row;
-        for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
-          const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
-          touch[slot] = on ? 1 : 0;
-          if (on) {
-            Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
-            if constexpr (kTorque) {
-              Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
-              Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
-            }
+    PairOut po;
+    // 1. every contact of the half list, into its slot. Contiguous blocks (schedule(static), the blocks
+    // of Engine::Step's per-grain loops): grains are in cell order, so a block is a region of the layer
+    // and only the rows at its edge read another thread's grains (interleaved chunks of 64 rows made
+    // most partners foreign).
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d xi = p.x.col(i);
+      const double ri = p.r[i];
+      DissipationLedger row;
+      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+        const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
+        touch[slot] = on ? 1 : 0;
+        if (on) {
+          Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
+          if constexpr (kTorque) {
+            Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
+            Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
           }
         }
-        row_ledger[i] = row;
       }
-      // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
-#pragma omp for schedule(static, 64)
-      for (int k = 0; k < n; ++k) {
-        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
-          const int slot = rev_slots[r];
-          if (!touch[slot]) continue;
-          f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
-          if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
-        }
-        for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
-          if (!touch[slot]) continue;
-          f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
-          if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
-        }
-        p.f.col(k) = f;
-        if constexpr (kTorque) p.t.col(k) = t;
-      }
-      // 3. plate contacts, each grain on its own; the plates' sums follow in grain order
-#pragma omp for schedule(static, 16)
-      for (int q = 0; q < n_near; ++q) {
-        int count = 0;
-        DissipationLedger grain;
-        PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
-          plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
-          plate_f_.col(q * kPlateSlots + count) = f;
-          ++count;
-        });
-        plate_count_[q] = count;
-        plate_ledger_[q] = grain;
-      }
+      row_ledger[i] = row;
     }
-    for (int i = 0; i < n; ++i) ledger += row_ledger[i];
+    // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
+#pragma omp for schedule(static)
+    for (int k = 0; k < n; ++k) {
+      Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+      for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
+        const int slot = rev_slots[r];
+        if (!touch[slot]) continue;
+        f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
+        if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
+      }
+      for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
+        if (!touch[slot]) continue;
+        f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
+        if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
+      }
+      p.f.col(k) = f;
+      p.t.col(k) = t;  // zero for a law without torques
+    }
+    // 3. plate contacts, each grain on its own; the plates' sums follow in grain order
+#pragma omp for schedule(static, 16)
+    for (int q = 0; q < n_near; ++q) {
+      int count = 0;
+      DissipationLedger grain;
+      PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
+        plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
+        plate_f_.col(q * kPlateSlots + count) = f;
+        ++count;
+      });
+      plate_count_[q] = count;
+      plate_ledger_[q] = grain;
+    }
+  }
+
+  // Part 3, one thread: dissipation and plate forces summed in grain order, as the one-thread loop does.
+  template <bool kUpdate>
+  void TeamEpilogue(EngineState& s) const {
+    const int n = s.particles.size();
+    const int n_near = static_cast<int>(s.near_plates.size());
+    DissipationLedger ledger;
+    double plate_power = 0.0;
+    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
     for (int q = 0; q < n_near; ++q) {
       for (int c = 0; c < plate_count_[q]; ++c) {
         PlateState& ps = plate_id_[q * kPlateSlots + c] == 0 ? s.bottom : s.top;
@@ -390,6 +420,10 @@ class ForceKernelImpl final : public ForceKernel {
         plate_power += f.dot(ps.velocity);
       }
       ledger += plate_ledger_[q];
+    }
+    if constexpr (kUpdate) {
+      s.plate_work += plate_power * dt_;
+      s.dissipation += ledger;
     }
   }
 

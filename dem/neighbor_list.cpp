@@ -227,42 +227,20 @@ void NeighborList::TwoLargestDisplacements(const Particles& p, const PeriodicBox
   first = second = 1e300;
   if (x_at_build_.cols() != p.size()) return;
   const int n = p.size();
-  double a = 0.0, b = 0.0;  // squared, a >= b
+  TwoLargest all;  // squared
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    double ta = 0.0, tb = 0.0;
+    TwoLargest mine;
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const double dx = PeriodicBox::MinImage(p.x(0, i) - x_at_build_(0, i), box.lx);
-      const double dy = p.x(1, i) - x_at_build_(1, i);
-      const double dz = PeriodicBox::MinImage(p.x(2, i) - x_at_build_(2, i), box.lz);
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 > tb) {
-        if (d2 > ta) {
-          tb = ta;
-          ta = d2;
-        } else {
-          tb = d2;
-        }
-      }
-    }
+    for (int i = 0; i < n; ++i) mine.Offer(DisplacementSquared(p, box, i));
 #pragma omp critical
     {
-      // merge the thread's two into the global two (max and second max are order-independent)
-      for (double d2 : {ta, tb}) {
-        if (d2 > b) {
-          if (d2 > a) {
-            b = a;
-            a = d2;
-          } else {
-            b = d2;
-          }
-        }
-      }
+      all.Offer(mine.first);
+      all.Offer(mine.second);
     }
   }
-  first = std::sqrt(a);
-  second = std::sqrt(b);
+  first = std::sqrt(all.first);
+  second = std::sqrt(all.second);
 }
 
 bool NeighborList::NeedsRebuild(const Particles& p, const PeriodicBox& box) const {

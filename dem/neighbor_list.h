@@ -15,6 +15,22 @@
 
 namespace gouge::dem {
 
+/// Keeps the two largest of the values offered: the result does not depend on the order of the
+/// offers, so threads that merge their own two give the one-thread answer exactly.
+struct TwoLargest {
+  double first = 0.0, second = 0.0;  ///< first >= second
+  void Offer(double v) {
+    if (v > second) {
+      if (v > first) {
+        second = first;
+        first = v;
+      } else {
+        second = v;
+      }
+    }
+  }
+};
+
 class NeighborList {
  public:
   /// Builds the list for pairs closer than r_i + r_j + skin, moving existing history to the new slots.
@@ -27,6 +43,14 @@ class NeighborList {
   /// approached by at most first + second, so the list is complete while first + second < skin.
   void TwoLargestDisplacements(const Particles& p, const PeriodicBox& box, int threads, double& first,
                                double& second) const;
+  /// Squared displacement of grain i since the last build, m^2; the list must have been built for p
+  /// (x_at_build().cols() == p.size()).
+  double DisplacementSquared(const Particles& p, const PeriodicBox& box, int i) const {
+    const double dx = PeriodicBox::MinImage(p.x(0, i) - x_at_build_(0, i), box.lx);
+    const double dy = p.x(1, i) - x_at_build_(1, i);
+    const double dz = PeriodicBox::MinImage(p.x(2, i) - x_at_build_(2, i), box.lz);
+    return dx * dx + dy * dy + dz * dz;
+  }
 
   const std::vector<int>& offsets() const { return offsets_; }
   const std::vector<int>& partners() const { return partners_; }
