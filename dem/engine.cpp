@@ -55,19 +55,18 @@ void Engine::Initialise() {
 
 void Engine::RebuildLists() {
   EngineState& s = state_;
+  const std::vector<int>* old_of_new = nullptr;
   if (reorder_) {
-    NeighborList::SpatialOrder(s.particles, s.box, scene_.skin, order_);
+    NeighborList::SpatialOrder(s.particles, s.box, scene_.skin, order_, order_keys_);
     bool identity = true;
     for (int k = 0; k < static_cast<int>(order_.size()) && identity; ++k) identity = order_[k] == k;
     if (!identity) {
-      new_of_old_.resize(order_.size());
-      for (int k = 0; k < static_cast<int>(order_.size()); ++k) new_of_old_[order_[k]] = k;
       s.particles.Permute(order_, particles_scratch_);
       s.plate_slots.Permute(order_, slots_scratch_);
-      s.list.Relabel(new_of_old_);
+      old_of_new = &order_;
     }
   }
-  s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize());
+  s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize(), old_of_new);
   const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
   const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
   s.near_plates.clear();

@@ -180,7 +180,9 @@ class Engine {
   int threads_ = 1;
   bool reorder_ = true;
   StepProfile profile_;
-  std::vector<int> order_, new_of_old_;  // scratch of the re-sort (kept: no allocation per rebuild)
+  // scratch of the re-sort (kept: no allocation per rebuild)
+  std::vector<int> order_;
+  std::vector<std::uint64_t> order_keys_;
   Particles particles_scratch_;
   PlateContactSlots slots_scratch_;
 };

@@ -8,10 +8,12 @@
 
 namespace gouge::dem {
 
-void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin, int history_size) {
+void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin, int history_size,
+                         const std::vector<int>* old_of_new) {
   const int n = p.size();
   skin_ = skin;
-  const bool carry = history_size == history_size_ && static_cast<int>(offsets_.size()) == n + 1;
+  const bool carry = history_size == history_size_ && static_cast<int>(offsets_.size()) == n + 1 &&
+                     (old_of_new == nullptr || static_cast<int>(old_of_new->size()) == n);
   history_size_ = history_size;
   old_offsets_.swap(offsets_);
   old_partners_.swap(partners_);
@@ -52,26 +54,39 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) sorted_[fill_[cell_of_[i]]++] = i;
 
+  // Rows in grain order. Two things keep the candidate scan short (it is most of a build's cost):
+  // a neighbour cell whose largest grain index is <= i holds no partner of i's row (the counting sort
+  // keeps each cell in index order, and after Engine's cell re-sort about half the stencil is such
+  // cells), and each stencil cell carries its periodic image shift, so the distance needs no
+  // minimum-image branches.
   for (int i = 0; i < n; ++i) {
     const int c = cell_of_[i];
     const int cx = c % ncx, cz = (c / ncx) % ncz, cy = c / (ncx * ncz);
     const Eigen::Vector3d xi = p.x.col(i);
+    const double ri_skin = p.r[i] + skin;
     const int row_begin = static_cast<int>(partners_.size());
     for (int dy = -1; dy <= 1; ++dy) {
       const int yy = cy + dy;
       if (yy < 0 || yy >= ncy) continue;
       for (int dz = -1; dz <= 1; ++dz) {
-        const int zz = (cz + dz + ncz) % ncz;
+        const int z_raw = cz + dz;
+        const int zz = z_raw < 0 ? z_raw + ncz : (z_raw >= ncz ? z_raw - ncz : z_raw);
+        const double shift_z = z_raw < 0 ? -box.lz : (z_raw >= ncz ? box.lz : 0.0);
         for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = (cx + dx + ncx) % ncx;
+          const int x_raw = cx + dx;
+          const int xx = x_raw < 0 ? x_raw + ncx : (x_raw >= ncx ? x_raw - ncx : x_raw);
+          const double shift_x = x_raw < 0 ? -box.lx : (x_raw >= ncx ? box.lx : 0.0);
           const int cell = (yy * ncz + zz) * ncx + xx;
-          for (int s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+          const int end = cell_start_[cell + 1];
+          if (end == cell_start_[cell] || sorted_[end - 1] <= i) continue;
+          const double ox = xi.x() - shift_x, oz = xi.z() - shift_z;
+          for (int s = cell_start_[cell]; s < end; ++s) {
             const int j = sorted_[s];
             if (j <= i) continue;
-            const double ddx = PeriodicBox::MinImage(p.x(0, j) - xi.x(), box.lx);
+            const double ddx = p.x(0, j) - ox;
             const double ddy = p.x(1, j) - xi.y();
-            const double ddz = PeriodicBox::MinImage(p.x(2, j) - xi.z(), box.lz);
-            const double reach = p.r[i] + p.r[j] + skin;
+            const double ddz = p.x(2, j) - oz;
+            const double reach = ri_skin + p.r[j];
             if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) partners_.push_back(j);
           }
         }
@@ -82,18 +97,40 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
     offsets_[i + 1] = static_cast<int>(partners_.size());
   }
 
-  history_.assign(partners_.size() * history_size_, 0.0);
-  if (carry && history_size_ > 0) {
-    for (int i = 0; i < n; ++i) {
-      int o = old_offsets_[i];
-      const int o_end = old_offsets_[i + 1];
-      for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
+  // Every slot's history is written once, carried or zeroed. Capacity grows with a margin: a buffer of
+  // several MB that is reallocated to the exact size at each build costs its page faults every time.
+  const std::size_t h = static_cast<std::size_t>(history_size_);
+  const std::size_t history_doubles = partners_.size() * h;
+  if (history_.capacity() < history_doubles) history_.reserve(history_doubles + history_doubles / 8);
+  history_.resize(history_doubles);
+  const int* order = old_of_new != nullptr ? old_of_new->data() : nullptr;
+  for (int i = 0; i < n && h > 0; ++i) {
+    const int oi = order != nullptr ? order[i] : i;
+    int o = carry ? old_offsets_[oi] : 0;  // merge cursor in the old row (no re-sort: both rows sorted)
+    const int o_end = carry ? old_offsets_[oi + 1] : 0;
+    for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
+      double* dst = history_.data() + static_cast<std::size_t>(s) * h;
+      int found = -1;
+      if (carry && order == nullptr) {
         const int j = partners_[s];
-        while (o < o_end && old_partners_[o] < j) ++o;  // both rows are sorted
-        if (o < o_end && old_partners_[o] == j) {
-          std::copy_n(old_history_.begin() + static_cast<long>(o) * history_size_, history_size_,
-                      history_.begin() + static_cast<long>(s) * history_size_);
+        while (o < o_end && old_partners_[o] < j) ++o;
+        if (o < o_end && old_partners_[o] == j) found = o;
+      } else if (carry) {
+        // the pair under its old names sits in the row of the smaller one (a few entries: scan it)
+        const int oj = order[partners_[s]];
+        const int a = std::min(oi, oj), b = std::max(oi, oj);
+        for (int t = old_offsets_[a]; t < old_offsets_[a + 1]; ++t) {
+          if (old_partners_[t] == b) {
+            found = t;
+            break;
+          }
         }
+      }
+      if (found >= 0) {
+        const double* src = old_history_.data() + static_cast<std::size_t>(found) * h;
+        for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
+      } else {
+        for (std::size_t k = 0; k < h; ++k) dst[k] = 0.0;
       }
     }
   }
@@ -126,6 +163,12 @@ std::uint64_t Spread3(std::uint64_t v) {
 }  // namespace
 
 void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order) {
+  std::vector<std::uint64_t> keys;
+  SpatialOrder(p, box, skin, order, keys);
+}
+
+void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order,
+                                std::vector<std::uint64_t>& keys) {
   const int n = p.size();
   order.resize(static_cast<std::size_t>(n));
   if (n == 0) return;
@@ -138,74 +181,37 @@ void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, doub
   const int ncx = std::max(1, static_cast<int>(std::floor(box.lx / cutoff)));
   const int ncz = std::max(1, static_cast<int>(std::floor(box.lz / cutoff)));
   const double csx = box.lx / ncx, csz = box.lz / ncz;
-  // key per grain, then a stable sort of the indices by key (ties in index order)
-  std::vector<std::pair<std::uint64_t, int>> keyed(static_cast<std::size_t>(n));
+  // one 64-bit word per grain, Morton key of its cell above the index: sorting the words orders the
+  // grains by cell and, within a cell, by index (deterministic). The key's 10 bits per axis (1,024
+  // cells per direction) leave 34 bits for the index; a larger grid falls back to (key, index) pairs.
+  const std::uint64_t limit = 1u << 10;
+  bool packed = static_cast<std::uint64_t>(ncx) <= limit && static_cast<std::uint64_t>(ncz) <= limit;
+  keys.resize(static_cast<std::size_t>(n));
+  std::vector<std::pair<std::uint64_t, int>> wide;
+  for (int i = 0; i < n && packed; ++i) {
+    const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
+    packed = cy < limit;
+  }
+  if (!packed) wide.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const auto cx = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(0, i) / csx), 0, ncx - 1));
     const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
     const auto cz = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(2, i) / csz), 0, ncz - 1));
-    keyed[static_cast<std::size_t>(i)] = {Spread3(cx) | Spread3(cy) << 1 | Spread3(cz) << 2, i};
-  }
-  std::sort(keyed.begin(), keyed.end());  // pairs: equal keys ordered by index, deterministic
-  for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = keyed[static_cast<std::size_t>(k)].second;
-}
-
-void NeighborList::Relabel(const std::vector<int>& new_of_old) {
-  const int n = static_cast<int>(offsets_.size()) - 1;
-  if (n <= 0 || static_cast<int>(new_of_old.size()) != n) return;
-  const int n_slots = static_cast<int>(partners_.size());
-  const int h = history_size_;
-  // rows in the new names: pair (a, b) goes to row min(a', b') with partner max(a', b')
-  std::vector<int>& new_offsets = relabel_offsets_;  // members: no allocation per rebuild
-  new_offsets.assign(static_cast<std::size_t>(n) + 1, 0);
-  relabel_row_.resize(static_cast<std::size_t>(n_slots));
-  for (int a = 0; a < n; ++a) {
-    for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
-      const int ia = new_of_old[a], ib = new_of_old[partners_[s]];
-      relabel_row_[s] = std::min(ia, ib);
-      ++new_offsets[relabel_row_[s] + 1];
+    const std::uint64_t key = Spread3(cx) | Spread3(cy) << 1 | Spread3(cz) << 2;
+    if (packed) {
+      keys[static_cast<std::size_t>(i)] = key << 34 | static_cast<std::uint64_t>(i);
+    } else {
+      wide[static_cast<std::size_t>(i)] = {key, i};
     }
   }
-  for (int k = 0; k < n; ++k) new_offsets[k + 1] += new_offsets[k];
-  std::vector<int>& new_partners = relabel_partners_;
-  std::vector<double>& new_history = relabel_history_;
-  new_partners.resize(static_cast<std::size_t>(n_slots));
-  new_history.resize(static_cast<std::size_t>(n_slots) * h);
-  fill_.assign(new_offsets.begin(), new_offsets.end() - 1);
-  for (int a = 0; a < n; ++a) {
-    for (int s = offsets_[a]; s < offsets_[a + 1]; ++s) {
-      const int row = relabel_row_[s];
-      const int t = fill_[row]++;
-      new_partners[t] = std::max(new_of_old[a], new_of_old[partners_[s]]);
-      std::copy_n(history_.begin() + static_cast<long>(s) * h, h, new_history.begin() + static_cast<long>(t) * h);
-    }
+  if (packed) {
+    std::sort(keys.begin(), keys.end());
+    const std::uint64_t index_mask = (std::uint64_t{1} << 34) - 1;
+    for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = static_cast<int>(keys[static_cast<std::size_t>(k)] & index_mask);
+  } else {
+    std::sort(wide.begin(), wide.end());  // pairs: equal keys ordered by index, deterministic
+    for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = wide[static_cast<std::size_t>(k)].second;
   }
-  // rows sorted by partner (insertion sort: rows hold a few entries), history moved along
-  std::vector<double>& tmp = relabel_tmp_;
-  tmp.resize(static_cast<std::size_t>(h));
-  for (int row = 0; row < n; ++row) {
-    for (int s = new_offsets[row] + 1; s < new_offsets[row + 1]; ++s) {
-      const int key = new_partners[s];
-      std::copy_n(new_history.begin() + static_cast<long>(s) * h, h, tmp.begin());
-      int t = s;
-      while (t > new_offsets[row] && new_partners[t - 1] > key) {
-        new_partners[t] = new_partners[t - 1];
-        std::copy_n(new_history.begin() + static_cast<long>(t - 1) * h, h, new_history.begin() + static_cast<long>(t) * h);
-        --t;
-      }
-      new_partners[t] = key;
-      std::copy_n(tmp.begin(), h, new_history.begin() + static_cast<long>(t) * h);
-    }
-  }
-  offsets_.swap(new_offsets);
-  partners_.swap(new_partners);
-  history_.swap(new_history);
-  if (x_at_build_.cols() == n) {
-    relabel_x_.resize(3, n);
-    for (int a = 0; a < n; ++a) relabel_x_.col(new_of_old[a]) = x_at_build_.col(a);
-    x_at_build_.swap(relabel_x_);
-  }
-  BuildReverse(n);
 }
 
 double NeighborList::MaxDisplacement(const Particles& p, const PeriodicBox& box, int threads) const {

@@ -34,7 +34,11 @@ struct TwoLargest {
 class NeighborList {
  public:
   /// Builds the list for pairs closer than r_i + r_j + skin, moving existing history to the new slots.
-  void Build(const Particles& p, const PeriodicBox& box, double skin, int history_size);
+  /// old_of_new: if the grains were re-sorted since the last build (Particles::Permute with this
+  /// order), old_of_new[k] is the index grain k had then; the history of each pair is found under its
+  /// old names, so re-sorting and rebuilding is one pass (no relabelled copy of the old list).
+  void Build(const Particles& p, const PeriodicBox& box, double skin, int history_size,
+             const std::vector<int>* old_of_new = nullptr);
   /// True once some grain moved more than half the skin since the last build.
   bool NeedsRebuild(const Particles& p, const PeriodicBox& box) const;
   /// Largest displacement of a grain since the last build, m (threads: OpenMP threads to use).
@@ -68,11 +72,9 @@ class NeighborList {
   /// kept in index order. Depends only on the positions, radii and box, so every run, thread count and
   /// resumed run computes the same order.
   static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order);
-  /// Renames the grains: grain i becomes new_of_old[i] (a permutation). Rows, partners, history and
-  /// the positions at the last build follow, rows stay sorted and j > i, so the next Build carries the
-  /// history over as if nothing had moved.
-  void Relabel(const std::vector<int>& new_of_old);
-
+  /// Same, with the caller's scratch for the sort keys (no allocation once it has grown).
+  static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order,
+                           std::vector<std::uint64_t>& keys);
   /// Restores a list exactly (restart files).
   void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
@@ -92,9 +94,6 @@ class NeighborList {
   std::vector<int> cell_start_, cell_of_, sorted_, fill_;
   std::vector<int> old_offsets_, old_partners_;
   std::vector<double> old_history_;
-  std::vector<int> relabel_row_, relabel_offsets_, relabel_partners_;
-  std::vector<double> relabel_history_, relabel_tmp_;
-  Eigen::Matrix3Xd relabel_x_;
 };
 
 }  // namespace gouge::dem

@@ -121,7 +121,7 @@ TEST(NeighborList, SpatialOrderIsAPermutationThatGroupsNeighbours) {
   for (int k = 0; k < q.size(); ++k) ASSERT_EQ(q.id[k], order[k]);  // ids travel with the grains
 }
 
-TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
+TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   const PeriodicBox box{3e-3, 2.4e-3};
   Particles p = RandomGrains(400, box, 2e-3, 23);
   NeighborList l;
@@ -137,12 +137,11 @@ TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
     }
   }
   const std::size_t pairs = l.partners().size();
-  std::vector<int> order, new_of_old(p.size());
+  std::vector<int> order;
   NeighborList::SpatialOrder(p, box, 3e-5, order);
-  for (int k = 0; k < p.size(); ++k) new_of_old[order[k]] = k;
   Particles scratch;
   p.Permute(order, scratch);
-  l.Relabel(new_of_old);
+  l.Build(p, box, 3e-5, hs, &order);
   auto check = [&](const NeighborList& list) {
     int checked = 0;
     for (int i = 0; i < p.size(); ++i) {
@@ -161,7 +160,7 @@ TEST(NeighborList, RelabelMovesRowsAndHistoryWithTheGrains) {
   EXPECT_EQ(l.partners().size(), pairs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
   EXPECT_EQ(Listed(l), BruteForce(p, box, 3e-5));
-  // the rebuild on the new order carries the relabelled history over unchanged
+  // a rebuild without a re-sort carries it over unchanged
   l.Build(p, box, 3e-5, hs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
   // reverse list in the new names: every slot once, at its partner
