@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <exception>
+#include <stdexcept>
 
 namespace gouge::dem {
 
@@ -43,8 +43,15 @@ void Engine::set_threads(int threads) {
   kernel_->SetThreads(threads_);
 }
 
+void Engine::ThrowIfNoGrid() const {
+  if (!state_.list.grid_ok()) {
+    throw std::logic_error("NeighborList: periodic box smaller than 3 cells of 2 r_max + skin");
+  }
+}
+
 void Engine::Initialise() {
   RebuildLists();
+  ThrowIfNoGrid();
   // forces of the initial state, needed by the first half kick; the springs are not advanced here
   // (they will be by the first step), as LAMMPS and LIGGGHTS do in their set-up pass
   kernel_->Compute(state_, nullptr, /*update_history=*/false);
@@ -53,34 +60,42 @@ void Engine::Initialise() {
   }
 }
 
+// Called by one thread, or by every thread of StepInTeam's region: the re-sort and the plate lists
+// run on one thread, the list's rows on all (NeighborList::Build).
 void Engine::RebuildLists() {
   EngineState& s = state_;
-  const std::vector<int>* old_of_new = nullptr;
-  if (reorder_) {
-    NeighborList::SpatialOrder(s.particles, s.box, scene_.skin, order_, order_keys_);
-    bool identity = true;
-    for (int k = 0; k < static_cast<int>(order_.size()) && identity; ++k) identity = order_[k] == k;
-    if (!identity) {
-      s.particles.Permute(order_, particles_scratch_);
-      s.plate_slots.Permute(order_, slots_scratch_);
-      old_of_new = &order_;
+#pragma omp single
+  {
+    resort_ = nullptr;
+    if (reorder_) {
+      NeighborList::SpatialOrder(s.particles, s.box, scene_.skin, order_, order_keys_);
+      bool identity = true;
+      for (int k = 0; k < static_cast<int>(order_.size()) && identity; ++k) identity = order_[k] == k;
+      if (!identity) {
+        s.particles.Permute(order_, particles_scratch_);
+        s.plate_slots.Permute(order_, slots_scratch_);
+        resort_ = &order_;
+      }
     }
   }
-  s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize(), old_of_new);
-  const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
-  const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
-  s.near_plates.clear();
-  const Particles& p = s.particles;
-  for (int i = 0; i < p.size(); ++i) {
-    const bool near = p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach;
-    if (near) {
-      s.near_plates.push_back(i);
-    } else {
-      // cannot touch a plate before the next rebuild: forget any plate contact it had
-      for (int k = 0; k < PlateContactSlots::kSlots; ++k) s.plate_slots.key[i * PlateContactSlots::kSlots + k] = -1;
+  s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize(), resort_);
+#pragma omp single
+  {
+    const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
+    const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
+    s.near_plates.clear();
+    const Particles& p = s.particles;
+    for (int i = 0; i < p.size(); ++i) {
+      const bool near = p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach;
+      if (near) {
+        s.near_plates.push_back(i);
+      } else {
+        // cannot touch a plate before the next rebuild: forget any plate contact it had
+        for (int k = 0; k < PlateContactSlots::kSlots; ++k) s.plate_slots.key[i * PlateContactSlots::kSlots + k] = -1;
+      }
     }
+    s.top_base_at_build = s.top.base_y;
   }
-  s.top_base_at_build = s.top.base_y;
 }
 
 void Engine::Step(StepRecord* record) {
@@ -149,6 +164,7 @@ void Engine::StepSerial(StepRecord* record) {
   const auto t1 = Clock::now();
   if (NeedsRebuild(first, second)) {
     RebuildLists();
+    ThrowIfNoGrid();
     ++profile_.builds;
   }
   const auto t2 = Clock::now();
@@ -185,7 +201,7 @@ void Engine::StepInTeam() {
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
   TwoLargest moved;
-  std::exception_ptr failure;
+  bool rebuild = false;
   Clock::time_point t1, t2, t3;
   const auto t0 = Clock::now();
 #pragma omp parallel num_threads(threads_)
@@ -211,17 +227,13 @@ void Engine::StepInTeam() {
       t1 = Clock::now();
       MovePlates();
       const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
-      try {
-        if (NeedsRebuild(first, second)) {
-          RebuildLists();
-          ++profile_.builds;
-        }
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      t2 = Clock::now();
+      rebuild = NeedsRebuild(first, second);
+      if (rebuild) ++profile_.builds;
     }
-    if (!failure) {
+    if (rebuild) RebuildLists();
+#pragma omp master
+    t2 = Clock::now();
+    if (s.list.grid_ok()) {
       kernel_->ComputeInTeam(s);
 #pragma omp master
       t3 = Clock::now();
@@ -233,7 +245,7 @@ void Engine::StepInTeam() {
       }
     }
   }
-  if (failure) std::rethrow_exception(failure);
+  ThrowIfNoGrid();
   AddGravityWork();
   const auto t4 = Clock::now();
   profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);

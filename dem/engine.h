@@ -172,6 +172,7 @@ class Engine {
   bool NeedsRebuild(double first, double second) const;  ///< from the two largest displacements since the build
   void MovePlates();                                     ///< the plates' drift of the step
   void AddGravityWork();                                 ///< gravity's work of the step into the ledger
+  void ThrowIfNoGrid() const;                            ///< after RebuildLists, outside any parallel region
 
   Scene scene_;
   PlateSurface bottom_surface_, top_surface_;
@@ -183,6 +184,7 @@ class Engine {
   // scratch of the re-sort (kept: no allocation per rebuild)
   std::vector<int> order_;
   std::vector<std::uint64_t> order_keys_;
+  const std::vector<int>* resort_ = nullptr;  // &order_ if the last rebuild re-sorted the grains
   Particles particles_scratch_;
   PlateContactSlots slots_scratch_;
 };

@@ -3,25 +3,89 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 #include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace gouge::dem {
 
+namespace {
+int TeamThread() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+int TeamSize() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+}  // namespace
+
+// Every thread of a team runs Build (Engine's threaded step), or one thread outside any parallel
+// region, where the work-sharing constructs below run with a team of one. The rows are found in
+// parallel, each thread over its one contiguous block of grains (schedule(static)) into a buffer of
+// its own, then copied into place: the list is the one-thread list, slot for slot.
 void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin, int history_size,
                          const std::vector<int>* old_of_new) {
   const int n = p.size();
-  skin_ = skin;
-  const bool carry = history_size == history_size_ && static_cast<int>(offsets_.size()) == n + 1 &&
-                     (old_of_new == nullptr || static_cast<int>(old_of_new->size()) == n);
-  history_size_ = history_size;
-  old_offsets_.swap(offsets_);
-  old_partners_.swap(partners_);
-  old_history_.swap(history_);
-  offsets_.assign(n + 1, 0);
-  partners_.clear();
-  history_.clear();
+#pragma omp single
+  {
+    carry_ = history_size == history_size_ && static_cast<int>(offsets_.size()) == n + 1 &&
+             (old_of_new == nullptr || static_cast<int>(old_of_new->size()) == n);
+    skin_ = skin;
+    history_size_ = history_size;
+    old_offsets_.swap(offsets_);
+    old_partners_.swap(partners_);
+    old_history_.swap(history_);
+    offsets_.assign(n + 1, 0);
+    grid_ok_ = BinGrains(p, box);
+    team_rows_.resize(static_cast<std::size_t>(TeamSize()));
+  }
+  if (!grid_ok_) return;  // the caller throws, outside any parallel region (Engine::RebuildLists)
+  std::vector<int>& mine = team_rows_[static_cast<std::size_t>(TeamThread())];
+  mine.clear();
+  int first = -1;
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    if (first < 0) first = i;
+    const auto row_begin = static_cast<std::ptrdiff_t>(mine.size());
+    FindRow(p, box, i, mine);
+    // sorted rows make the summation order independent of the cell layout
+    std::sort(mine.begin() + row_begin, mine.end());
+    offsets_[i + 1] = static_cast<int>(mine.size() - static_cast<std::size_t>(row_begin));  // length for now
+  }
+#pragma omp single
+  {
+    for (int i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
+    partners_.resize(static_cast<std::size_t>(offsets_[n]));
+    // Every slot's history is written once below, carried or zeroed. Capacity grows with a margin: a
+    // buffer of several MB reallocated to the exact size at each build costs its page faults every time.
+    const std::size_t history_doubles = partners_.size() * static_cast<std::size_t>(history_size_);
+    if (history_.capacity() < history_doubles) history_.reserve(history_doubles + history_doubles / 8);
+    history_.resize(history_doubles);
+  }
+  if (first >= 0) std::copy(mine.begin(), mine.end(), partners_.begin() + offsets_[first]);
+#pragma omp barrier
+  const int* order = old_of_new != nullptr ? old_of_new->data() : nullptr;
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) CarryRow(i, order);
+#pragma omp single
+  {
+    x_at_build_ = p.x;
+    ++builds_;
+    BuildReverse(n);
+  }
+}
 
+bool NeighborList::BinGrains(const Particles& p, const PeriodicBox& box) {
+  const int n = p.size();
   double r_max = 0.0, y_lo = 0.0, y_hi = 0.0;
   if (n > 0) {
     y_lo = y_hi = p.x(1, 0);
@@ -31,112 +95,105 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
       y_hi = std::max(y_hi, p.x(1, i));
     }
   }
-  const double cutoff = 2.0 * r_max + skin;
-  const int ncx = std::max(1, static_cast<int>(std::floor(box.lx / cutoff)));
-  const int ncz = std::max(1, static_cast<int>(std::floor(box.lz / cutoff)));
-  if (ncx < 3 || ncz < 3) throw std::logic_error("NeighborList: periodic box smaller than 3 cells");
-  const int ncy = std::max(1, static_cast<int>(std::ceil((y_hi - y_lo) / cutoff)) + 1);
-  const double csx = box.lx / ncx, csz = box.lz / ncz;
-  const int ncell = ncx * ncy * ncz;
-
-  // counting sort of grains into cells
+  Grid& g = grid_;
+  g.cutoff = 2.0 * r_max + skin_;
+  g.ncx = std::max(1, static_cast<int>(std::floor(box.lx / g.cutoff)));
+  g.ncz = std::max(1, static_cast<int>(std::floor(box.lz / g.cutoff)));
+  if (g.ncx < 3 || g.ncz < 3) return false;
+  g.ncy = std::max(1, static_cast<int>(std::ceil((y_hi - y_lo) / g.cutoff)) + 1);
+  g.csx = box.lx / g.ncx;
+  g.csz = box.lz / g.ncz;
+  g.y_lo = y_lo;
+  const int ncell = g.ncx * g.ncy * g.ncz;
+  // counting sort of grains into cells (each cell lists its grains in index order)
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
   for (int i = 0; i < n; ++i) {
-    const int cx = std::min(ncx - 1, static_cast<int>(p.x(0, i) / csx));
-    const int cy = std::min(ncy - 1, static_cast<int>((p.x(1, i) - y_lo) / cutoff));
-    const int cz = std::min(ncz - 1, static_cast<int>(p.x(2, i) / csz));
-    cell_of_[i] = (cy * ncz + cz) * ncx + cx;
+    const int cx = std::min(g.ncx - 1, static_cast<int>(p.x(0, i) / g.csx));
+    const int cy = std::min(g.ncy - 1, static_cast<int>((p.x(1, i) - y_lo) / g.cutoff));
+    const int cz = std::min(g.ncz - 1, static_cast<int>(p.x(2, i) / g.csz));
+    cell_of_[i] = (cy * g.ncz + cz) * g.ncx + cx;
     ++cell_start_[cell_of_[i] + 1];
   }
   for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   sorted_.resize(n);
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) sorted_[fill_[cell_of_[i]]++] = i;
+  return true;
+}
 
-  // Rows in grain order. Two things keep the candidate scan short (it is most of a build's cost):
-  // a neighbour cell whose largest grain index is <= i holds no partner of i's row (the counting sort
-  // keeps each cell in index order, and after Engine's cell re-sort about half the stencil is such
-  // cells), and each stencil cell carries its periodic image shift, so the distance needs no
-  // minimum-image branches.
-  for (int i = 0; i < n; ++i) {
-    const int c = cell_of_[i];
-    const int cx = c % ncx, cz = (c / ncx) % ncz, cy = c / (ncx * ncz);
-    const Eigen::Vector3d xi = p.x.col(i);
-    const double ri_skin = p.r[i] + skin;
-    const int row_begin = static_cast<int>(partners_.size());
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int yy = cy + dy;
-      if (yy < 0 || yy >= ncy) continue;
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z_raw = cz + dz;
-        const int zz = z_raw < 0 ? z_raw + ncz : (z_raw >= ncz ? z_raw - ncz : z_raw);
-        const double shift_z = z_raw < 0 ? -box.lz : (z_raw >= ncz ? box.lz : 0.0);
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x_raw = cx + dx;
-          const int xx = x_raw < 0 ? x_raw + ncx : (x_raw >= ncx ? x_raw - ncx : x_raw);
-          const double shift_x = x_raw < 0 ? -box.lx : (x_raw >= ncx ? box.lx : 0.0);
-          const int cell = (yy * ncz + zz) * ncx + xx;
-          const int end = cell_start_[cell + 1];
-          if (end == cell_start_[cell] || sorted_[end - 1] <= i) continue;
-          const double ox = xi.x() - shift_x, oz = xi.z() - shift_z;
-          for (int s = cell_start_[cell]; s < end; ++s) {
-            const int j = sorted_[s];
-            if (j <= i) continue;
-            const double ddx = p.x(0, j) - ox;
-            const double ddy = p.x(1, j) - xi.y();
-            const double ddz = p.x(2, j) - oz;
-            const double reach = ri_skin + p.r[j];
-            if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) partners_.push_back(j);
-          }
+// Row i's partners j > i, appended to `row` in cell order. Two things keep the candidate scan short (it
+// is most of a build's cost): a neighbour cell whose largest grain index is <= i holds no partner of
+// i's row (after Engine's cell re-sort about half the stencil is such cells), and each stencil cell
+// carries its periodic image shift, so the distance needs no minimum-image branches.
+void NeighborList::FindRow(const Particles& p, const PeriodicBox& box, int i, std::vector<int>& row) const {
+  const Grid& g = grid_;
+  const int c = cell_of_[i];
+  const int cx = c % g.ncx, cz = (c / g.ncx) % g.ncz, cy = c / (g.ncx * g.ncz);
+  const Eigen::Vector3d xi = p.x.col(i);
+  const double ri_skin = p.r[i] + skin_;
+  for (int dy = -1; dy <= 1; ++dy) {
+    const int yy = cy + dy;
+    if (yy < 0 || yy >= g.ncy) continue;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z_raw = cz + dz;
+      const int zz = z_raw < 0 ? z_raw + g.ncz : (z_raw >= g.ncz ? z_raw - g.ncz : z_raw);
+      const double shift_z = z_raw < 0 ? -box.lz : (z_raw >= g.ncz ? box.lz : 0.0);
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x_raw = cx + dx;
+        const int xx = x_raw < 0 ? x_raw + g.ncx : (x_raw >= g.ncx ? x_raw - g.ncx : x_raw);
+        const double shift_x = x_raw < 0 ? -box.lx : (x_raw >= g.ncx ? box.lx : 0.0);
+        const int cell = (yy * g.ncz + zz) * g.ncx + xx;
+        const int end = cell_start_[cell + 1];
+        if (end == cell_start_[cell] || sorted_[end - 1] <= i) continue;
+        const double ox = xi.x() - shift_x, oz = xi.z() - shift_z;
+        for (int s = cell_start_[cell]; s < end; ++s) {
+          const int j = sorted_[s];
+          if (j <= i) continue;
+          const double ddx = p.x(0, j) - ox;
+          const double ddy = p.x(1, j) - xi.y();
+          const double ddz = p.x(2, j) - oz;
+          const double reach = ri_skin + p.r[j];
+          if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) row.push_back(j);
         }
       }
     }
-    // sorted rows make the summation order independent of the cell layout
-    std::sort(partners_.begin() + row_begin, partners_.end());
-    offsets_[i + 1] = static_cast<int>(partners_.size());
   }
+}
 
-  // Every slot's history is written once, carried or zeroed. Capacity grows with a margin: a buffer of
-  // several MB that is reallocated to the exact size at each build costs its page faults every time.
+// Row i's history: each pair's from the old list (under its old names if the grains were re-sorted:
+// old_of_new), or zero for a new pair.
+void NeighborList::CarryRow(int i, const int* order) {
   const std::size_t h = static_cast<std::size_t>(history_size_);
-  const std::size_t history_doubles = partners_.size() * h;
-  if (history_.capacity() < history_doubles) history_.reserve(history_doubles + history_doubles / 8);
-  history_.resize(history_doubles);
-  const int* order = old_of_new != nullptr ? old_of_new->data() : nullptr;
-  for (int i = 0; i < n && h > 0; ++i) {
-    const int oi = order != nullptr ? order[i] : i;
-    int o = carry ? old_offsets_[oi] : 0;  // merge cursor in the old row (no re-sort: both rows sorted)
-    const int o_end = carry ? old_offsets_[oi + 1] : 0;
-    for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
-      double* dst = history_.data() + static_cast<std::size_t>(s) * h;
-      int found = -1;
-      if (carry && order == nullptr) {
-        const int j = partners_[s];
-        while (o < o_end && old_partners_[o] < j) ++o;
-        if (o < o_end && old_partners_[o] == j) found = o;
-      } else if (carry) {
-        // the pair under its old names sits in the row of the smaller one (a few entries: scan it)
-        const int oj = order[partners_[s]];
-        const int a = std::min(oi, oj), b = std::max(oi, oj);
-        for (int t = old_offsets_[a]; t < old_offsets_[a + 1]; ++t) {
-          if (old_partners_[t] == b) {
-            found = t;
-            break;
-          }
+  if (h == 0) return;
+  const int oi = order != nullptr ? order[i] : i;
+  int o = carry_ ? old_offsets_[oi] : 0;  // merge cursor in the old row (no re-sort: both rows sorted)
+  const int o_end = carry_ ? old_offsets_[oi + 1] : 0;
+  for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
+    double* dst = history_.data() + static_cast<std::size_t>(s) * h;
+    int found = -1;
+    if (carry_ && order == nullptr) {
+      const int j = partners_[s];
+      while (o < o_end && old_partners_[o] < j) ++o;
+      if (o < o_end && old_partners_[o] == j) found = o;
+    } else if (carry_) {
+      // the pair under its old names sits in the row of the smaller one (a few entries: scan it)
+      const int oj = order[partners_[s]];
+      const int a = std::min(oi, oj), b = std::max(oi, oj);
+      for (int t = old_offsets_[a]; t < old_offsets_[a + 1]; ++t) {
+        if (old_partners_[t] == b) {
+          found = t;
+          break;
         }
       }
-      if (found >= 0) {
-        const double* src = old_history_.data() + static_cast<std::size_t>(found) * h;
-        for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
-      } else {
-        for (std::size_t k = 0; k < h; ++k) dst[k] = 0.0;
-      }
+    }
+    if (found >= 0) {
+      const double* src = old_history_.data() + static_cast<std::size_t>(found) * h;
+      for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
+    } else {
+      for (std::size_t k = 0; k < h; ++k) dst[k] = 0.0;
     }
   }
-  x_at_build_ = p.x;
-  ++builds_;
-  BuildReverse(n);
 }
 
 void NeighborList::BuildReverse(int n) {

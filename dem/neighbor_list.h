@@ -34,6 +34,9 @@ struct TwoLargest {
 class NeighborList {
  public:
   /// Builds the list for pairs closer than r_i + r_j + skin, moving existing history to the new slots.
+  /// Called by one thread outside any parallel region, or by every thread of a team (Engine's threaded
+  /// step: the rows are then found in parallel; same list). A box narrower than 3 cells of
+  /// 2 r_max + skin (the scene check rejects it) leaves grid_ok() false and the list empty.
   /// old_of_new: if the grains were re-sorted since the last build (Particles::Permute with this
   /// order), old_of_new[k] is the index grain k had then; the history of each pair is found under its
   /// old names, so re-sorting and rebuilding is one pass (no relabelled copy of the old list).
@@ -79,6 +82,8 @@ class NeighborList {
   void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
   const Eigen::Matrix3Xd& x_at_build() const { return x_at_build_; }
+  /// False after a Build whose box was narrower than 3 cells of 2 r_max + skin.
+  bool grid_ok() const { return grid_ok_; }
 
  private:
   std::vector<int> offsets_{0};
@@ -90,6 +95,17 @@ class NeighborList {
   std::int64_t builds_ = 0;
   std::vector<int> rev_offsets_{0}, rev_slots_;
   void BuildReverse(int n);
+  // parts of Build
+  bool BinGrains(const Particles& p, const PeriodicBox& box);
+  void FindRow(const Particles& p, const PeriodicBox& box, int i, std::vector<int>& row) const;
+  void CarryRow(int i, const int* old_of_new);
+  struct Grid {
+    double cutoff = 0.0, csx = 0.0, csz = 0.0, y_lo = 0.0;
+    int ncx = 1, ncy = 1, ncz = 1;
+  };
+  Grid grid_;
+  bool grid_ok_ = true, carry_ = false;
+  std::vector<std::vector<int>> team_rows_;  // each thread's rows during a build
   // scratch kept between builds to avoid reallocation
   std::vector<int> cell_start_, cell_of_, sorted_, fill_;
   std::vector<int> old_offsets_, old_partners_;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 #include <set>
@@ -169,6 +170,39 @@ TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
       EXPECT_EQ(l.partners()[l.reverse_slots()[r]], k);
     }
   }
+}
+
+TEST(NeighborList, BuildByATeamOfThreadsGivesTheOneThreadListSlotForSlot) {
+  // Engine's threaded step calls Build from every thread of its region: rows found in parallel must
+  // give the list, history and reverse list of the one-thread build exactly, re-sort included
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(900, box, 2e-3, 31);
+  const int hs = 3;
+  NeighborList one, team;
+  one.Build(p, box, 3e-5, hs);
+  team.Build(p, box, 3e-5, hs);
+  for (std::size_t k = 0; k < one.history().size(); ++k) one.history()[k] = team.history()[k] = 1.0 + static_cast<double>(k);
+  Random rng(5);
+  for (int i = 0; i < p.size(); ++i) {
+    p.x(0, i) = std::fmod(p.x(0, i) + 2e-5 * rng.Uniform() + box.lx, box.lx);
+    p.x(1, i) += 2e-5 * (rng.Uniform() - 0.5);
+  }
+  std::vector<int> order;
+  NeighborList::SpatialOrder(p, box, 3e-5, order);
+  Particles scratch;
+  p.Permute(order, scratch);
+  one.Build(p, box, 3e-5, hs, &order);
+  for (int threads : {2, 3}) {
+    NeighborList t = team;
+#pragma omp parallel num_threads(threads)
+    t.Build(p, box, 3e-5, hs, &order);
+    EXPECT_TRUE(t.grid_ok());
+    EXPECT_EQ(t.offsets(), one.offsets()) << threads << " threads";
+    EXPECT_EQ(t.partners(), one.partners()) << threads << " threads";
+    EXPECT_EQ(t.history(), one.history()) << threads << " threads";
+    EXPECT_EQ(t.reverse_slots(), one.reverse_slots()) << threads << " threads";
+  }
+  EXPECT_EQ(Listed(one), BruteForce(p, box, 3e-5));
 }
 
 TEST(NeighborList, ListStaysCompleteWhileTheTwoLargestDisplacementsSumBelowTheSkin) {
