@@ -11,4 +11,16 @@ gouge=${GOUGE:-$here/../build-speed/apps/gouge}
 # steal the core from the thread they wait for (2 threads ran 20x slower than 1 with the default)
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load $(cut -d' ' -f1-3 /proc/loadavg)"
+# How many cores the machine really gives right now: T copies of a busy loop at once against one
+# alone. On a virtual machine whose host is oversubscribed this is well below T even at load 0, and
+# then no thread count can reach its speed-up; the figure below is only meaningful next to this one.
+capacity() {
+  local spin='s=0; for ((k = 0; k < 2000000; k++)); do s=$((s + k)); done'
+  local t0 t1 t2
+  t0=$(date +%s.%N); bash -c "$spin"; t1=$(date +%s.%N)
+  for ((c = 0; c < t; c++)); do bash -c "$spin" & done; wait; t2=$(date +%s.%N)
+  python3 -c "import sys; one, all_ = $t1 - $t0, $t2 - $t1; print(f'cores available: {$t * one / all_:.2f} of $t (one busy loop {one:.2f} s, $t at once {all_:.2f} s)')"
+}
+capacity
 "$gouge" bench throughput "$scene" --packed "$work/gouge_packed" --threads "1,$t" --repeat "$rounds" --steps "$steps"
+capacity
