@@ -15,3 +15,8 @@ target_link_libraries(gouge_dem PUBLIC gouge_error Eigen3::Eigen toml11::toml11 
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                       PRIVATE gouge_flags)
 target_compile_definitions(gouge_dem PRIVATE GOUGE_VERSION_STRING="${PROJECT_VERSION}")
+# The batched contact loop (dem/contact/contact_batch.h, instantiated in kernel_registry.cpp) vectorises
+# only if sqrt need not set errno and if GCC may compute both arms of a select (it turns some selects
+# into branches around a division, which it will not if-convert while floating-point traps count).
+# Neither option changes a value: sqrt is correctly rounded either way, and traps are never enabled.
+set_source_files_properties(kernel_registry.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -10,6 +10,13 @@
 // torques and therefore the trajectory are bit-identical for every thread count. Dissipation is
 // summed per row (per grain for plate contacts) and the partial sums are added in grain order, again
 // the same for every thread count. Recording steps (rare) run the one-thread loop.
+//
+// Batches (issue 6, dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
+// gather the touching pairs into batches of kBatchCap lanes, evaluate geometry and law over a whole
+// batch in one vectorised loop, and hand the results back in list order (Rows/Flush): the one-thread
+// path adds them to the grains as it goes, the threaded path stores them per slot. The batch loop
+// performs the scalar law's operations, so forces, torques, history and dissipation are bit for bit
+// those of the one-contact loop (Pair), which the recording steps still run.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact/contact_batch.h"
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
 
@@ -30,7 +38,7 @@ template <class Law>
 class ForceKernelImpl final : public ForceKernel {
  public:
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
-      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)) {}
+      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)), loop_(ChoosePairLoop()) {}
 
   void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
     if (!update_history) {
@@ -50,6 +58,8 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr int kH = Law::kHistorySize;
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
+  static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
+  static constexpr int kRowBlock = 64;  ///< rows per block of the threaded pair pass
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -214,8 +224,15 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if (kRecord || threads_ <= 1) {
+    if constexpr (Law::kNeedsSpin) {
+      const int n = p.size();
+      roll_inertia_.resize(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+    }
+    if (kRecord || (loop_ == PairLoop::kScalar && threads_ <= 1)) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
+    } else if (threads_ <= 1) {
+      SerialBatched<kUpdate>(s, ledger, plate_power);
     } else {
       Parallel<kUpdate>(s, ledger, plate_power);
     }
@@ -281,6 +298,11 @@ class ForceKernelImpl final : public ForceKernel {
       }
       ledger += row;
     }
+    SerialPlates<kRecord, kUpdate>(s, rec, ledger, plate_power);
+  }
+
+  template <bool kRecord, bool kUpdate>
+  void SerialPlates(EngineState& s, StepRecord* rec, DissipationLedger& ledger, double& plate_power) const {
     for (int i : s.near_plates) {
       DissipationLedger grain;
       PlateGrain<kRecord, kUpdate>(s, i, grain, rec, [&](int plate, const Eigen::Vector3d& f) {
@@ -290,6 +312,196 @@ class ForceKernelImpl final : public ForceKernel {
       });
       ledger += grain;
     }
+  }
+
+  // ---- batched pair loop (contact_batch.h) ----
+
+  /// Adds contact k's dissipation to `l` in the scalar law's order (only the terms the law has).
+  static void AddDissipation(DissipationLedger& l, const ContactBatch& b, int k) {
+    if constexpr (Law::kHasDamping) l.normal_viscous += b.e_normal_viscous[k];
+    if constexpr (Law::kHasTangential) {
+      l.sliding += b.e_sliding[k];
+      if constexpr (Law::kHasDamping) l.tangential_viscous += b.e_tangential_viscous[k];
+    }
+    if constexpr (Law::kHasRolling) {
+      l.rolling_plastic += b.e_rolling_plastic[k];
+      if constexpr (Law::RollingPartType::kDashpot) l.rolling_viscous += b.e_rolling_viscous[k];
+    }
+  }
+
+  /// One thread: each contact is added to both grains as it comes, the dissipation per row.
+  struct SerialSink {
+    Particles& p;
+    DissipationLedger& ledger;
+    DissipationLedger row{};
+    int row_i = -1;
+    void Row(int) {}
+    void Apart(int) {}
+    void Contact(const ContactBatch& b, int k) {
+      const int i = b.i[k], j = b.j[k];
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      p.f(0, j) -= b.fx[k];
+      p.f(1, j) -= b.fy[k];
+      p.f(2, j) -= b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+        p.t(0, j) += b.tjx[k];
+        p.t(1, j) += b.tjy[k];
+        p.t(2, j) += b.tjz[k];
+      }
+      if (i != row_i) {
+        ledger += row;
+        row = DissipationLedger{};
+        row_i = i;
+      }
+      AddDissipation(row, b, k);
+    }
+    void Finish() { ledger += row; }
+  };
+
+  /// Threads: each contact into its slot, the dissipation into its row's ledger.
+  struct SlotSink {
+    double* sf;
+    double* sti;
+    double* stj;
+    std::uint8_t* touch;
+    DissipationLedger* row_ledger;
+    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
+    void Apart(int slot) { touch[slot] = 0; }
+    void Contact(const ContactBatch& b, int k) {
+      const int slot = b.slot[k];
+      touch[slot] = 1;
+      sf[3 * slot] = b.fx[k];
+      sf[3 * slot + 1] = b.fy[k];
+      sf[3 * slot + 2] = b.fz[k];
+      if constexpr (kTorque) {
+        sti[3 * slot] = b.tix[k];
+        sti[3 * slot + 1] = b.tiy[k];
+        sti[3 * slot + 2] = b.tiz[k];
+        stj[3 * slot] = b.tjx[k];
+        stj[3 * slot + 1] = b.tjy[k];
+        stj[3 * slot + 2] = b.tjz[k];
+      }
+      AddDissipation(row_ledger[b.i[k]], b, k);
+    }
+  };
+
+  /// Evaluates the gathered batch, stores the history (kUpdate) and hands each contact to the sink in order.
+  template <bool kUpdate, class Sink>
+  void Flush(double* hist, ContactBatch& b, Sink& sink) const {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (loop_ == PairLoop::kAvx2) {
+      EvaluateBatchAvx2(law_, dt_, b);
+    } else {
+      EvaluateBatchBaseline(law_, dt_, b);
+    }
+#else
+    EvaluateBatchBaseline(law_, dt_, b);
+#endif
+    for (int k = 0; k < b.count; ++k) {
+      if constexpr (kUpdate && kH > 0) {
+        double* h = hist + b.slot[k] * kH;
+        if constexpr (Law::kHasTangential) {
+          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
+        }
+        if constexpr (Law::kHasRolling) {
+          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+        }
+      }
+      sink.Contact(b, k);
+    }
+    b.count = 0;
+  }
+
+  /// The pairs of rows [begin, end): apart pairs clear their history (sink.Apart), touching ones are
+  /// gathered into `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row.
+  template <bool kUpdate, class Sink>
+  void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
+            int begin, int end, ContactBatch& b, Sink& sink) const {
+    b.count = 0;
+    const double* x = p.x.data();
+    const double* v = p.v.data();
+    const double* w = p.w.data();
+    const double* r = p.r.data();
+    for (int i = begin; i < end; ++i) {
+      sink.Row(i);
+      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double ri = r[i];
+      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+        const int j = partners[slot];
+        const double dx = PeriodicBox::MinImage(x[3 * j] - xi0, box.lx);
+        const double dy = x[3 * j + 1] - xi1;
+        const double dz = PeriodicBox::MinImage(x[3 * j + 2] - xi2, box.lz);
+        const double rj = r[j];
+        const double rsum = ri + rj;
+        const double dist2 = (dx * dx + dy * dy) + dz * dz;
+        if (dist2 >= rsum * rsum) {
+          if constexpr (kH > 0) {
+            for (int q = 0; q < kH; ++q) hist[slot * kH + q] = 0.0;  // separated: history starts afresh
+          }
+          sink.Apart(slot);
+          continue;
+        }
+        const int k = b.count++;
+        b.slot[k] = slot;
+        b.i[k] = i;
+        b.j[k] = j;
+        b.dx[k] = dx;
+        b.dy[k] = dy;
+        b.dz[k] = dz;
+        b.dist2[k] = dist2;
+        b.ri[k] = ri;
+        b.rj[k] = rj;
+        if constexpr (kNeedsVRel) {
+          b.dvx[k] = v[3 * i] - v[3 * j];
+          b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
+          b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
+        }
+        if constexpr (kNeedsVRel || Law::kNeedsSpin) {
+          b.wix[k] = w[3 * i];
+          b.wiy[k] = w[3 * i + 1];
+          b.wiz[k] = w[3 * i + 2];
+          b.wjx[k] = w[3 * j];
+          b.wjy[k] = w[3 * j + 1];
+          b.wjz[k] = w[3 * j + 2];
+        }
+        if constexpr (Law::kHasDamping) {
+          b.mi[k] = p.m[i];
+          b.mj[k] = p.m[j];
+        }
+        if constexpr (Law::kNeedsSpin) {
+          b.ii[k] = roll_inertia_[i];
+          b.ij[k] = roll_inertia_[j];
+        }
+        if constexpr (Law::kNeedsInertiaShare) b.share[k] = std::min(share_[i], share_[j]);
+        if constexpr (kH > 0) {
+          const double* h = hist + slot * kH;
+          if constexpr (Law::kHasTangential) {
+            for (int q = 0; q < 3; ++q) b.h[q][k] = h[Law::kTangentialOffset + q];
+          }
+          if constexpr (Law::kHasRolling) {
+            for (int q = 0; q < 3; ++q) b.h[3 + q][k] = h[Law::kRollingOffset + q];
+          }
+        }
+        if (b.count == kBatchCap) Flush<kUpdate>(hist, b, sink);
+      }
+    }
+    if (b.count > 0) Flush<kUpdate>(hist, b, sink);
+  }
+
+  template <bool kUpdate>
+  void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
+    Particles& p = s.particles;
+    ContactBatch batch;
+    SerialSink sink{p, ledger};
+    Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0,
+                  p.size(), batch, sink);
+    sink.Finish();
+    SerialPlates<false, kUpdate>(s, nullptr, ledger, plate_power);
   }
 
   template <bool kUpdate>
@@ -327,27 +539,17 @@ class ForceKernelImpl final : public ForceKernel {
     std::uint8_t* touch = touch_.data();
     DissipationLedger* row_ledger = row_ledger_.data();
 
+    const int n_blocks = (n + kRowBlock - 1) / kRowBlock;
+
 #pragma omp parallel num_threads(threads_)
     {
-      PairOut po;
-      // 1. every contact of the half list, into its slot
-#pragma omp for schedule(static, 64)
-      for (int i = 0; i < n; ++i) {
-        const Eigen::Vector3d xi = p.x.col(i);
-        const double ri = p.r[i];
-        DissipationLedger row;
-        for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
-          const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
-          touch[slot] = on ? 1 : 0;
-          if (on) {
-            Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
-            if constexpr (kTorque) {
-              Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
-              Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
-            }
-          }
-        }
-        row_ledger[i] = row;
+      // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
+      ContactBatch batch;
+      SlotSink sink{sf, sti, stj, touch, row_ledger};
+#pragma omp for schedule(static, 1)
+      for (int blk = 0; blk < n_blocks; ++blk) {
+        const int begin = blk * kRowBlock;
+        Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
       }
       // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
 #pragma omp for schedule(static, 64)
@@ -408,6 +610,9 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
+  // rolling laws only: I + m r^2 per grain, this step
+  mutable std::vector<double> roll_inertia_;
+  PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
 };
 
 }  // namespace gouge::dem

@@ -137,6 +137,7 @@ class ContactLaw {
   }
 
   const Normal& normal() const { return normal_; }
+  const Damping& damping() const { return damping_; }
   const Tangential& tangential() const { return tangential_; }
   const Rolling& rolling() const { return rolling_; }
 

@@ -1,0 +1,144 @@
+// The batched pair loop (dem/contact/contact_batch.h, issue 6) gives the one-contact loop's numbers
+// bit for bit, for every registered contact law: the same sheared layer is run with the one-contact
+// loop (GOUGE_KERNEL_ISA=scalar), the batches' x86-64 baseline copy (=baseline), the copy the CPU
+// picks (AVX2 where it has it) and the batches on two threads, and the states must be equal to the
+// last bit (positions, velocities, spins, forces, torques, springs, dissipation, plate work).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "dem/restart.h"
+#include "dem/run.h"
+#include "dem/scene.h"
+#include "dem/servo.h"
+#include "scene_fixture.h"
+
+namespace gouge::dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TinyText() {
+  std::ifstream in(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// The tiny scene with the given effects; rolling: 0 none, 1 spring, 2 spring + explicit dashpot,
+/// 3 spring + stable dashpot.
+std::string SceneText(bool damping, bool tangential, int rolling) {
+  using testing::Replace;
+  std::string t = TinyText();
+  if (damping) {
+    t = Replace(t, "normal_damping = false", "normal_damping = true");
+    t = Replace(t, "\nfriction = 0.5\n", "\nfriction = 0.5\nrestitution = 0.6\n");
+  }
+  if (!tangential) {
+    t = Replace(t, "tangential_friction = true", "tangential_friction = false");
+    t = Replace(t, "\nfriction = 0.5\n", "\n");
+  }
+  if (rolling == 0) {
+    t = Replace(t, "rolling_resistance = true", "rolling_resistance = false");
+    t = Replace(t, "rolling_friction = 0.5", "");
+  }
+  if (rolling <= 1) {
+    t = Replace(t, "rolling_damping = true", "rolling_damping = false");
+    t = Replace(t, "rolling_damping = 0.5", "");
+  }
+  if (rolling == 3) t = Replace(t, "dt_rayleigh_fraction = 0.2", "dt_rayleigh_fraction = 0.2\nrolling_dashpot = \"stable\"");
+  return t;
+}
+
+/// The tiny scene (spring + explicit dashpot, history of 6) compacted into a temporary folder.
+EngineState Packed() {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const fs::path dir = fs::temp_directory_path() / ("gouge_test_contact_batch_" + std::to_string(::getpid()));
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.force = true;
+  o.progress = false;
+  o.last_stage = 0;
+  RunScene(scene, o);
+  EngineState s;
+  RunProgress progress;
+  ReadRestart((dir / "restart" / "stage_0.restart").string(), HashText(ResolvedSceneToml(scene)), s, progress);
+  fs::remove_all(dir);
+  return s;
+}
+
+/// Shears as the first shear stage does, `steps` steps; a recording step every 150 (the scalar law).
+EngineState Shear(const Scene& scene, const EngineState& start, const char* isa, int threads, int steps) {
+  if (isa != nullptr) {
+    ::setenv("GOUGE_KERNEL_ISA", isa, 1);
+  } else {
+    ::unsetenv("GOUGE_KERNEL_ISA");
+  }
+  Engine e(scene, start);
+  ::unsetenv("GOUGE_KERNEL_ISA");
+  e.set_threads(threads);
+  const StageSpec& st = scene.stages[1];
+  Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
+  servo.set_target(st.normal_stress * scene.lx * scene.lz);
+  EngineState& s = e.state();
+  s.bottom.velocity = Eigen::Vector3d(st.velocity, 0.0, 0.0);
+  for (int k = 1; k <= steps; ++k) {
+    StepRecord rec;
+    e.Step(k % 150 == 0 ? &rec : nullptr);
+    s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
+  }
+  return s;
+}
+
+void ExpectSame(const EngineState& a, const EngineState& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_TRUE(a.particles.x == b.particles.x);
+  EXPECT_TRUE(a.particles.v == b.particles.v);
+  EXPECT_TRUE(a.particles.w == b.particles.w);
+  EXPECT_TRUE(a.particles.f == b.particles.f);
+  EXPECT_TRUE(a.particles.t == b.particles.t);
+  EXPECT_TRUE(a.list.history() == b.list.history());
+  EXPECT_TRUE(a.plate_slots.history == b.plate_slots.history);
+  EXPECT_EQ(a.top.base_y, b.top.base_y);
+  EXPECT_EQ(a.plate_work, b.plate_work);
+  EXPECT_EQ(a.dissipation.sliding, b.dissipation.sliding);
+  EXPECT_EQ(a.dissipation.rolling_plastic, b.dissipation.rolling_plastic);
+  EXPECT_EQ(a.dissipation.rolling_viscous, b.dissipation.rolling_viscous);
+  EXPECT_EQ(a.dissipation.normal_viscous, b.dissipation.normal_viscous);
+  EXPECT_EQ(a.dissipation.tangential_viscous, b.dissipation.tangential_viscous);
+}
+
+TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
+  const EngineState packed = Packed();
+  ASSERT_EQ(packed.list.history_size(), 6);
+  int laws = 0;
+  for (const bool damping : {false, true}) {
+    for (const bool tangential : {false, true}) {
+      for (int rolling = 0; rolling <= 3; ++rolling) {
+        if (damping && !tangential && rolling > 0) continue;  // not a registered combination
+        const Scene scene = ParseSceneText(SceneText(damping, tangential, rolling), "tiny-variant");
+        EngineState start = packed;
+        WidenHistory(start, 6, (tangential ? 3 : 0) + (rolling > 0 ? 3 : 0));
+        const std::string name = Engine(scene, start).kernel().Name();
+        const EngineState scalar = Shear(scene, start, "scalar", 1, 400);
+        ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400), name + ", baseline batches");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400), name + ", the CPU's batches");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400), name + ", batches on 2 threads");
+        // the runs did something the law notices
+        EXPECT_GT(scalar.list.builds(), start.list.builds()) << name;
+        EXPECT_TRUE(!tangential || scalar.dissipation.sliding > 0.0) << name;
+        EXPECT_TRUE(!damping || scalar.dissipation.normal_viscous > 0.0) << name;
+        EXPECT_TRUE(rolling == 0 || scalar.dissipation.rolling_plastic > 0.0) << name;
+        EXPECT_TRUE(rolling <= 1 || scalar.dissipation.rolling_viscous > 0.0) << name;
+        ++laws;
+      }
+    }
+  }
+  EXPECT_EQ(laws, 13);  // every row of kernel_registry.cpp
+}
+
+}  // namespace
+}  // namespace gouge::dem
