@@ -329,14 +329,13 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  /// One thread: each contact is added to both grains as it comes, the dissipation per row.
+  /// One thread: each contact is added to both grains as it comes, the dissipation per row (summed
+  /// over the rows afterwards, as the threaded path does).
   struct SerialSink {
     Particles& p;
-    DissipationLedger& ledger;
-    DissipationLedger row{};
-    int row_i = -1;
-    void Row(int) {}
-    void Apart(int) {}
+    DissipationLedger* row_ledger;
+    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
+    void Listed(int, bool) {}
     void Contact(const ContactBatch& b, int k) {
       const int i = b.i[k], j = b.j[k];
       p.f(0, i) += b.fx[k];
@@ -353,14 +352,8 @@ class ForceKernelImpl final : public ForceKernel {
         p.t(1, j) += b.tjy[k];
         p.t(2, j) += b.tjz[k];
       }
-      if (i != row_i) {
-        ledger += row;
-        row = DissipationLedger{};
-        row_i = i;
-      }
-      AddDissipation(row, b, k);
+      AddDissipation(row_ledger[i], b, k);
     }
-    void Finish() { ledger += row; }
   };
 
   /// Threads: each contact into its slot, the dissipation into its row's ledger.
@@ -371,7 +364,7 @@ class ForceKernelImpl final : public ForceKernel {
     std::uint8_t* touch;
     DissipationLedger* row_ledger;
     void Row(int i) { row_ledger[i] = DissipationLedger{}; }
-    void Apart(int slot) { touch[slot] = 0; }
+    void Listed(int slot, bool touching) { touch[slot] = touching ? 1 : 0; }
     void Contact(const ContactBatch& b, int k) {
       const int slot = b.slot[k];
       touch[slot] = 1;
@@ -417,8 +410,11 @@ class ForceKernelImpl final : public ForceKernel {
     b.count = 0;
   }
 
-  /// The pairs of rows [begin, end): apart pairs clear their history (sink.Apart), touching ones are
-  /// gathered into `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row.
+  /// The pairs of rows [begin, end): apart pairs clear their history, touching ones are gathered into
+  /// `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row, sink.Listed(slot,
+  /// touching) for every listed pair. (Tried: writing every listed pair to the next lane and keeping only
+  /// the touching ones, without a branch: 1.03x on the (0.5, 0.5) packing, 0.86x on (0.5, 0), where
+  /// most listed pairs are apart.)
   template <bool kUpdate, class Sink>
   void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
@@ -439,11 +435,12 @@ class ForceKernelImpl final : public ForceKernel {
         const double rj = r[j];
         const double rsum = ri + rj;
         const double dist2 = (dx * dx + dy * dy) + dz * dz;
-        if (dist2 >= rsum * rsum) {
+        const bool touching = dist2 < rsum * rsum;
+        sink.Listed(slot, touching);
+        if (!touching) {
           if constexpr (kH > 0) {
             for (int q = 0; q < kH; ++q) hist[slot * kH + q] = 0.0;  // separated: history starts afresh
           }
-          sink.Apart(slot);
           continue;
         }
         const int k = b.count++;
@@ -496,11 +493,13 @@ class ForceKernelImpl final : public ForceKernel {
   template <bool kUpdate>
   void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
     Particles& p = s.particles;
+    const int n = p.size();
+    if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     ContactBatch batch;
-    SerialSink sink{p, ledger};
-    Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0,
-                  p.size(), batch, sink);
-    sink.Finish();
+    SerialSink sink{p, row_ledger_.data()};
+    Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0, n,
+                  batch, sink);
+    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
     SerialPlates<false, kUpdate>(s, nullptr, ledger, plate_power);
   }
 
