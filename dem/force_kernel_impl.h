@@ -59,7 +59,8 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
   static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
-  static constexpr int kRowBlock = 64;  ///< rows per block of the threaded pair pass
+  static constexpr int kRowBlock = 64;    ///< rows per block of the threaded pair pass
+  static constexpr int kPlateBlock = 16;  ///< near grains per block of the threaded plate pass
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -168,6 +169,11 @@ class ForceKernelImpl final : public ForceKernel {
     for (int plate = 0; plate < 2; ++plate) {
       const PlateSurface& surface = plate == 0 ? bottom_ : top_;
       const PlateState& ps = plate == 0 ? s.bottom : s.top;
+      // every point of a plate's surface lies on the gap's side of its tips' level: a sphere clear of
+      // that level by more than its radius (and a margin far above the round-off of the facet
+      // distances) touches nothing on that plate, and ForEachNear would report nothing
+      const double clear = plate == 0 ? xi.y() - surface.TipHeight(ps.base_y) : surface.TipHeight(ps.base_y) - xi.y();
+      if (clear > ri * (1.0 + 1e-9)) continue;
       surface.ForEachNear(xi.x(), xi.y(), ps.base_y, ps.x_offset, ri,
                           [&](int feature, const Eigen::Vector3d& nrm, double dist) {
         const std::int32_t key = plate * 65536 + feature;
@@ -490,6 +496,176 @@ class ForceKernelImpl final : public ForceKernel {
     if (b.count > 0) Flush<kUpdate>(hist, b, sink);
   }
 
+  // ---- batched plate contacts ----
+
+  /// One thread: each plate contact is added to its grain and plate as it comes, the dissipation per grain.
+  struct SerialPlateSink {
+    EngineState& s;
+    DissipationLedger* grain_ledger;
+    double& plate_power;
+    void Grain(int q) { grain_ledger[q] = DissipationLedger{}; }
+    void Plate(const ContactBatch& b, int k) {
+      const int q = b.i[k], i = s.near_plates[q];
+      Particles& p = s.particles;
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+      }
+      PlateState& ps = b.j[k] == 0 ? s.bottom : s.top;
+      const Eigen::Vector3d f(b.fx[k], b.fy[k], b.fz[k]);
+      ps.force -= f;
+      plate_power += f.dot(ps.velocity);
+      AddDissipation(grain_ledger[q], b, k);
+    }
+  };
+
+  /// Threads: the grain's own force and torque at once, the plate's share stored per contact.
+  struct SlotPlateSink {
+    EngineState& s;
+    int* count;
+    std::int8_t* plate_id;
+    double* plate_f;
+    DissipationLedger* grain_ledger;
+    void Grain(int q) {
+      count[q] = 0;
+      grain_ledger[q] = DissipationLedger{};
+    }
+    void Plate(const ContactBatch& b, int k) {
+      const int q = b.i[k], i = s.near_plates[q];
+      Particles& p = s.particles;
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+      }
+      const int c = q * kPlateSlots + count[q]++;
+      plate_id[c] = static_cast<std::int8_t>(b.j[k]);
+      plate_f[3 * c] = b.fx[k];
+      plate_f[3 * c + 1] = b.fy[k];
+      plate_f[3 * c + 2] = b.fz[k];
+      AddDissipation(grain_ledger[q], b, k);
+    }
+  };
+
+  template <bool kUpdate, class Sink>
+  void FlushPlates(double* hist, ContactBatch& b, Sink& sink) const {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (loop_ == PairLoop::kAvx2) {
+      EvaluatePlateBatchAvx2(law_, dt_, b);
+    } else {
+      EvaluatePlateBatchBaseline(law_, dt_, b);
+    }
+#else
+    EvaluatePlateBatchBaseline(law_, dt_, b);
+#endif
+    for (int k = 0; k < b.count; ++k) {
+      if constexpr (kUpdate && kH > 0) {
+        double* h = hist + b.slot[k] * kH;
+        if constexpr (Law::kHasTangential) {
+          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
+        }
+        if constexpr (Law::kHasRolling) {
+          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+        }
+      }
+      sink.Plate(b, k);
+    }
+    b.count = 0;
+  }
+
+  /// The plate contacts of near grains q in [q_begin, q_end): PlateGrain's slot bookkeeping, the law in
+  /// batches. Plate lanes: i holds q, j the plate (0 bottom, 1 top), slot the history slot.
+  template <bool kUpdate, class Sink>
+  void PlateRows(EngineState& s, int q_begin, int q_end, ContactBatch& b, Sink& sink) const {
+    Particles& p = s.particles;
+    auto& slots = s.plate_slots;
+    double* hist = slots.history.data();
+    b.count = 0;
+    for (int q = q_begin; q < q_end; ++q) {
+      const int i = s.near_plates[q];
+      sink.Grain(q);
+      bool touched[kPlateSlots] = {false, false, false, false};
+      const double ri = p.r[i];
+      const Eigen::Vector3d xi = p.x.col(i);
+      for (int plate = 0; plate < 2; ++plate) {
+        const PlateSurface& surface = plate == 0 ? bottom_ : top_;
+        const PlateState& ps = plate == 0 ? s.bottom : s.top;
+        const double clear = plate == 0 ? xi.y() - surface.TipHeight(ps.base_y) : surface.TipHeight(ps.base_y) - xi.y();
+        if (clear > ri * (1.0 + 1e-9)) continue;  // as in PlateGrain
+        surface.ForEachNear(xi.x(), xi.y(), ps.base_y, ps.x_offset, ri,
+                            [&](int feature, const Eigen::Vector3d& nrm, double dist) {
+          const std::int32_t key = plate * 65536 + feature;
+          int slot = -1, free_slot = -1;
+          for (int k = 0; k < kPlateSlots; ++k) {
+            const std::int32_t sk = slots.key[i * kPlateSlots + k];
+            if (sk == key) slot = k;
+            if (sk < 0 && free_slot < 0 && !touched[k]) free_slot = k;
+          }
+          if (slot < 0) {
+            slot = free_slot;
+            if (slot < 0) return;  // more than kSlots simultaneous plate contacts: geometrically impossible
+            slots.key[i * kPlateSlots + slot] = key;
+            if constexpr (kH > 0) {
+              for (int k = 0; k < kH; ++k) hist[(i * kPlateSlots + slot) * kH + k] = 0.0;
+            }
+          }
+          touched[slot] = true;
+          const int k = b.count++;
+          b.slot[k] = i * kPlateSlots + slot;
+          b.i[k] = q;
+          b.j[k] = plate;
+          b.dx[k] = nrm.x();
+          b.dy[k] = nrm.y();
+          b.dz[k] = nrm.z();
+          b.dist2[k] = dist;
+          b.ri[k] = ri;
+          b.dvx[k] = p.v(0, i);
+          b.dvy[k] = p.v(1, i);
+          b.dvz[k] = p.v(2, i);
+          b.wix[k] = p.w(0, i);
+          b.wiy[k] = p.w(1, i);
+          b.wiz[k] = p.w(2, i);
+          b.wjx[k] = ps.velocity.x();
+          b.wjy[k] = ps.velocity.y();
+          b.wjz[k] = ps.velocity.z();
+          b.mi[k] = p.m[i];
+          if constexpr (Law::kNeedsSpin) b.ii[k] = roll_inertia_[i];
+          if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
+          if constexpr (kH > 0) {
+            const double* h = hist + (i * kPlateSlots + slot) * kH;
+            if constexpr (Law::kHasTangential) {
+              for (int c = 0; c < 3; ++c) b.h[c][k] = h[Law::kTangentialOffset + c];
+            }
+            if constexpr (Law::kHasRolling) {
+              for (int c = 0; c < 3; ++c) b.h[3 + c][k] = h[Law::kRollingOffset + c];
+            }
+          }
+          if (b.count == kBatchCap) FlushPlates<kUpdate>(hist, b, sink);
+        });
+      }
+      for (int k = 0; k < kPlateSlots; ++k) {
+        if (!touched[k]) slots.key[i * kPlateSlots + k] = -1;  // separated
+      }
+    }
+    if (b.count > 0) FlushPlates<kUpdate>(hist, b, sink);
+  }
+
+  void SizePlateScratch(int n_near) const {
+    if (static_cast<int>(plate_count_.size()) < n_near) {
+      plate_count_.resize(static_cast<std::size_t>(n_near));
+      plate_ledger_.resize(static_cast<std::size_t>(n_near));
+      plate_id_.resize(static_cast<std::size_t>(n_near) * kPlateSlots);
+      plate_f_.resize(3, static_cast<Eigen::Index>(n_near) * kPlateSlots);
+    }
+  }
+
   template <bool kUpdate>
   void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
     Particles& p = s.particles;
@@ -500,7 +676,11 @@ class ForceKernelImpl final : public ForceKernel {
     Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0, n,
                   batch, sink);
     for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
-    SerialPlates<false, kUpdate>(s, nullptr, ledger, plate_power);
+    const int n_near = static_cast<int>(s.near_plates.size());
+    SizePlateScratch(n_near);
+    SerialPlateSink plates{s, plate_ledger_.data(), plate_power};
+    PlateRows<kUpdate>(s, 0, n_near, batch, plates);
+    for (int q = 0; q < n_near; ++q) ledger += plate_ledger_[q];
   }
 
   template <bool kUpdate>
@@ -526,12 +706,7 @@ class ForceKernelImpl final : public ForceKernel {
       touch_.resize(static_cast<std::size_t>(cap));
     }
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
-    if (static_cast<int>(plate_count_.size()) < n_near) {
-      plate_count_.resize(static_cast<std::size_t>(n_near));
-      plate_ledger_.resize(static_cast<std::size_t>(n_near));
-      plate_id_.resize(static_cast<std::size_t>(n_near) * kPlateSlots);
-      plate_f_.resize(3, static_cast<Eigen::Index>(n_near) * kPlateSlots);
-    }
+    SizePlateScratch(n_near);
     double* sf = slot_f_.data();
     double* sti = slot_ti_.data();
     double* stj = slot_tj_.data();
@@ -539,6 +714,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger* row_ledger = row_ledger_.data();
 
     const int n_blocks = (n + kRowBlock - 1) / kRowBlock;
+    const int n_plate_blocks = (n_near + kPlateBlock - 1) / kPlateBlock;
 
 #pragma omp parallel num_threads(threads_)
     {
@@ -568,18 +744,13 @@ class ForceKernelImpl final : public ForceKernel {
         p.f.col(k) = f;
         if constexpr (kTorque) p.t.col(k) = t;
       }
-      // 3. plate contacts, each grain on its own; the plates' sums follow in grain order
-#pragma omp for schedule(static, 16)
-      for (int q = 0; q < n_near; ++q) {
-        int count = 0;
-        DissipationLedger grain;
-        PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
-          plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
-          plate_f_.col(q * kPlateSlots + count) = f;
-          ++count;
-        });
-        plate_count_[q] = count;
-        plate_ledger_[q] = grain;
+      // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
+      // plates' sums follow in grain order
+      SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
+#pragma omp for schedule(static, 1)
+      for (int blk = 0; blk < n_plate_blocks; ++blk) {
+        const int begin = blk * kPlateBlock;
+        PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
       }
     }
     for (int i = 0; i < n; ++i) ledger += row_ledger[i];

@@ -101,15 +101,130 @@ namespace batch_detail {
 
 }  // namespace batch_detail
 
-/// Geometry and law over lanes [0, b.count): fills the outputs and, if kUpdate, the updated history
-/// (the caller decides whether to store it). The body of both instruction-set copies.
-template <class Law>
-[[gnu::always_inline]] inline void EvaluateBatchBody(const Law& law_ref, double dt, ContactBatch& b) {
-  const Law law = law_ref;  // a local copy: its parameters cannot alias the batch's arrays
+/// The law on lane k (ContactLaw::Evaluate, operation for operation) from the contact's geometry
+/// (ContactGeometry's fields, w_rel as wx, wy, wz); writes the lane's outputs and updated history.
+/// kPair: also the partner's torque (plates have none).
+template <bool kPair, class Law>
+[[gnu::always_inline]] inline void LawLane(const Law& law, double dt, ContactBatch& b, int k, double nx, double ny,
+                                           double nz, double delta, double r_eff, [[maybe_unused]] double m_eff,
+                                           double lever_i, [[maybe_unused]] double lever_j, double vrx, double vry,
+                                           double vrz, [[maybe_unused]] double wx, [[maybe_unused]] double wy,
+                                           [[maybe_unused]] double wz, [[maybe_unused]] double i_eff,
+                                           [[maybe_unused]] double i_share) {
   using Rolling = typename Law::RollingPartType;
   constexpr bool kTangential = Law::kHasTangential;
   constexpr bool kRolling = Law::kHasRolling;
   constexpr bool kDamping = Law::kHasDamping;
+  // the law (ContactLaw::Evaluate)
+  const auto normal = law.normal().Evaluate(delta, r_eff);
+  const double v_n = (vrx * nx + vry * ny) + vrz * nz;
+  double f_n = normal.force;
+  if constexpr (kDamping) {
+    const double gamma_n = law.damping().GammaN(normal.sqrt_rd, m_eff);
+    f_n += gamma_n * v_n;
+    b.e_normal_viscous[k] = gamma_n * v_n * v_n * dt;
+  }
+  double fx = -f_n * nx, fy = -f_n * ny, fz = -f_n * nz;
+  double tx = 0.0, ty = 0.0, tz = 0.0;  // tangential force
+  double mx = 0.0, my = 0.0, mz = 0.0;  // rolling moment on i
+  if constexpr (kTangential) {
+    const double vtx = vrx - v_n * nx, vty = vry - v_n * ny, vtz = vrz - v_n * nz;
+    double xx = b.h[0][k], xy = b.h[1][k], xz = b.h[2][k];
+    batch_detail::Rotate(xx, xy, xz, nx, ny, nz);
+    xx += vtx * dt;
+    xy += vty * dt;
+    xz += vtz * dt;
+    const double k_t = law.tangential().Stiffness(normal.sqrt_rd);
+    const double spring = k_t * std::sqrt((xx * xx + xy * xy) + xz * xz);
+    const double cap = law.tangential().mu * std::abs(f_n);
+    const bool sliding = spring > cap;
+    const double scale = cap / (sliding ? spring : 1.0);  // spring > cap >= 0 when sliding
+    const double slip = cap * (spring - cap) / k_t;
+    b.e_sliding[k] = sliding ? slip : 0.0;
+    const double cx = xx * scale, cy = xy * scale, cz = xz * scale;
+    xx = sliding ? cx : xx;
+    xy = sliding ? cy : xy;
+    xz = sliding ? cz : xz;
+    tx = -k_t * xx;
+    ty = -k_t * xy;
+    tz = -k_t * xz;
+    if constexpr (kDamping) {
+      const double gamma_t = law.damping().GammaT(normal.sqrt_rd, m_eff);
+      const double dx = tx - gamma_t * vtx, dy = ty - gamma_t * vty, dz = tz - gamma_t * vtz;
+      tx = sliding ? tx : dx;
+      ty = sliding ? ty : dy;
+      tz = sliding ? tz : dz;
+      const double viscous = gamma_t * ((vtx * vtx + vty * vty) + vtz * vtz) * dt;
+      b.e_tangential_viscous[k] = sliding ? 0.0 : viscous;
+    }
+    b.h[0][k] = xx;
+    b.h[1][k] = xy;
+    b.h[2][k] = xz;
+    b.k_t[k] = k_t;
+    fx += tx;
+    fy += ty;
+    fz += tz;
+  }
+  if constexpr (kRolling) {
+    const double wn = (wx * nx + wy * ny) + wz * nz;
+    const double wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
+    double hx = b.h[3][k], hy = b.h[4][k], hz = b.h[5][k];
+    batch_detail::Rotate(hx, hy, hz, nx, ny, nz);
+    const double k_r = law.rolling().Stiffness(normal.k_n, r_eff);
+    const double kdt = k_r * dt;
+    hx -= kdt * wrx;
+    hy -= kdt * wry;
+    hz -= kdt * wrz;
+    const double m_max = law.rolling().mu_r * r_eff * std::abs(f_n);
+    const double m_mag = std::sqrt((hx * hx + hy * hy) + hz * hz);
+    const bool at_cap = m_mag > m_max;
+    const double plastic = m_max * (m_mag - m_max) / k_r;
+    b.e_rolling_plastic[k] = at_cap ? plastic : 0.0;
+    const double scale = m_max / (at_cap ? m_mag : 1.0);
+    const double cx = hx * scale, cy = hy * scale, cz = hz * scale;
+    hx = at_cap ? cx : hx;
+    hy = at_cap ? cy : hy;
+    hz = at_cap ? cz : hz;
+    mx = hx;
+    my = hy;
+    mz = hz;
+    if constexpr (Rolling::kDashpot) {
+      double c_r = law.rolling().DashpotCoefficient(i_eff, k_r);
+      if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, i_share, dt);
+      const double dx = hx - c_r * wrx, dy = hy - c_r * wry, dz = hz - c_r * wrz;
+      mx = at_cap ? hx : dx;
+      my = at_cap ? hy : dy;
+      mz = at_cap ? hz : dz;
+      const double viscous = c_r * ((wrx * wrx + wry * wry) + wrz * wrz) * dt;
+      b.e_rolling_viscous[k] = at_cap ? 0.0 : viscous;
+    }
+    b.h[3][k] = hx;
+    b.h[4][k] = hy;
+    b.h[5][k] = hz;
+    b.k_r[k] = k_r;
+  }
+  b.fx[k] = fx;
+  b.fy[k] = fy;
+  b.fz[k] = fz;
+  if constexpr (kTangential || kRolling) {
+    // lever-arm torques from n x f_t (Pair)
+    const double lx = ny * tz - nz * ty, ly = nz * tx - nx * tz, lz = nx * ty - ny * tx;
+    b.tix[k] = lever_i * lx + mx;
+    b.tiy[k] = lever_i * ly + my;
+    b.tiz[k] = lever_i * lz + mz;
+    if constexpr (kPair) {
+      b.tjx[k] = lever_j * lx - mx;
+      b.tjy[k] = lever_j * ly - my;
+      b.tjz[k] = lever_j * lz - mz;
+    }
+  }
+}
+
+/// Pair geometry and law over lanes [0, b.count): fills the outputs and the updated history (the
+/// caller decides whether to store it). The body of both instruction-set copies.
+template <class Law>
+[[gnu::always_inline]] inline void EvaluateBatchBody(const Law& law_ref, double dt, ContactBatch& b) {
+  const Law law = law_ref;  // a local copy: its parameters cannot alias the batch's arrays
   const int count = b.count;
   for (int k = 0; k < count; ++k) {
     // pair geometry (ForceKernelImpl::Pair)
@@ -122,7 +237,7 @@ template <class Law>
     const double lever_i = ri - 0.5 * delta;
     const double lever_j = rj - 0.5 * delta;
     double vrx = 0.0, vry = 0.0, vrz = 0.0;
-    if constexpr (kTangential || kDamping) {
+    if constexpr (Law::kHasTangential || Law::kHasDamping) {
       const double ax = lever_i * b.wix[k] + lever_j * b.wjx[k];
       const double ay = lever_i * b.wiy[k] + lever_j * b.wjy[k];
       const double az = lever_i * b.wiz[k] + lever_j * b.wjz[k];
@@ -130,118 +245,47 @@ template <class Law>
       vry = b.dvy[k] + (az * nx - ax * nz);
       vrz = b.dvz[k] + (ax * ny - ay * nx);
     }
-    // the law (ContactLaw::Evaluate)
-    const auto normal = law.normal().Evaluate(delta, r_eff);
-    const double v_n = (vrx * nx + vry * ny) + vrz * nz;
-    double f_n = normal.force;
-    [[maybe_unused]] double m_eff = 0.0;
-    if constexpr (kDamping) {
-      m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
-      const double gamma_n = law.damping().GammaN(normal.sqrt_rd, m_eff);
-      f_n += gamma_n * v_n;
-      b.e_normal_viscous[k] = gamma_n * v_n * v_n * dt;
-    }
-    double fx = -f_n * nx, fy = -f_n * ny, fz = -f_n * nz;
-    double tx = 0.0, ty = 0.0, tz = 0.0;  // tangential force
-    double mx = 0.0, my = 0.0, mz = 0.0;  // rolling moment on i
-    if constexpr (kTangential) {
-      const double vtx = vrx - v_n * nx, vty = vry - v_n * ny, vtz = vrz - v_n * nz;
-      double xx = b.h[0][k], xy = b.h[1][k], xz = b.h[2][k];
-      batch_detail::Rotate(xx, xy, xz, nx, ny, nz);
-      xx += vtx * dt;
-      xy += vty * dt;
-      xz += vtz * dt;
-      const double k_t = law.tangential().Stiffness(normal.sqrt_rd);
-      const double spring = k_t * std::sqrt((xx * xx + xy * xy) + xz * xz);
-      const double cap = law.tangential().mu * std::abs(f_n);
-      const bool sliding = spring > cap;
-      const double scale = cap / (sliding ? spring : 1.0);  // spring > cap >= 0 when sliding
-      const double slip = cap * (spring - cap) / k_t;
-      b.e_sliding[k] = sliding ? slip : 0.0;
-      const double cx = xx * scale, cy = xy * scale, cz = xz * scale;
-      xx = sliding ? cx : xx;
-      xy = sliding ? cy : xy;
-      xz = sliding ? cz : xz;
-      tx = -k_t * xx;
-      ty = -k_t * xy;
-      tz = -k_t * xz;
-      if constexpr (kDamping) {
-        const double gamma_t = law.damping().GammaT(normal.sqrt_rd, m_eff);
-        const double dx = tx - gamma_t * vtx, dy = ty - gamma_t * vty, dz = tz - gamma_t * vtz;
-        tx = sliding ? tx : dx;
-        ty = sliding ? ty : dy;
-        tz = sliding ? tz : dz;
-        const double viscous = gamma_t * ((vtx * vtx + vty * vty) + vtz * vtz) * dt;
-        b.e_tangential_viscous[k] = sliding ? 0.0 : viscous;
-      }
-      b.h[0][k] = xx;
-      b.h[1][k] = xy;
-      b.h[2][k] = xz;
-      b.k_t[k] = k_t;
-      fx += tx;
-      fy += ty;
-      fz += tz;
-    }
-    if constexpr (kRolling) {
-      const double wx = b.wix[k] - b.wjx[k], wy = b.wiy[k] - b.wjy[k], wz = b.wiz[k] - b.wjz[k];
-      const double wn = (wx * nx + wy * ny) + wz * nz;
-      const double wrx = wx - wn * nx, wry = wy - wn * ny, wrz = wz - wn * nz;
-      double hx = b.h[3][k], hy = b.h[4][k], hz = b.h[5][k];
-      batch_detail::Rotate(hx, hy, hz, nx, ny, nz);
-      const double k_r = law.rolling().Stiffness(normal.k_n, r_eff);
-      const double kdt = k_r * dt;
-      hx -= kdt * wrx;
-      hy -= kdt * wry;
-      hz -= kdt * wrz;
-      const double m_max = law.rolling().mu_r * r_eff * std::abs(f_n);
-      const double m_mag = std::sqrt((hx * hx + hy * hy) + hz * hz);
-      const bool at_cap = m_mag > m_max;
-      const double plastic = m_max * (m_mag - m_max) / k_r;
-      b.e_rolling_plastic[k] = at_cap ? plastic : 0.0;
-      const double scale = m_max / (at_cap ? m_mag : 1.0);
-      const double cx = hx * scale, cy = hy * scale, cz = hz * scale;
-      hx = at_cap ? cx : hx;
-      hy = at_cap ? cy : hy;
-      hz = at_cap ? cz : hz;
-      mx = hx;
-      my = hy;
-      mz = hz;
-      if constexpr (Rolling::kDashpot) {
-        const double i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);
-        double c_r = law.rolling().DashpotCoefficient(i_eff, k_r);
-        if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, b.share[k], dt);
-        const double dx = hx - c_r * wrx, dy = hy - c_r * wry, dz = hz - c_r * wrz;
-        mx = at_cap ? hx : dx;
-        my = at_cap ? hy : dy;
-        mz = at_cap ? hz : dz;
-        const double viscous = c_r * ((wrx * wrx + wry * wry) + wrz * wrz) * dt;
-        b.e_rolling_viscous[k] = at_cap ? 0.0 : viscous;
-      }
-      b.h[3][k] = hx;
-      b.h[4][k] = hy;
-      b.h[5][k] = hz;
-      b.k_r[k] = k_r;
-    }
-    b.fx[k] = fx;
-    b.fy[k] = fy;
-    b.fz[k] = fz;
-    if constexpr (kTangential || kRolling) {
-      // lever-arm torques from n x f_t (Pair)
-      const double lx = ny * tz - nz * ty, ly = nz * tx - nx * tz, lz = nx * ty - ny * tx;
-      b.tix[k] = lever_i * lx + mx;
-      b.tiy[k] = lever_i * ly + my;
-      b.tiz[k] = lever_i * lz + mz;
-      b.tjx[k] = lever_j * lx - mx;
-      b.tjy[k] = lever_j * ly - my;
-      b.tjz[k] = lever_j * lz - mz;
-    }
+    double m_eff = 0.0, i_eff = 0.0, i_share = 0.0;
+    if constexpr (Law::kHasDamping) m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
+    if constexpr (Law::kNeedsSpin) i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);
+    if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
+    LawLane<true>(law, dt, b, k, nx, ny, nz, delta, r_eff, m_eff, lever_i, lever_j, vrx, vry, vrz,
+                  b.wix[k] - b.wjx[k], b.wiy[k] - b.wjy[k], b.wiz[k] - b.wjz[k], i_eff, i_share);
   }
 }
 
-/// The x86-64 baseline copy (SSE2 lanes).
+/// Plate contacts over lanes [0, b.count) (ForceKernelImpl::PlateGrain's geometry): the lanes hold
+/// the unit normal from the centre to the surface in dx, dy, dz, the centre's distance to the surface
+/// in dist2, the grain's radius ri, velocity in dvx.., spin in wix.., the plate's velocity in wjx..,
+/// mass mi, I + m r^2 in ii and share.
+template <class Law>
+[[gnu::always_inline]] inline void EvaluatePlateBatchBody(const Law& law_ref, double dt, ContactBatch& b) {
+  const Law law = law_ref;
+  const int count = b.count;
+  for (int k = 0; k < count; ++k) {
+    const double nx = b.dx[k], ny = b.dy[k], nz = b.dz[k];
+    const double dist = b.dist2[k];
+    const double wx = b.wix[k], wy = b.wiy[k], wz = b.wiz[k];
+    // v_rel = v_i + dist (w_i x n) - v_plate
+    const double cx = wy * nz - wz * ny, cy = wz * nx - wx * nz, cz = wx * ny - wy * nx;
+    const double vrx = (b.dvx[k] + dist * cx) - b.wjx[k];
+    const double vry = (b.dvy[k] + dist * cy) - b.wjy[k];
+    const double vrz = (b.dvz[k] + dist * cz) - b.wjz[k];
+    double i_share = 0.0;
+    if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
+    LawLane<false>(law, dt, b, k, nx, ny, nz, b.ri[k] - dist, b.ri[k], b.mi[k], dist, 0.0, vrx, vry, vrz, wx, wy,
+                   wz, b.ii[k], i_share);
+  }
+}
+
+/// The x86-64 baseline copies (SSE2 lanes).
 template <class Law>
 void EvaluateBatchBaseline(const Law& law, double dt, ContactBatch& b) {
   EvaluateBatchBody(law, dt, b);
+}
+template <class Law>
+void EvaluatePlateBatchBaseline(const Law& law, double dt, ContactBatch& b) {
+  EvaluatePlateBatchBody(law, dt, b);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -249,6 +293,10 @@ void EvaluateBatchBaseline(const Law& law, double dt, ContactBatch& b) {
 template <class Law>
 [[gnu::target("avx2")]] void EvaluateBatchAvx2(const Law& law, double dt, ContactBatch& b) {
   EvaluateBatchBody(law, dt, b);
+}
+template <class Law>
+[[gnu::target("avx2")]] void EvaluatePlateBatchAvx2(const Law& law, double dt, ContactBatch& b) {
+  EvaluatePlateBatchBody(law, dt, b);
 }
 #endif
 
