@@ -30,8 +30,9 @@
 
 namespace gouge::dem {
 
-/// Lanes per batch: 32 touching pairs, about 20 kB of arrays, so the batch stays in the L1 cache.
-inline constexpr int kBatchCap = 32;
+/// Lanes per batch: 64 contacts, 43 arrays of doubles, 22 kB (the batch stays in the L1 cache); 64 measured
+/// 1.05x faster than 32 on the (0.5, 0.5) packing, 1.01x on (0.5, 0).
+inline constexpr int kBatchCap = 64;
 
 /// Touching pairs in structure-of-arrays form: inputs gathered by the force loop, outputs for the scatter.
 struct ContactBatch {
