@@ -2,7 +2,10 @@
 // kBatchCap touching pairs of the half list into structure-of-arrays lanes (ContactBatch), this file
 // evaluates geometry and law over all lanes in one loop that GCC vectorises, and the loop scatters the
 // results to the grains in list order, so every grain sums its contributions in the order of the
-// one-contact loop.
+// one-contact loop. Plate contacts use the same lanes with their own geometry (EvaluatePlateBatchBody);
+// both share the law (LawLane). Per-contact quantities a per-grain sum may need (k_t, k_r; lever arms
+// are at hand in LawLane) are lane outputs, so that such a sum is a line in the scatter (the sinks in
+// force_kernel_impl.h). The stable-dashpot laws run the same loop, unvectorised (expm1).
 //
 // Same numbers as ContactLaw::Evaluate, bit for bit: every lane performs exactly the scalar code's
 // IEEE operations in the same order (Eigen's 3-vector dot and squared norm sum left to right,
