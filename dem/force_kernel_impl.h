@@ -9,7 +9,17 @@
 // adds them (the slots where it is the partner, by ascending row, then its own row), so the forces,
 // torques and therefore the trajectory are bit-identical for every thread count. Dissipation is
 // summed per row (per grain for plate contacts) and the partial sums are added in grain order, again
-// the same for every thread count. Recording steps (rare) run the one-thread loop.
+// the same for every thread count. Recording steps (rare) run the one-thread loop. The threaded
+// evaluation is split in three parts (TeamPrologue, TeamPasses, TeamEpilogue) so that Engine::StepInTeam
+// can run it inside the step's one parallel region (ComputeInTeam), with the per-grain loops in the
+// same contiguous blocks as the engine's kicks.
+//
+// Batches (issue 6, dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
+// gather the touching pairs into batches of kBatchCap lanes, evaluate geometry and law over a whole
+// batch in one vectorised loop, and hand the results back in list order (Rows/Flush): the one-thread
+// path adds them to the grains as it goes, the threaded path stores them per slot. The batch loop
+// performs the scalar law's operations, so forces, torques, history and dissipation are bit for bit
+// those of the one-contact loop (Pair), which the recording steps still run.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact/contact_batch.h"
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
 
@@ -30,7 +41,7 @@ template <class Law>
 class ForceKernelImpl final : public ForceKernel {
  public:
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
-      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)) {}
+      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)), loop_(ChoosePairLoop()) {}
 
   void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
     if (!update_history) {
@@ -57,6 +68,9 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr int kH = Law::kHistorySize;
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
+  static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
+  static constexpr int kRowBlock = 64;    ///< rows per block of the threaded pair pass
+  static constexpr int kPlateBlock = 16;  ///< near grains per block of the threaded plate pass
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -165,6 +179,11 @@ class ForceKernelImpl final : public ForceKernel {
     for (int plate = 0; plate < 2; ++plate) {
       const PlateSurface& surface = plate == 0 ? bottom_ : top_;
       const PlateState& ps = plate == 0 ? s.bottom : s.top;
+      // every point of a plate's surface lies on the gap's side of its tips' level: a sphere clear of
+      // that level by more than its radius (and a margin far above the round-off of the facet
+      // distances) touches nothing on that plate, and ForEachNear would report nothing
+      const double clear = plate == 0 ? xi.y() - surface.TipHeight(ps.base_y) : surface.TipHeight(ps.base_y) - xi.y();
+      if (clear > ri * (1.0 + 1e-9)) continue;
       surface.ForEachNear(xi.x(), xi.y(), ps.base_y, ps.x_offset, ri,
                           [&](int feature, const Eigen::Vector3d& nrm, double dist) {
         const std::int32_t key = plate * 65536 + feature;
@@ -228,7 +247,12 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
+    if constexpr (Law::kNeedsSpin) RollInertia(p);
+    if (kRecord || loop_ == PairLoop::kScalar) {
+      Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
+    } else {
+      SerialBatched<kUpdate>(s, ledger, plate_power);
+    }
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
@@ -291,6 +315,11 @@ class ForceKernelImpl final : public ForceKernel {
       }
       ledger += row;
     }
+    SerialPlates<kRecord, kUpdate>(s, rec, ledger, plate_power);
+  }
+
+  template <bool kRecord, bool kUpdate>
+  void SerialPlates(EngineState& s, StepRecord* rec, DissipationLedger& ledger, double& plate_power) const {
     for (int i : s.near_plates) {
       DissipationLedger grain;
       PlateGrain<kRecord, kUpdate>(s, i, grain, rec, [&](int plate, const Eigen::Vector3d& f) {
@@ -302,17 +331,382 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  // The threaded evaluation in three parts, so that Engine::Step can run it inside the step's one
+  // ---- batched pair loop (contact_batch.h) ----
+
+  /// Adds contact k's dissipation to `l` in the scalar law's order (only the terms the law has).
+  static void AddDissipation(DissipationLedger& l, const ContactBatch& b, int k) {
+    if constexpr (Law::kHasDamping) l.normal_viscous += b.e_normal_viscous[k];
+    if constexpr (Law::kHasTangential) {
+      l.sliding += b.e_sliding[k];
+      if constexpr (Law::kHasDamping) l.tangential_viscous += b.e_tangential_viscous[k];
+    }
+    if constexpr (Law::kHasRolling) {
+      l.rolling_plastic += b.e_rolling_plastic[k];
+      if constexpr (Law::RollingPartType::kDashpot) l.rolling_viscous += b.e_rolling_viscous[k];
+    }
+  }
+
+  /// One thread: each contact is added to both grains as it comes, the dissipation per row (summed
+  /// over the rows afterwards, as the threaded path does).
+  struct SerialSink {
+    Particles& p;
+    DissipationLedger* row_ledger;
+    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
+    void Listed(int, bool) {}
+    void Contact(const ContactBatch& b, int k) {
+      const int i = b.i[k], j = b.j[k];
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      p.f(0, j) -= b.fx[k];
+      p.f(1, j) -= b.fy[k];
+      p.f(2, j) -= b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+        p.t(0, j) += b.tjx[k];
+        p.t(1, j) += b.tjy[k];
+        p.t(2, j) += b.tjz[k];
+      }
+      AddDissipation(row_ledger[i], b, k);
+    }
+  };
+
+  /// Threads: each contact into its slot, the dissipation into its row's ledger.
+  struct SlotSink {
+    double* sf;
+    double* sti;
+    double* stj;
+    std::uint8_t* touch;
+    DissipationLedger* row_ledger;
+    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
+    void Listed(int slot, bool touching) { touch[slot] = touching ? 1 : 0; }
+    void Contact(const ContactBatch& b, int k) {
+      const int slot = b.slot[k];
+      touch[slot] = 1;
+      sf[3 * slot] = b.fx[k];
+      sf[3 * slot + 1] = b.fy[k];
+      sf[3 * slot + 2] = b.fz[k];
+      if constexpr (kTorque) {
+        sti[3 * slot] = b.tix[k];
+        sti[3 * slot + 1] = b.tiy[k];
+        sti[3 * slot + 2] = b.tiz[k];
+        stj[3 * slot] = b.tjx[k];
+        stj[3 * slot + 1] = b.tjy[k];
+        stj[3 * slot + 2] = b.tjz[k];
+      }
+      AddDissipation(row_ledger[b.i[k]], b, k);
+    }
+  };
+
+  /// Evaluates the gathered batch, stores the history (kUpdate) and hands each contact to the sink in order.
+  template <bool kUpdate, class Sink>
+  void Flush(double* hist, ContactBatch& b, Sink& sink) const {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (loop_ == PairLoop::kAvx2) {
+      EvaluateBatchAvx2(law_, dt_, b);
+    } else {
+      EvaluateBatchBaseline(law_, dt_, b);
+    }
+#else
+    EvaluateBatchBaseline(law_, dt_, b);
+#endif
+    for (int k = 0; k < b.count; ++k) {
+      if constexpr (kUpdate && kH > 0) {
+        double* h = hist + b.slot[k] * kH;
+        if constexpr (Law::kHasTangential) {
+          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
+        }
+        if constexpr (Law::kHasRolling) {
+          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+        }
+      }
+      sink.Contact(b, k);
+    }
+    b.count = 0;
+  }
+
+  /// The pairs of rows [begin, end): apart pairs clear their history, touching ones are gathered into
+  /// `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row, sink.Listed(slot,
+  /// touching) for every listed pair. (Tried: writing every listed pair to the next lane and keeping only
+  /// the touching ones, without a branch: 1.03x on the (0.5, 0.5) packing, 0.86x on (0.5, 0), where
+  /// most listed pairs are apart.)
+  template <bool kUpdate, class Sink>
+  void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
+            int begin, int end, ContactBatch& b, Sink& sink) const {
+    b.count = 0;
+    const double* x = p.x.data();
+    const double* v = p.v.data();
+    const double* w = p.w.data();
+    const double* r = p.r.data();
+    for (int i = begin; i < end; ++i) {
+      sink.Row(i);
+      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double ri = r[i];
+      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+        const int j = partners[slot];
+        const double dx = PeriodicBox::MinImage(x[3 * j] - xi0, box.lx);
+        const double dy = x[3 * j + 1] - xi1;
+        const double dz = PeriodicBox::MinImage(x[3 * j + 2] - xi2, box.lz);
+        const double rj = r[j];
+        const double rsum = ri + rj;
+        const double dist2 = (dx * dx + dy * dy) + dz * dz;
+        const bool touching = dist2 < rsum * rsum;
+        sink.Listed(slot, touching);
+        if (!touching) {
+          if constexpr (kH > 0) {
+            for (int q = 0; q < kH; ++q) hist[slot * kH + q] = 0.0;  // separated: history starts afresh
+          }
+          continue;
+        }
+        const int k = b.count++;
+        b.slot[k] = slot;
+        b.i[k] = i;
+        b.j[k] = j;
+        b.dx[k] = dx;
+        b.dy[k] = dy;
+        b.dz[k] = dz;
+        b.dist2[k] = dist2;
+        b.ri[k] = ri;
+        b.rj[k] = rj;
+        if constexpr (kNeedsVRel) {
+          b.dvx[k] = v[3 * i] - v[3 * j];
+          b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
+          b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
+        }
+        if constexpr (kNeedsVRel || Law::kNeedsSpin) {
+          b.wix[k] = w[3 * i];
+          b.wiy[k] = w[3 * i + 1];
+          b.wiz[k] = w[3 * i + 2];
+          b.wjx[k] = w[3 * j];
+          b.wjy[k] = w[3 * j + 1];
+          b.wjz[k] = w[3 * j + 2];
+        }
+        if constexpr (Law::kHasDamping) {
+          b.mi[k] = p.m[i];
+          b.mj[k] = p.m[j];
+        }
+        if constexpr (Law::kNeedsSpin) {
+          b.ii[k] = roll_inertia_[i];
+          b.ij[k] = roll_inertia_[j];
+        }
+        if constexpr (Law::kNeedsInertiaShare) b.share[k] = std::min(share_[i], share_[j]);
+        if constexpr (kH > 0) {
+          const double* h = hist + slot * kH;
+          if constexpr (Law::kHasTangential) {
+            for (int q = 0; q < 3; ++q) b.h[q][k] = h[Law::kTangentialOffset + q];
+          }
+          if constexpr (Law::kHasRolling) {
+            for (int q = 0; q < 3; ++q) b.h[3 + q][k] = h[Law::kRollingOffset + q];
+          }
+        }
+        if (b.count == kBatchCap) Flush<kUpdate>(hist, b, sink);
+      }
+    }
+    if (b.count > 0) Flush<kUpdate>(hist, b, sink);
+  }
+
+  // ---- batched plate contacts ----
+
+  /// One thread: each plate contact is added to its grain and plate as it comes, the dissipation per grain.
+  struct SerialPlateSink {
+    EngineState& s;
+    DissipationLedger* grain_ledger;
+    double& plate_power;
+    void Grain(int q) { grain_ledger[q] = DissipationLedger{}; }
+    void Plate(const ContactBatch& b, int k) {
+      const int q = b.i[k], i = s.near_plates[q];
+      Particles& p = s.particles;
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+      }
+      PlateState& ps = b.j[k] == 0 ? s.bottom : s.top;
+      const Eigen::Vector3d f(b.fx[k], b.fy[k], b.fz[k]);
+      ps.force -= f;
+      plate_power += f.dot(ps.velocity);
+      AddDissipation(grain_ledger[q], b, k);
+    }
+  };
+
+  /// Threads: the grain's own force and torque at once, the plate's share stored per contact.
+  struct SlotPlateSink {
+    EngineState& s;
+    int* count;
+    std::int8_t* plate_id;
+    double* plate_f;
+    DissipationLedger* grain_ledger;
+    void Grain(int q) {
+      count[q] = 0;
+      grain_ledger[q] = DissipationLedger{};
+    }
+    void Plate(const ContactBatch& b, int k) {
+      const int q = b.i[k], i = s.near_plates[q];
+      Particles& p = s.particles;
+      p.f(0, i) += b.fx[k];
+      p.f(1, i) += b.fy[k];
+      p.f(2, i) += b.fz[k];
+      if constexpr (kTorque) {
+        p.t(0, i) += b.tix[k];
+        p.t(1, i) += b.tiy[k];
+        p.t(2, i) += b.tiz[k];
+      }
+      const int c = q * kPlateSlots + count[q]++;
+      plate_id[c] = static_cast<std::int8_t>(b.j[k]);
+      plate_f[3 * c] = b.fx[k];
+      plate_f[3 * c + 1] = b.fy[k];
+      plate_f[3 * c + 2] = b.fz[k];
+      AddDissipation(grain_ledger[q], b, k);
+    }
+  };
+
+  template <bool kUpdate, class Sink>
+  void FlushPlates(double* hist, ContactBatch& b, Sink& sink) const {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (loop_ == PairLoop::kAvx2) {
+      EvaluatePlateBatchAvx2(law_, dt_, b);
+    } else {
+      EvaluatePlateBatchBaseline(law_, dt_, b);
+    }
+#else
+    EvaluatePlateBatchBaseline(law_, dt_, b);
+#endif
+    for (int k = 0; k < b.count; ++k) {
+      if constexpr (kUpdate && kH > 0) {
+        double* h = hist + b.slot[k] * kH;
+        if constexpr (Law::kHasTangential) {
+          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
+        }
+        if constexpr (Law::kHasRolling) {
+          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+        }
+      }
+      sink.Plate(b, k);
+    }
+    b.count = 0;
+  }
+
+  /// The plate contacts of near grains q in [q_begin, q_end): PlateGrain's slot bookkeeping, the law in
+  /// batches. Plate lanes: i holds q, j the plate (0 bottom, 1 top), slot the history slot.
+  template <bool kUpdate, class Sink>
+  void PlateRows(EngineState& s, int q_begin, int q_end, ContactBatch& b, Sink& sink) const {
+    Particles& p = s.particles;
+    auto& slots = s.plate_slots;
+    double* hist = slots.history.data();
+    b.count = 0;
+    for (int q = q_begin; q < q_end; ++q) {
+      const int i = s.near_plates[q];
+      sink.Grain(q);
+      bool touched[kPlateSlots] = {false, false, false, false};
+      const double ri = p.r[i];
+      const Eigen::Vector3d xi = p.x.col(i);
+      for (int plate = 0; plate < 2; ++plate) {
+        const PlateSurface& surface = plate == 0 ? bottom_ : top_;
+        const PlateState& ps = plate == 0 ? s.bottom : s.top;
+        const double clear = plate == 0 ? xi.y() - surface.TipHeight(ps.base_y) : surface.TipHeight(ps.base_y) - xi.y();
+        if (clear > ri * (1.0 + 1e-9)) continue;  // as in PlateGrain
+        surface.ForEachNear(xi.x(), xi.y(), ps.base_y, ps.x_offset, ri,
+                            [&](int feature, const Eigen::Vector3d& nrm, double dist) {
+          const std::int32_t key = plate * 65536 + feature;
+          int slot = -1, free_slot = -1;
+          for (int k = 0; k < kPlateSlots; ++k) {
+            const std::int32_t sk = slots.key[i * kPlateSlots + k];
+            if (sk == key) slot = k;
+            if (sk < 0 && free_slot < 0 && !touched[k]) free_slot = k;
+          }
+          if (slot < 0) {
+            slot = free_slot;
+            if (slot < 0) return;  // more than kSlots simultaneous plate contacts: geometrically impossible
+            slots.key[i * kPlateSlots + slot] = key;
+            if constexpr (kH > 0) {
+              for (int k = 0; k < kH; ++k) hist[(i * kPlateSlots + slot) * kH + k] = 0.0;
+            }
+          }
+          touched[slot] = true;
+          const int k = b.count++;
+          b.slot[k] = i * kPlateSlots + slot;
+          b.i[k] = q;
+          b.j[k] = plate;
+          b.dx[k] = nrm.x();
+          b.dy[k] = nrm.y();
+          b.dz[k] = nrm.z();
+          b.dist2[k] = dist;
+          b.ri[k] = ri;
+          b.dvx[k] = p.v(0, i);
+          b.dvy[k] = p.v(1, i);
+          b.dvz[k] = p.v(2, i);
+          b.wix[k] = p.w(0, i);
+          b.wiy[k] = p.w(1, i);
+          b.wiz[k] = p.w(2, i);
+          b.wjx[k] = ps.velocity.x();
+          b.wjy[k] = ps.velocity.y();
+          b.wjz[k] = ps.velocity.z();
+          b.mi[k] = p.m[i];
+          if constexpr (Law::kNeedsSpin) b.ii[k] = roll_inertia_[i];
+          if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
+          if constexpr (kH > 0) {
+            const double* h = hist + (i * kPlateSlots + slot) * kH;
+            if constexpr (Law::kHasTangential) {
+              for (int c = 0; c < 3; ++c) b.h[c][k] = h[Law::kTangentialOffset + c];
+            }
+            if constexpr (Law::kHasRolling) {
+              for (int c = 0; c < 3; ++c) b.h[3 + c][k] = h[Law::kRollingOffset + c];
+            }
+          }
+          if (b.count == kBatchCap) FlushPlates<kUpdate>(hist, b, sink);
+        });
+      }
+      for (int k = 0; k < kPlateSlots; ++k) {
+        if (!touched[k]) slots.key[i * kPlateSlots + k] = -1;  // separated
+      }
+    }
+    if (b.count > 0) FlushPlates<kUpdate>(hist, b, sink);
+  }
+
+  void SizePlateScratch(int n_near) const {
+    if (static_cast<int>(plate_count_.size()) < n_near) {
+      plate_count_.resize(static_cast<std::size_t>(n_near));
+      plate_ledger_.resize(static_cast<std::size_t>(n_near));
+      plate_id_.resize(static_cast<std::size_t>(n_near) * kPlateSlots);
+      plate_f_.resize(3, static_cast<Eigen::Index>(n_near) * kPlateSlots);
+    }
+  }
+
+  template <bool kUpdate>
+  void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
+    Particles& p = s.particles;
+    const int n = p.size();
+    if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
+    ContactBatch batch;
+    SerialSink sink{p, row_ledger_.data()};
+    Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0, n,
+                  batch, sink);
+    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
+    const int n_near = static_cast<int>(s.near_plates.size());
+    SizePlateScratch(n_near);
+    SerialPlateSink plates{s, plate_ledger_.data(), plate_power};
+    PlateRows<kUpdate>(s, 0, n_near, batch, plates);
+    for (int q = 0; q < n_near; ++q) ledger += plate_ledger_[q];
+  }
+
+  // The threaded evaluation in three parts, so that Engine::StepInTeam runs it inside the step's one
   // parallel region (ComputeInTeam) and Run inside a region of its own.
-  // Part 1, one thread: plate forces zeroed, spin shares counted, scratch grown (only grown: no
-  // allocation once the list has reached its size).
+  // Part 1, one thread: plate forces zeroed, spin shares counted, scratch grown.
   void TeamPrologue(EngineState& s) const {
+    const Particles& p = s.particles;
+    const int n = p.size();
     s.bottom.force.setZero();
     s.top.force.setZero();
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    const int n = s.particles.size();
+    if constexpr (Law::kNeedsSpin) roll_inertia_.resize(static_cast<std::size_t>(n));
     const int n_slots = s.list.offsets()[n];
     const int n_near = static_cast<int>(s.near_plates.size());
+    // scratch, grown only (no allocation once the list has reached its size)
     if (slot_f_.cols() < n_slots) {
       const Eigen::Index cap = n_slots + n_slots / 4 + 64;
       slot_f_.resize(3, cap);
@@ -323,15 +717,13 @@ class ForceKernelImpl final : public ForceKernel {
       touch_.resize(static_cast<std::size_t>(cap));
     }
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
-    if (static_cast<int>(plate_count_.size()) < n_near) {
-      plate_count_.resize(static_cast<std::size_t>(n_near));
-      plate_ledger_.resize(static_cast<std::size_t>(n_near));
-      plate_id_.resize(static_cast<std::size_t>(n_near) * kPlateSlots);
-      plate_f_.resize(3, static_cast<Eigen::Index>(n_near) * kPlateSlots);
-    }
+    SizePlateScratch(n_near);
   }
 
-  // Part 2, every thread of the team (orphaned work-sharing loops, each ending in a barrier).
+  // Part 2, every thread of the team: work-sharing loops only, each ending in a barrier. Contiguous
+  // blocks (schedule(static)): grains are in cell order, so a thread's block is a region of the layer,
+  // only rows at its edge read another thread's grains, and the thread that evaluates a grain's rows
+  // also sums and (in Engine::StepInTeam) integrates it.
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
@@ -348,28 +740,19 @@ class ForceKernelImpl final : public ForceKernel {
     double* stj = slot_tj_.data();
     std::uint8_t* touch = touch_.data();
     DissipationLedger* row_ledger = row_ledger_.data();
-    PairOut po;
-    // 1. every contact of the half list, into its slot. Contiguous blocks (schedule(static), the blocks
-    // of Engine::Step's per-grain loops): grains are in cell order, so a block is a region of the layer
-    // and only the rows at its edge read another thread's grains (interleaved chunks of 64 rows made
-    // most partners foreign).
+    const int n_blocks = (n + kRowBlock - 1) / kRowBlock;
+    const int n_plate_blocks = (n_near + kPlateBlock - 1) / kPlateBlock;
+    if constexpr (Law::kNeedsSpin) {
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d xi = p.x.col(i);
-      const double ri = p.r[i];
-      DissipationLedger row;
-      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
-        const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
-        touch[slot] = on ? 1 : 0;
-        if (on) {
-          Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
-          if constexpr (kTorque) {
-            Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
-            Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
-          }
-        }
-      }
-      row_ledger[i] = row;
+      for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+    }
+    // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
+    ContactBatch batch;
+    SlotSink sink{sf, sti, stj, touch, row_ledger};
+#pragma omp for schedule(static)
+    for (int blk = 0; blk < n_blocks; ++blk) {
+      const int begin = blk * kRowBlock;
+      Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
     }
     // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
 #pragma omp for schedule(static)
@@ -389,18 +772,13 @@ class ForceKernelImpl final : public ForceKernel {
       p.f.col(k) = f;
       p.t.col(k) = t;  // zero for a law without torques
     }
-    // 3. plate contacts, each grain on its own; the plates' sums follow in grain order
-#pragma omp for schedule(static, 16)
-    for (int q = 0; q < n_near; ++q) {
-      int count = 0;
-      DissipationLedger grain;
-      PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
-        plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
-        plate_f_.col(q * kPlateSlots + count) = f;
-        ++count;
-      });
-      plate_count_[q] = count;
-      plate_ledger_[q] = grain;
+    // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
+    // plates' sums follow in grain order
+    SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
+#pragma omp for schedule(static, 1)
+    for (int blk = 0; blk < n_plate_blocks; ++blk) {
+      const int begin = blk * kPlateBlock;
+      PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
     }
   }
 
@@ -409,9 +787,10 @@ class ForceKernelImpl final : public ForceKernel {
   void TeamEpilogue(EngineState& s) const {
     const int n = s.particles.size();
     const int n_near = static_cast<int>(s.near_plates.size());
+    const DissipationLedger* row_ledger = row_ledger_.data();
     DissipationLedger ledger;
     double plate_power = 0.0;
-    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
+    for (int i = 0; i < n; ++i) ledger += row_ledger[i];
     for (int q = 0; q < n_near; ++q) {
       for (int c = 0; c < plate_count_[q]; ++c) {
         PlateState& ps = plate_id_[q * kPlateSlots + c] == 0 ? s.bottom : s.top;
@@ -425,6 +804,12 @@ class ForceKernelImpl final : public ForceKernel {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
     }
+  }
+
+  void RollInertia(const Particles& p) const {
+    const int n = p.size();
+    roll_inertia_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
   }
 
   Law law_;
@@ -442,6 +827,9 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
+  // rolling laws only: I + m r^2 per grain, this step
+  mutable std::vector<double> roll_inertia_;
+  PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
 };
 
 }  // namespace gouge::dem
