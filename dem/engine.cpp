@@ -102,7 +102,8 @@ void Engine::Step(StepRecord* record) {
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int i = 0; i < n; ++i) {
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+    p.w.col(i) += half * (scene_.rotation_scheme == RotationScheme::kStable ? s.inv_inertia_eff[i] : p.inv_inertia[i]) *
+                  p.t.col(i);
     p.x.col(i) += dt * p.v.col(i);
     p.theta.col(i) += dt * p.w.col(i);
     p.Wrap(i, s.box);
@@ -135,7 +136,8 @@ void Engine::Step(StepRecord* record) {
   for (int i = 0; i < n; ++i) {
     if (gravity) p.f.col(i) += p.m[i] * g;
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+    p.w.col(i) += half * (scene_.rotation_scheme == RotationScheme::kStable ? s.inv_inertia_eff[i] : p.inv_inertia[i]) *
+                  p.t.col(i);
   }
   if (scene_.effects.gravity) {
     // work of gravity enters the ledger like plate work (it is external)

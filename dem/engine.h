@@ -60,6 +60,9 @@ struct EngineState {
   DissipationLedger dissipation;  ///< cumulative, J
   double plate_work = 0.0;        ///< cumulative work of the plates on the grains, J
   double servo_integral = 0.0;    ///< integral part of the top-plate servo velocity, m/s
+  /// time.rotation = "stable" only (else empty): 1 / I_eff per grain from the last force evaluation
+  /// (dem/spin_inertia.h), used by both spin half kicks; in the grains' current order
+  std::vector<double> inv_inertia_eff;
 };
 
 /// Filled by the force kernel on sampling steps only (the recording instantiation).

@@ -23,10 +23,13 @@
 
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
+#include "dem/spin_inertia.h"
 
 namespace gouge::dem {
 
-template <class Law>
+// kStableRotation (time.rotation = "stable", dem/spin_inertia.h): the loop also sums each grain's
+// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff; false compiles as before.
+template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
  public:
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
@@ -54,6 +57,7 @@ class ForceKernelImpl final : public ForceKernel {
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
     Eigen::Vector3d f, ti, tj;
+    double si, sj;  // stable rotation only: rotational stiffness on i and on j, N m/rad
   };
 
   template <bool kRecord>
@@ -139,6 +143,10 @@ class ForceKernelImpl final : public ForceKernel {
       po.ti = g.lever_i * lever_torque + out.moment_i;
       po.tj = lever_j * lever_torque - out.moment_i;
     }
+    if constexpr (kStableRotation) {
+      po.si = out.spin_k_t * g.lever_i * g.lever_i + out.spin_k_r;
+      po.sj = out.spin_k_t * lever_j * lever_j + out.spin_k_r;
+    }
     Note<kRecord>(rec, out, energy, false);
     Append<kRecord>(rec, i, j, PartnerKind::kParticle, out, xi + g.lever_i * g.n, d);
     return true;
@@ -193,6 +201,7 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kTorque) {
           p.t.col(i) += dist * nrm.cross(out.tangential) + out.moment_i;
         }
+        if constexpr (kStableRotation) spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
         sink(plate, out.force_i);
         Note<kRecord>(rec, out, energy, true);
         Append<kRecord>(rec, i, -1, plate == 0 ? PartnerKind::kBottomPlate : PartnerKind::kTopPlate, out,
@@ -214,10 +223,15 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
+    if constexpr (kStableRotation) spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
     if (kRecord || threads_ <= 1) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
       Parallel<kUpdate>(s, ledger, plate_power);
+    }
+    if constexpr (kStableRotation) {
+      s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
+      for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
     }
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
@@ -278,6 +292,10 @@ class ForceKernelImpl final : public ForceKernel {
           p.t.col(i) += po.ti;
           p.t.col(j) += po.tj;
         }
+        if constexpr (kStableRotation) {
+          spin_[i] += po.si;
+          spin_[j] += po.sj;
+        }
       }
       ledger += row;
     }
@@ -313,6 +331,7 @@ class ForceKernelImpl final : public ForceKernel {
         slot_tj_.resize(3, cap);
       }
       touch_.resize(static_cast<std::size_t>(cap));
+      if constexpr (kStableRotation) slot_s_.resize(2 * static_cast<std::size_t>(cap));
     }
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     if (static_cast<int>(plate_count_.size()) < n_near) {
@@ -326,6 +345,8 @@ class ForceKernelImpl final : public ForceKernel {
     double* stj = slot_tj_.data();
     std::uint8_t* touch = touch_.data();
     DissipationLedger* row_ledger = row_ledger_.data();
+    [[maybe_unused]] double* ss = slot_s_.data();
+    [[maybe_unused]] double* spin = spin_.data();
 
 #pragma omp parallel num_threads(threads_)
     {
@@ -345,6 +366,10 @@ class ForceKernelImpl final : public ForceKernel {
               Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
               Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
             }
+            if constexpr (kStableRotation) {
+              ss[2 * slot] = po.si;
+              ss[2 * slot + 1] = po.sj;
+            }
           }
         }
         row_ledger[i] = row;
@@ -353,19 +378,23 @@ class ForceKernelImpl final : public ForceKernel {
 #pragma omp for schedule(static, 64)
       for (int k = 0; k < n; ++k) {
         Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+        [[maybe_unused]] double sk = 0.0;
         for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
           const int slot = rev_slots[r];
           if (!touch[slot]) continue;
           f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
           if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
+          if constexpr (kStableRotation) sk += ss[2 * slot + 1];
         }
         for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
           if (!touch[slot]) continue;
           f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
           if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
+          if constexpr (kStableRotation) sk += ss[2 * slot];
         }
         p.f.col(k) = f;
         if constexpr (kTorque) p.t.col(k) = t;
+        if constexpr (kStableRotation) spin[k] = sk;
       }
       // 3. plate contacts, each grain on its own; the plates' sums follow in grain order
 #pragma omp for schedule(static, 16)
@@ -408,6 +437,8 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
+  // stable rotation only: rotational stiffness per grain, and per slot (on i, on j) for the threaded path
+  mutable std::vector<double> spin_, slot_s_;
 };
 
 }  // namespace gouge::dem

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <tuple>
 
 #include "dem/contact/effective.h"
@@ -17,10 +18,10 @@ namespace {
 
 enum class RollingKind { kNone, kSpring, kSpringDashpot, kSpringStableDashpot };
 
-using Key = std::tuple<bool /*damping*/, bool /*tangential*/, RollingKind>;
+using Key = std::tuple<bool /*damping*/, bool /*tangential*/, RollingKind, bool /*stable rotation*/>;
 using Maker = std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
 
-template <class Damping, class Tangential, class Rolling>
+template <class Damping, class Tangential, class Rolling, bool kStableRotation = false>
 std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, const PlateSurface& top,
                                   const char* name) {
   const double y_star = EffectiveYoungs(s.material.youngs_modulus, s.material.poisson_ratio);
@@ -32,13 +33,18 @@ std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, co
   Rolling rolling{};
   if constexpr (Rolling::kActive) rolling = Rolling{s.material.rolling_friction, s.material.rolling_damping};
   using Law = ContactLaw<HertzNormal, Damping, Tangential, Rolling>;
-  return std::make_unique<ForceKernelImpl<Law>>(Law(HertzNormal{y_star}, damping, tangential, rolling), s.dt,
+  return std::make_unique<ForceKernelImpl<Law, kStableRotation>>(Law(HertzNormal{y_star}, damping, tangential, rolling), s.dt,
                                                 bottom, top, name);
 }
 
 #define GOUGE_KERNEL(D, T, R, DAMP, TANG, ROLL, NAME)                                          \
-  {Key{D, T, R}, [](const Scene& s, const PlateSurface& b, const PlateSurface& t) {           \
+  {Key{D, T, R, false}, [](const Scene& s, const PlateSurface& b, const PlateSurface& t) {    \
      return Make<DAMP, TANG, ROLL>(s, b, t, NAME);                                             \
+   }}
+// the same law with the stable rotation update (time.rotation = "stable"; laws with the tangential spring)
+#define GOUGE_KERNEL_STABLE_ROTATION(D, R, DAMP, ROLL, NAME)                                  \
+  {Key{D, true, R, true}, [](const Scene& s, const PlateSurface& b, const PlateSurface& t) {  \
+     return Make<DAMP, MindlinTangential, ROLL, true>(s, b, t, NAME "+stable-rotation");       \
    }}
 
 const std::map<Key, Maker>& Registry() {
@@ -67,22 +73,37 @@ const std::map<Key, Maker>& Registry() {
                    "hertz+damping+mindlin+epsd-spring-dashpot"),
       GOUGE_KERNEL(true, true, RK::kSpringStableDashpot, RestitutionDamping, MindlinTangential, StableEpsd,
                    "hertz+damping+mindlin+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(false, RK::kNone, NoDamping, NoRolling, "hertz+mindlin"),
+      GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpring, NoDamping, EpsdRolling<false>, "hertz+mindlin+epsd-spring"),
+      GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpringDashpot, NoDamping, EpsdRolling<true>,
+                                   "hertz+mindlin+epsd-spring-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpringStableDashpot, NoDamping, StableEpsd,
+                                   "hertz+mindlin+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(true, RK::kNone, RestitutionDamping, NoRolling, "hertz+damping+mindlin"),
+      GOUGE_KERNEL_STABLE_ROTATION(true, RK::kSpring, RestitutionDamping, EpsdRolling<false>,
+                                   "hertz+damping+mindlin+epsd-spring"),
+      GOUGE_KERNEL_STABLE_ROTATION(true, RK::kSpringDashpot, RestitutionDamping, EpsdRolling<true>,
+                                   "hertz+damping+mindlin+epsd-spring-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(true, RK::kSpringStableDashpot, RestitutionDamping, StableEpsd,
+                                   "hertz+damping+mindlin+epsd-spring-stable-dashpot"),
   };
   return registry;
 }
 #undef GOUGE_KERNEL
+#undef GOUGE_KERNEL_STABLE_ROTATION
 
 }  // namespace
 
 std::string RegisteredKernels() {
   std::ostringstream o;
   for (const auto& [key, maker] : Registry()) {
-    const auto& [damping, tangential, rolling] = key;
+    const auto& [damping, tangential, rolling, stable_rotation] = key;
     o << "  normal_damping=" << (damping ? "true " : "false") << " tangential_friction="
       << (tangential ? "true " : "false") << " rolling_resistance="
       << (rolling != RollingKind::kNone ? "true " : "false") << " rolling_damping="
       << (rolling == RollingKind::kSpringDashpot || rolling == RollingKind::kSpringStableDashpot ? "true" : "false")
-      << (rolling == RollingKind::kSpringStableDashpot ? " time.rolling_dashpot=\"stable\"" : "") << "\n";
+      << (rolling == RollingKind::kSpringStableDashpot ? " time.rolling_dashpot=\"stable\"" : "")
+      << (stable_rotation ? " time.rotation=\"stable\"" : "") << "\n";
   }
   return o.str();
 }
@@ -93,7 +114,8 @@ std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface&
                               : s.rolling_dashpot_scheme == RollingDashpotScheme::kStable
                                   ? RollingKind::kSpringStableDashpot
                                   : RollingKind::kSpringDashpot;
-  const Key key{s.effects.normal_damping, s.effects.tangential_friction, rolling};
+  const Key key{s.effects.normal_damping, s.effects.tangential_friction, rolling,
+                s.rotation_scheme == RotationScheme::kStable};
   const auto it = Registry().find(key);
   if (it == Registry().end()) {
     throw SceneError(s.source, "effects", "(this combination)",
@@ -105,6 +127,9 @@ std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface&
 std::unique_ptr<ForceKernel> MakeForcedRollingKernel(const Scene& s, const PlateSurface& bottom,
                                                      const PlateSurface& top) {
   // the registry's makers, bypassing the scene's effects (mu_r = 0 allowed: the equivalence test)
+  if (s.rotation_scheme == RotationScheme::kStable) {
+    throw std::logic_error("MakeForcedRollingKernel: only for the explicit rotation update");
+  }
   const bool damping = s.effects.normal_damping;
   if (s.effects.rolling_damping) {
     return damping ? Make<RestitutionDamping, MindlinTangential, EpsdRolling<true>>(

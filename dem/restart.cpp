@@ -14,7 +14,7 @@ namespace gouge::dem {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'O', 'U', 'G', 'E', 'R', 'S', 'T'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;  // 3: inv_inertia_eff (time.rotation = "stable")
 
 class Writer {
  public:
@@ -175,6 +175,7 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Pod(s.dissipation);
     w.Pod(s.plate_work);
     w.Pod(s.servo_integral);
+    w.Vec(s.inv_inertia_eff);
     out.flush();
     if (!out) throw std::runtime_error("write failed: " + tmp);
   }
@@ -230,6 +231,7 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Pod(s.dissipation);
   r.Pod(s.plate_work);
   r.Pod(s.servo_integral);
+  r.Vec(s.inv_inertia_eff);
   if (s.step != header_step) r.Fail("step in the header and in the state differ");
   char end = 0;
   if (in.read(&end, 1)) r.Fail("trailing bytes");

@@ -598,10 +598,13 @@ class StageRunner {
       std::snprintf(buf, sizeof buf,
                     "energy ledger drift |energy_residual_rel| = %.3g exceeds guards.max_energy_drift = %.3g "
                     "(plate work no longer matches kinetic + elastic + dissipated energy: the step is inaccurate "
-                    "or unstable); lower time.dt%s, or raise guards.max_energy_drift",
+                    "or unstable); lower time.dt%s%s, or raise guards.max_energy_drift",
                     std::abs(row.energy_residual_rel), gd.max_energy_drift,
                     scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
                         ? " or set time.rolling_dashpot = \"stable\""
+                        : "",
+                    scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
+                        ? " or set time.rotation = \"stable\""
                         : "");
       m += buf;
     }
@@ -648,6 +651,9 @@ class StageRunner {
              "too fast; lower time.dt / servo.gain"
           << (scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
                   ? ", or set time.rolling_dashpot = \"stable\""
+                  : "")
+          << (scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
+                  ? ", or set time.rotation = \"stable\""
                   : "")
           << ". "
           << (have_finite ? "State of step " + std::to_string(last_finite_->step) + " (the last good output row)"
@@ -804,7 +810,13 @@ std::string DescribeScene(const Scene& scene) {
                   b.rolling_spring_period / scene.dt);
     o << buf;
   }
-  if (b.tangential_spin_limit > 0) {
+  if (b.tangential_spin_limit > 0 && b.rotation_stable) {
+    std::snprintf(buf, sizeof buf,
+                  "  tangential-spring spin mode: stable rotation (time.rotation = \"stable\"), step limit: none "
+                  "(the explicit update's would be %.4g s, dt is %.2f of it)\n",
+                  b.tangential_spin_limit, scene.dt / b.tangential_spin_limit);
+    o << buf;
+  } else if (b.tangential_spin_limit > 0) {
     std::snprintf(buf, sizeof buf, "  tangential-spring spin limit (same-sense spin mode, Z = 5) %.4g s (dt is %.2f of it)\n",
                   b.tangential_spin_limit, scene.dt / b.tangential_spin_limit);
     o << buf;
@@ -812,12 +824,34 @@ std::string DescribeScene(const Scene& scene) {
       std::snprintf(buf, sizeof buf,
                     "  WARNING: the time step exceeds the tangential-spring spin limit: the contact springs may "
                     "oscillate unstably (energy ledger drift, grains leaving the gap; measured onset near 1.3x this "
-                    "estimate; no dashpot option helps); use time.dt < %.3g s (%.2f of the Rayleigh step)\n",
+                    "estimate; no dashpot option helps); use time.dt < %.3g s (%.2f of the Rayleigh step) or "
+                    "time.rotation = \"stable\"\n",
                     b.tangential_spin_limit, b.tangential_spin_limit / b.rayleigh);
       o << buf;
     }
   }
-  if (b.rolling_spring_limit > 0) {
+  if (b.translational_limit > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  translational contact modes (checkerboard, Z = 5)%s: limit %.4g s (dt is %.2f of it)\n",
+                  b.rotation_stable ? ", the bound the stable rotation leaves" : "", b.translational_limit,
+                  scene.dt / b.translational_limit);
+    o << buf;
+    if (scene.dt > b.translational_limit) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: the time step exceeds the translational contact-mode estimate (an upper bound of "
+                    "the fastest mode for Z = 5; loose packings run above it): watch the energy ledger; use "
+                    "time.dt < %.3g s (%.2f of the Rayleigh step) to be sure\n",
+                    b.translational_limit, b.translational_limit / b.rayleigh);
+      o << buf;
+    }
+  }
+  if (b.rolling_spring_limit > 0 && b.rotation_stable) {
+    std::snprintf(buf, sizeof buf,
+                  "  rolling spring: stable rotation, step limit: none (the explicit update's would be %.4g s, dt is "
+                  "%.2f of it)\n",
+                  b.rolling_spring_limit, scene.dt / b.rolling_spring_limit);
+    o << buf;
+  } else if (b.rolling_spring_limit > 0) {
     std::snprintf(buf, sizeof buf, "  rolling spring limit (checkerboard spin mode, Z = 5%s) %.4g s (dt is %.2f of it)\n",
                   b.rolling_dashpot_stable ? ", with the strongest stable damping" : "", b.rolling_spring_limit,
                   scene.dt / b.rolling_spring_limit);
@@ -834,6 +868,12 @@ std::string DescribeScene(const Scene& scene) {
     std::snprintf(buf, sizeof buf,
                   "  rolling dashpot: stable scheme (time.rolling_dashpot = \"stable\"), step limit: none "
                   "(the explicit scheme's would be %.4g s, dt is %.2f of it)\n",
+                  b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
+    o << buf;
+  } else if (b.rolling_dashpot_limit > 0 && b.rotation_stable) {
+    std::snprintf(buf, sizeof buf,
+                  "  rolling dashpot: explicit update within the stable rotation (counted as 2 C_r / dt in the spin "
+                  "inertia), step limit: none (with the explicit rotation %.4g s, dt is %.2f of it)\n",
                   b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
     o << buf;
   } else if (b.rolling_dashpot_limit > 0) {

@@ -528,6 +528,8 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.rolling_dashpot_scheme = Has(m, "time.rolling_dashpot") && m.at("time.rolling_dashpot").text == "stable"
                                  ? RollingDashpotScheme::kStable
                                  : RollingDashpotScheme::kExplicit;
+  s.rotation_scheme = Has(m, "time.rotation") && m.at("time.rotation").text == "stable" ? RotationScheme::kStable
+                                                                                     : RotationScheme::kExplicit;
   if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
     const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
     throw SceneError(m.at(key).where, key, m.at(key).written,
@@ -665,6 +667,9 @@ std::string ResolvedSceneToml(const Scene& s) {
   if (s.effects.rolling_damping) {
     o << "rolling_dashpot = \"" << (s.rolling_dashpot_scheme == RollingDashpotScheme::kStable ? "stable" : "explicit")
       << "\"\n";
+  }
+  if (s.effects.tangential_friction) {
+    o << "rotation = \"" << (s.rotation_scheme == RotationScheme::kStable ? "stable" : "explicit") << "\"\n";
   }
   o << "\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";

@@ -25,6 +25,11 @@ enum class Roughness { kSawtooth, kFlat };
 /// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient.
 enum class RollingDashpotScheme { kExplicit, kStable };
 
+/// How the spins are advanced (time.rotation; dem/spin_inertia.h, docs/STABILITY.md): explicit = the
+/// paper's and LIGGGHTS' w += dt/2 T / I; stable = each grain's spin inertia augmented, for the velocity
+/// update only, by dt^2 / c times the rotational stiffness of its contacts (no spin-mode step limit).
+enum class RotationScheme { kExplicit, kStable };
+
 struct Material {
   double youngs_modulus = 0.0;  ///< Y, Pa
   double poisson_ratio = 0.0;   ///< nu
@@ -82,6 +87,7 @@ struct Scene {
   double dt_rayleigh_fraction = 0.0;  ///< dt / Rayleigh step (resolved either way)
   bool allow_unstable = false;      ///< run even when dt violates a hard bound
   RollingDashpotScheme rolling_dashpot_scheme = RollingDashpotScheme::kExplicit;
+  RotationScheme rotation_scheme = RotationScheme::kExplicit;
 
   double skin = 0.0;  ///< Verlet skin, m
 

@@ -78,6 +78,10 @@ constexpr KeyDecl kSceneKeys[] = {
     {"time.rolling_dashpot", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "rolling_damping",
      "rolling-dashpot update: explicit (the paper's and LIGGGHTS' -C_r w_r; has a step limit) or stable "
      "(coefficient limited by each grain's spin-inertia share; no step limit of its own); default explicit"},
+    {"time.rotation", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "tangential_friction",
+     "spin update: explicit (the paper's and LIGGGHTS' w += dt/2 T / I; the tangential-spring spin mode limits "
+     "the step) or stable (each grain's spin inertia raised, for the velocity update only, by 2 dt^2 times the "
+     "rotational stiffness of its contacts: no spin-mode step limit); default explicit"},
 
     {"guards.max_energy_drift", K::kDouble, "", 0, kInf, kOpen, kOpen, "", "",
      "flag a time-series row when |energy_residual_rel| exceeds this (watchdog bit 1); default 0.05"},

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dem/contact/effective.h"
+#include "dem/spin_inertia.h"
 
 namespace gouge::dem {
 
@@ -45,9 +46,10 @@ StepBounds ComputeStepBounds(const Scene& s) {
 
   if (s.effects.tangential_friction && delta > 0.0) {
     const double k_t = 8.0 * EffectiveShear(s.material.youngs_modulus, nu) * std::sqrt(r_eff * delta);
-    const double inertia = 0.4 * mass * r * r;
-    b.tangential_spin_limit = 2.0 / std::sqrt(2.0 * z * k_t * r * r / inertia);
+    b.tangential_spin_limit = TangentialSpinStepLimit(k_t, r, 0.4 * mass * r * r, z);
+    b.rotation_stable = s.rotation_scheme == RotationScheme::kStable;
   }
+  if (delta > 0.0) b.translational_limit = TranslationalStepLimit(k_tangent, mass, z, b.rotation_stable);
 
   if (s.effects.rolling_resistance && delta > 0.0) {
     const double k_n = 4.0 / 3.0 * y_star * std::sqrt(r_eff * delta);
@@ -70,6 +72,15 @@ StepBounds ComputeStepBounds(const Scene& s) {
     b.rolling_spring_limit = (b.rolling_dashpot_stable ? std::sqrt(2.0) : 2.0) / std::sqrt(w2);
   }
   return b;
+}
+
+double TangentialSpinStepLimit(double k_t, double lever, double inertia, double z) {
+  return 2.0 / std::sqrt(2.0 * z * k_t * lever * lever / inertia);
+}
+
+double TranslationalStepLimit(double k, double mass, double z, bool stable_rotation) {
+  const double omega_t = std::sqrt(2.0 * z * k / mass);
+  return (stable_rotation ? std::sqrt(4.0 - 2.0 * kSpinSafety) : 2.0) / omega_t;
 }
 
 namespace {

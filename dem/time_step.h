@@ -30,7 +30,25 @@ struct StepBounds {
   /// tangential-spring spin mode: neighbours of small grains spinning in the same sense (gears), each
   /// contact sliding 2 r w: I theta'' = -2 Z k_t r^2 theta, limit 2 / omega, s (0 without friction)
   double tangential_spin_limit = 0.0;
+  /// time.rotation = "stable": no spin-mode limit (tangential_spin_limit and rolling_spring_limit
+  /// then hold what the explicit update's would be, for the report)
+  bool rotation_stable = false;
+  /// translational contact modes (checkerboard of small grains, Z = 5 contacts at the tangent normal
+  /// stiffness k_n): m x'' = -2 Z k_n x, omega_t = sqrt(2 Z k_n / m). Explicit rotation: 2 / omega_t;
+  /// stable rotation: what the bound of dem/spin_inertia.h leaves, sqrt(4 - 2 c) / omega_t, s
+  double translational_limit = 0.0;
 };
+
+/// Same-sense ("gear") spin mode of a grain of spin inertia I with z contacts, each a tangential
+/// spring k_t at lever l to an equal neighbour spinning alike (each contact slides 2 l w):
+/// I theta'' = -2 z k_t l^2 theta, explicit limit 2 / omega0 = 2 / sqrt(2 z k_t l^2 / I), s.
+/// Exact for a periodic chain of equal grains (z = 2); ComputeStepBounds uses z = 5, l = r.
+double TangentialSpinStepLimit(double k_t, double lever, double inertia, double z);
+
+/// Translational checkerboard mode of grains of mass m with z contacts of stiffness k (neighbours
+/// moving in opposite senses): m x'' = -2 z k x. Explicit limit 2 / omega_t; with the stable rotation
+/// the guaranteed bound sqrt(4 - 2 kSpinSafety) / omega_t = sqrt(3) / omega_t (stable_rotation true), s.
+double TranslationalStepLimit(double k, double mass, double z, bool stable_rotation);
 
 /// The bounds above for the scene's grains, material and largest normal stress.
 StepBounds ComputeStepBounds(const Scene& scene);

@@ -84,6 +84,7 @@ class ContactLaw {
       RotateIntoPlane(xi_v, n);
       xi_v += v_t * dt;
       const double k_t = tangential_.Stiffness(normal.sqrt_rd);
+      out.spin_k_t = k_t;  // read only by the stable-rotation kernels (else a dead store)
       const double spring = k_t * xi_v.norm();
       const double cap = tangential_.mu * std::abs(f_n);
       if (spring > cap) {
@@ -98,6 +99,7 @@ class ContactLaw {
         if constexpr (Damping::kActive) {
           gamma_t = damping_.GammaT(normal.sqrt_rd, g.m_eff);
           out.tangential -= gamma_t * v_t;
+          out.spin_k_t += 2.0 * gamma_t / dt;
           ledger.tangential_viscous += gamma_t * v_t.squaredNorm() * dt;
         }
       }
@@ -112,6 +114,7 @@ class ContactLaw {
       Eigen::Vector3d m = mk;
       RotateIntoPlane(m, n);
       const double k_r = rolling_.Stiffness(normal.k_n, g.r_eff);
+      out.spin_k_r = k_r;
       m -= k_r * dt * w_r;
       const double m_max = rolling_.mu_r * g.r_eff * std::abs(f_n);
       const double m_mag = m.norm();
@@ -127,6 +130,7 @@ class ContactLaw {
           double c_r = rolling_.DashpotCoefficient(g.i_eff, k_r);
           if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, g.i_share, dt);
           out.moment_i -= c_r * w_r;
+          out.spin_k_r += 2.0 * c_r / dt;
           ledger.rolling_viscous += c_r * w_r.squaredNorm() * dt;
         }
       }

@@ -30,6 +30,8 @@ struct ContactResult {
   double normal_force = 0.0;   ///< signed normal force magnitude (positive = repulsive), N
   bool sliding = false;        ///< tangential spring at the Coulomb cap
   bool rolling_at_cap = false; ///< rolling spring at its plastic cap
+  double spin_k_t = 0.0;       ///< stable rotation: tangential stiffness k_t + 2 gamma_t / dt, N/m
+  double spin_k_r = 0.0;       ///< stable rotation: rolling stiffness k_r + 2 C_r / dt, N m/rad
 };
 
 /// Energy dissipated inside contacts, accumulated every step (SCIENCE.md section 1.9), J.

@@ -8,6 +8,7 @@ gouge_add_test(test_dem_shear_cell SOURCES test_shear_cell.cpp LIBS gouge_dem LA
 gouge_add_test(test_dem_cli SOURCES test_cli.cpp LIBS gouge_dem LABELS e2e)
 gouge_add_test(test_dem_run_h5 SOURCES test_run_h5.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_stability SOURCES test_stability.cpp LIBS gouge_dem LABELS stability)
+gouge_add_test(test_dem_spin_mode SOURCES test_spin_mode.cpp LIBS gouge_dem LABELS stability)
 gouge_add_test(test_dem_vtk_files SOURCES test_vtk_files.cpp LIBS gouge_dem LABELS unit)
 # Python with h5py/numpy/vtk (Debian's python3-* packages install into /usr/bin/python3)
 gouge_add_test(test_dem_output_run SOURCES test_output_run.cpp LIBS gouge_dem VTK::IOImage LABELS e2e)
