@@ -46,6 +46,8 @@ struct HardCase {
   double velocity = 1.5e-3;    // m/s
   double strain = 0.05;        // shear strain
   bool stable = false;         // use the stable dashpot
+  bool stable_rotation = false;  // time.rotation = "stable"
+  unsigned seed = 2024;        // insertion seed: another packing
   double overlap_growth = 0.0;  // grow every radius by this fraction after compression
   double servo_start = 1.0;     // the shear stage's target is pressure; compression went to servo_start * it
 };
@@ -55,7 +57,7 @@ std::string SceneText(const HardCase& c) {
   std::snprintf(text, sizeof text, R"(
 [scene]
 name = "hard"
-seed = 2024
+seed = %u
 
 [effects]
 normal_damping = false
@@ -87,6 +89,7 @@ roughness = "sawtooth"
 [time]
 dt_rayleigh_fraction = %.17g
 rolling_dashpot = "%s"
+rotation = "%s"
 
 [[stages]]
 type = "compress"
@@ -98,7 +101,8 @@ normal_stress = %.17g
 velocity = %.17g
 strain = %.17g
 )",
-                c.density, c.mu_r, c.eta_r, c.dt_fraction, c.stable ? "stable" : "explicit",
+                c.seed, c.density, c.mu_r, c.eta_r, c.dt_fraction, c.stable ? "stable" : "explicit",
+                c.stable_rotation ? "stable" : "explicit",
                 c.pressure * c.servo_start, c.pressure, c.velocity, c.strain);
   return text;
 }
@@ -108,6 +112,7 @@ struct Figures {
   bool explicit_unstable = false;  // the explicit dashpot's limit is below dt
   bool check_warns = false;        // and DescribeScene says so
   bool tangential_warned = false;  // dt above the tangential-spring spin limit, and DescribeScene says so
+  bool spin_limit_removed = false;  // stable rotation: DescribeScene reports no tangential spin-mode limit
   double omega_ratio = 0.0;        // max |omega| / shear rate during the shear, every grain
   double network_omega_ratio = 0.0;  // same over grains with at least 2 contacts (rattlers excluded)
   double rms_omega_ratio = 0.0;    // largest rms |omega| / shear rate
@@ -157,10 +162,14 @@ Figures RunCase(HardCase c) {
   Figures f;
   const Scene explicit_scene = ParseSceneText(SceneText(c), "hard.toml");
   const StepBounds b = ComputeStepBounds(explicit_scene);
-  f.explicit_unstable = !c.stable && explicit_scene.dt > b.rolling_dashpot_limit;
+  // with the stable rotation the dashpot enters the effective spin inertia: no dashpot limit either
+  f.explicit_unstable = !c.stable && !b.rotation_stable && explicit_scene.dt > b.rolling_dashpot_limit;
   f.tangential_warned = explicit_scene.dt > b.tangential_spin_limit &&
                         DescribeScene(explicit_scene).find("WARNING: the time step exceeds the tangential-spring spin "
                                                            "limit") != std::string::npos;
+  f.spin_limit_removed = b.rotation_stable && DescribeScene(explicit_scene).find(
+                                                  "tangential-spring spin mode: stable rotation (time.rotation = "
+                                                  "\"stable\"), step limit: none") != std::string::npos;
   if (f.explicit_unstable) {
     f.check_warns = DescribeScene(explicit_scene).find("WARNING: the time step exceeds the explicit rolling-dashpot "
                                                        "limit") != std::string::npos;
@@ -327,6 +336,11 @@ void Report(const Figures& f) {
   ::testing::Test::RecordProperty("drift", std::to_string(f.drift));
   ::testing::Test::RecordProperty("ridge_caught", f.ridge_caught);
   ::testing::Test::RecordProperty("periodic_tooth", f.periodic_tooth);
+  if (!f.finite) {
+    std::printf("hard case: WENT WRONG (non-finite or a grain left the gap)%s\n",
+                f.compress_steps == 0 ? " during the compression" : " during the shear");
+    return;
+  }
   std::printf("hard case: explicit %s, max|omega|/rate %.3g (network %.3g, rms %.3g), servo error %.3g (window max %.3g), drift %.3g, "
               "ridge-caught %d (max|omega|/rate %.3g), periodic+tooth %d, rms speed %.3g m/s, compress %d steps "
               "(error %.3g, Z %.2f), %.1f s CPU\n",
@@ -369,20 +383,72 @@ TEST(HardCases, Pressure100MPaRollingFriction1Damping075) {
   ExpectStable(RunCase(c));
 }
 
-TEST(HardCases, StepAt09OfRayleighIsRefusedByTheCheckAndFlagged) {
-  // 0.9 of the Rayleigh step is above the tangential-spring spin limit (0.48 of it here; before the
-  // cell re-sort this layer went unstable between 0.60 and 0.65 and a grain escaped at 0.9; after it,
-  // the same scene at 0.9 kept its ledger within 3 %: the onset depends on the packing). No dashpot
-  // scheme helps. The check must say so at start; the run, with the stable dashpot, must either be
-  // seen to go wrong (non-finite, or the ledger drift beyond the watchdog's bound) or pass every bound
-  // of a stable run: what must never happen is a run that goes wrong while its ledger looks fine.
-  HardCase c;
-  c.dt_fraction = 0.9;
-  const Figures f = RunCase(c);
-  Report(f);
-  EXPECT_TRUE(f.tangential_warned) << "gouge check must warn about the tangential-spring spin limit";
-  EXPECT_TRUE(f.explicit_unstable && f.check_warns) << "and about the explicit dashpot";
-  if (f.finite && f.drift <= kDriftBound) ExpectStable(f);
+// Three packings (insertion seeds) for the step at 0.9 of the Rayleigh step.
+constexpr unsigned kSeeds[] = {2024, 7, 31};
+
+TEST(HardCases, StepAt09OfRayleighIsWarnedByTheCheckAndAnExplicitRunIsSeenIfItGoesWrong) {
+  // 0.9 of the Rayleigh step is above the tangential-spring spin limit (0.48 of it here) with the
+  // explicit rotation; no dashpot scheme helps. The check must say so at start; the run, with the
+  // stable dashpot, must either be seen to go wrong (non-finite, or the ledger drift beyond the
+  // watchdog's bound) or pass every bound of a stable run: what must never happen is a run that goes
+  // wrong while its ledger looks fine. (Before the cell re-sort seed 2024 went unstable between 0.60
+  // and 0.65 and a grain escaped at 0.9; after it the same scene kept its ledger within 3 %: the onset
+  // depends on the packing. docs/STABILITY.md lists what each seed did.)
+  for (unsigned seed : kSeeds) {
+    HardCase c;
+    c.dt_fraction = 0.9;
+    c.seed = seed;
+    const Figures f = RunCase(c);
+    std::printf("seed %u, explicit rotation: ", seed);
+    Report(f);
+    EXPECT_TRUE(f.tangential_warned) << "gouge check must warn about the tangential-spring spin limit";
+    EXPECT_TRUE(f.explicit_unstable && f.check_warns) << "and about the explicit dashpot";
+    if (f.finite && f.drift <= kDriftBound) ExpectStable(f);
+  }
+}
+
+TEST(HardCases, StepAt09OfRayleighWithTheStableRotationIsWarnedForTheTranslationalModesAndSeenIfItGoesWrong) {
+  // The stable rotation removes the spin-mode limit, but no update of the spins alone can lift the
+  // translational one: the largest Rayleigh quotient of M^-1 K over translations only is a lower bound
+  // of the full one, whatever the spin inertia. At 0.9 of the Rayleigh step these packings are at that
+  // bound (with the spins frozen, gouge run's compression goes wrong at 0.9 on all three seeds and at
+  // 0.8 on two; docs/STABILITY.md), so the check must still warn (translational estimate) and each run
+  // must either be seen to go wrong or pass every bound of a stable run.
+  for (unsigned seed : kSeeds) {
+    HardCase c;
+    c.dt_fraction = 0.9;
+    c.seed = seed;
+    c.stable_rotation = true;
+    const Scene scene = ParseSceneText(SceneText(c), "hard.toml");
+    EXPECT_NE(DescribeScene(scene).find("WARNING: the time step exceeds the translational contact-mode estimate"),
+              std::string::npos);
+    const Figures f = RunCase(c);
+    std::printf("seed %u, stable rotation at 0.9: ", seed);
+    Report(f);
+    EXPECT_TRUE(f.spin_limit_removed) << "gouge check reports the spin-mode limit as removed";
+    EXPECT_FALSE(f.tangential_warned);
+    if (f.finite && f.drift <= kDriftBound) ExpectStable(f);
+  }
+}
+
+TEST(HardCases, StepAt07OfRayleighAboveTheSpinLimitRunsStablyWithTheStableRotationOnThreePackings) {
+  // 0.7 of the Rayleigh step: 1.46 x the spin-mode estimate (0.48) and above its measured onset with
+  // the explicit rotation (0.60-0.65; in this harness seed 7 then ends the shear with a ledger drift
+  // of 0.14), and where translations alone are still stable (the Z = 5 translational estimate, an
+  // upper bound, is 0.69; with the spins frozen gouge run's compression goes wrong from 0.8): the
+  // stable rotation must pass every bound on each packing, with the explicit dashpot
+  // (inside the effective spin inertia; the check reports no dashpot limit then)
+  for (unsigned seed : kSeeds) {
+    HardCase c;
+    c.dt_fraction = 0.7;
+    c.seed = seed;
+    c.stable_rotation = true;
+    const Figures f = RunCase(c);
+    std::printf("seed %u, stable rotation at 0.7: ", seed);
+    EXPECT_TRUE(f.spin_limit_removed);
+    EXPECT_FALSE(f.explicit_unstable) << "no dashpot limit within the stable rotation";
+    ExpectStable(f);
+  }
 }
 
 TEST(HardCases, StepAt045OfRayleighBelowEveryLimitRunsStably) {

@@ -73,6 +73,23 @@ TEST(Scene, UnitAliasesConvertToSi) {
   EXPECT_DOUBLE_EQ(t.stages[0].normal_stress, 1e6);
 }
 
+TEST(Scene, RotationSchemeNeedsTheTangentialSpring) {
+  std::string text = Replace(BaseSceneText(), "tangential_friction = true", "tangential_friction = false");
+  text = Replace(text, "friction = 0.5\n", "");
+  text = Replace(text, "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"stable\"");
+  try {
+    ParseSceneText(text, "bad.toml");
+    FAIL() << "accepted time.rotation without effects.tangential_friction";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "time.rotation") << e.what();
+    EXPECT_NE(std::string(e.what()).find("effects.tangential_friction"), std::string::npos) << e.what();
+  }
+  const Scene ok = ParseSceneText(Replace(BaseSceneText(), "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"stable\""), "ok.toml");
+  EXPECT_EQ(ok.rotation_scheme, RotationScheme::kStable);
+  EXPECT_NE(ResolvedSceneToml(ok).find("rotation = \"stable\""), std::string::npos);
+  EXPECT_EQ(ParseSceneText(BaseSceneText(), "default.toml").rotation_scheme, RotationScheme::kExplicit);
+}
+
 struct BadCase {
   const char* name;
   const char* from;
@@ -150,6 +167,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"syntax error", "[box]", "[box", "(syntax)", "not valid TOML"},
         BadCase{"dashpot scheme without the dashpot", "dt = 1.0e-8", "dt = 1.0e-8\nrolling_dashpot = \"stable\"",
                 "time.rolling_dashpot", "effects.rolling_damping"},
+        BadCase{"rotation scheme unknown", "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"implicit\"", "time.rotation",
+                "one of {explicit,stable}"},
         BadCase{"guard threshold zero", "[time]", "[guards]\nmax_energy_drift = 0.0\n\n[time]",
                 "guards.max_energy_drift", "(0, inf)"},
         BadCase{"guard threshold NaN", "[time]", "[guards]\nmax_spin_ratio = nan\n\n[time]", "guards.max_spin_ratio",

@@ -59,9 +59,8 @@ std::string TinyText() {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
-  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
-  const EngineState packed = Packed(scene, "dashpot");
+// One thread and three threads from the same packed state: the same trajectory, bit for bit.
+void ExpectThreadedIsBitIdentical(const Scene& scene, const EngineState& packed) {
   ASSERT_GT(packed.list.partners().size(), 0u);
   Engine one(scene, packed), three(scene, packed);
   one.set_threads(1);
@@ -78,12 +77,38 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
   EXPECT_TRUE(a.particles.t == b.particles.t);
   EXPECT_TRUE(a.list.history() == b.list.history());
   EXPECT_TRUE(a.plate_slots.history == b.plate_slots.history);
+  EXPECT_TRUE(a.inv_inertia_eff == b.inv_inertia_eff);
   EXPECT_EQ(a.top.base_y, b.top.base_y);
   EXPECT_EQ(a.plate_work, b.plate_work);
   EXPECT_EQ(a.dissipation.sliding, b.dissipation.sliding);
   EXPECT_EQ(a.dissipation.rolling_plastic, b.dissipation.rolling_plastic);
   EXPECT_EQ(a.dissipation.rolling_viscous, b.dissipation.rolling_viscous);
   EXPECT_GT(a.dissipation.sliding, 0.0);
+}
+
+TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  ExpectThreadedIsBitIdentical(scene, Packed(scene, "dashpot"));
+}
+
+TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableRotation) {
+  // time.rotation = "stable": the per-grain stiffness sums S_i (and so 1 / I_eff) are summed in the
+  // one-thread order too; at 0.6 Rayleigh, above the explicit spin limit, so that S_i matters
+  const std::string text = testing::Replace(TinyText(), "dt_rayleigh_fraction = 0.2",
+                                            "dt_rayleigh_fraction = 0.6\nrotation = \"stable\"\n"
+                                            "rolling_dashpot = \"stable\"");
+  const Scene scene = ParseSceneText(text, "tiny-stable-rotation");
+  ASSERT_EQ(scene.rotation_scheme, RotationScheme::kStable);
+  const EngineState packed = Packed(scene, "rotation");
+  ExpectThreadedIsBitIdentical(scene, packed);
+  // the restart carried 1 / I_eff of the last force evaluation; grains in contact have a larger I_eff
+  ASSERT_EQ(packed.inv_inertia_eff.size(), packed.particles.inertia.size());
+  int augmented = 0;
+  for (std::size_t i = 0; i < packed.inv_inertia_eff.size(); ++i) {
+    EXPECT_LE(packed.inv_inertia_eff[i], packed.particles.inv_inertia[i]);
+    augmented += packed.inv_inertia_eff[i] < packed.particles.inv_inertia[i] ? 1 : 0;
+  }
+  EXPECT_GT(augmented, 100);
 }
 
 TEST(Threads, ResortedGrainsKeepTheirIdsAndSnapshotsListThemInIdOrder) {

@@ -1,0 +1,162 @@
+#!/usr/bin/python3
+"""The tangential spring's spin mode against the step (issue 5): explicit vs stable rotation.
+
+Part 1 (stability): data/scenes/tiny.toml without rolling resistance (the tangential spring is then the
+only spin mode), compressed to 10 MPa and sheared to strain 0.02, for dt / Rayleigh in
+0.4 ... 1.0, time.rotation = "explicit" and "stable", on 3 packings (scene.seed). For each run: the
+largest |energy_residual_rel| of the time series (the ledger drift; the watchdog flags > 0.05) and the
+the largest change of it during the shear, the largest |omega| of any grain in the snapshots (every strain 0.002) over the shear rate; a run that
+stops (non-finite state or a grain out of the gap) is listed as such.
+
+Part 2 (accuracy cost): the same layer sheared to strain 0.3 at 0.15, 0.3 and 0.5 Rayleigh with both
+updates on 6 packings: steady mu and rms |omega| / shear rate (means over strain 0.1-0.3).
+
+Usage: /usr/bin/python3 bench/spin_mode.py [path/to/gouge] [--part 1|2]
+Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md).
+"""
+import glob
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+args = [a for a in sys.argv[1:]]
+part = None
+if "--part" in args:
+    k = args.index("--part")
+    part = int(args[k + 1])
+    del args[k:k + 2]
+gouge = args[0] if args else os.path.join(root, "build", "apps", "gouge")
+tiny = open(os.path.join(root, "data", "scenes", "tiny.toml")).read()
+
+SEEDS = (12345, 7, 31)
+ACCURACY_SEEDS = (12345, 7, 31, 101, 202, 303)
+ACCURACY_FRACTIONS = (0.15, 0.3, 0.5)
+FRACTIONS = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+SCHEMES = ("explicit", "stable")
+
+
+def scene(seed, fraction, scheme, strain, snapshot_strain):
+    t = tiny
+    t = t.replace("seed = 12345", "seed = %d" % seed)
+    t = t.replace("rolling_resistance = true", "rolling_resistance = false")
+    t = t.replace("rolling_damping = true", "rolling_damping = false")
+    t = t.replace("rolling_friction = 0.5\n", "").replace("rolling_damping = 0.5\n", "")
+    t = t.replace("dt_rayleigh_fraction = 0.2",
+                  "dt_rayleigh_fraction = %g\nallow_unstable = true\nrotation = \"%s\"" % (fraction, scheme))
+    t = t.replace("snapshot_strain = 0.01", "snapshot_strain = %g" % snapshot_strain)
+    t = t.replace("timeseries_strain = 0.005", "timeseries_strain = 0.001")
+    t = t.replace("strain = 0.3", "strain = %g" % strain)
+    return t
+
+
+def run(tmp, text):
+    path = os.path.join(tmp, "s.toml")
+    out = os.path.join(tmp, "run")
+    open(path, "w").write(text)
+    r = subprocess.run([gouge, "run", path, "--out", out, "--force", "--quiet"], capture_output=True, text=True)
+    res = {"code": r.returncode, "stderr": r.stderr}
+    csv = os.path.join(out, "timeseries.csv")
+    if os.path.exists(csv):
+        d = np.atleast_1d(np.genfromtxt(csv, delimiter=",", names=True))
+        res["ts"] = d
+        shear = d[d["stage"] == 1]
+        res["shear_rows"] = len(shear)
+        res["drift"] = float(np.nanmax(np.abs(d["energy_residual_rel"]))) if len(d) else float("nan")
+        if len(shear):
+            start = d[d["stage"] == 0]["energy_residual_rel"][-1] if np.any(d["stage"] == 0) else 0.0
+            res["shear_drift"] = float(np.nanmax(np.abs(shear["energy_residual_rel"] - start)))
+            rate = 1.5e-3 / shear["height"][-1]
+            res["rate"] = rate
+            wmax = 0.0
+            for snap in sorted(glob.glob(os.path.join(out, "snapshots", "*.h5"))):
+                with h5py.File(snap, "r") as f:
+                    w = np.asarray(f["particles"]["w"])
+                    w = w.reshape(-1, 3) if w.shape[-1] == 3 else w.T
+                    wmax = max(wmax, float(np.nanmax(np.linalg.norm(w, axis=1))))
+            res["wmax"] = wmax / rate
+            win = shear[shear["strain"] >= 0.1]
+            if len(win):
+                res["mu"] = float(np.mean(win["mu"]))
+                res["mu_sd"] = float(np.std(win["mu"]))
+                res["wrms"] = float(np.mean(win["omega_rms"])) / rate
+    m = re.search(r"step (\d+): ([^.]*)", r.stderr)
+    res["failure"] = (m.group(2) + " at step " + m.group(1)) if (m and r.returncode != 0) else ""
+    return res
+
+
+def progress(done, total, t0, what):
+    el = time.time() - t0
+    eta = el / done * (total - done) if done else 0.0
+    print("[%d/%d] %s (%.0f s, ETA %.0f s)" % (done, total, what, el, eta), flush=True)
+
+
+def part1(tmp):
+    total = len(SEEDS) * len(FRACTIONS) * len(SCHEMES)
+    t0 = time.time()
+    done = 0
+    table = {}
+    for fraction in FRACTIONS:
+        for scheme in SCHEMES:
+            for seed in SEEDS:
+                r = run(tmp, scene(seed, fraction, scheme, 0.02, 0.002))
+                done += 1
+                if r["failure"] or r["code"] != 0:
+                    cell = "stopped: %s" % (r["failure"].replace("left the gap between the plates", "left the gap")
+                                            or "exit %d" % r["code"])
+                else:
+                    cell = "%.3f / %.3f / %.0f" % (r["drift"], r.get("shear_drift", float("nan")), r.get("wmax", float("nan")))
+                table[(fraction, scheme, seed)] = cell
+                progress(done, total, t0, "dt %.1f Rayleigh, %s rotation, seed %d: %s" % (fraction, scheme, seed, cell))
+    print("\n| dt / Rayleigh | rotation | " + " | ".join("seed %d" % s for s in SEEDS) + " |")
+    print("|---|---|" + "---|" * len(SEEDS))
+    for fraction in FRACTIONS:
+        for scheme in SCHEMES:
+            print("| %.1f | %s | " % (fraction, scheme) + " | ".join(table[(fraction, scheme, s)] for s in SEEDS) + " |")
+    print("\ncells: largest |energy_residual_rel| of the run / its largest change during the shear / largest |omega|"
+          " of a grain over the shear rate (snapshots every strain 0.002)")
+
+
+def part2(tmp):
+    total = len(ACCURACY_SEEDS) * len(ACCURACY_FRACTIONS) * len(SCHEMES)
+    t0 = time.time()
+    done = 0
+    res = {}
+    for fraction in ACCURACY_FRACTIONS:
+        for scheme in SCHEMES:
+            for seed in ACCURACY_SEEDS:
+                r = run(tmp, scene(seed, fraction, scheme, 0.3, 0.05))
+                done += 1
+                res[(fraction, scheme, seed)] = r
+                progress(done, total, t0, "dt %.2f Rayleigh, %s rotation, seed %d: mu %.4f, rms omega / rate %.2f, drift %.3g"
+                         % (fraction, scheme, seed, r.get("mu", float("nan")), r.get("wrms", float("nan")),
+                            r.get("drift", float("nan"))))
+    print("\n| dt / Rayleigh | rotation | steady mu (per seed) | mean | rms omega / rate (per seed) | mean |")
+    print("|---|---|---|---|---|---|")
+    for fraction in ACCURACY_FRACTIONS:
+        for scheme in SCHEMES:
+            mus = [res[(fraction, scheme, s)].get("mu", float("nan")) for s in ACCURACY_SEEDS]
+            ws = [res[(fraction, scheme, s)].get("wrms", float("nan")) for s in ACCURACY_SEEDS]
+            print("| %.2f | %s | %s | %.4f | %s | %.2f |" % (fraction, scheme, ", ".join("%.4f" % v for v in mus),
+                                                            np.mean(mus), ", ".join("%.2f" % v for v in ws), np.mean(ws)))
+    print("\nstable - explicit, same packing (seed):")
+    for fraction in ACCURACY_FRACTIONS:
+        dmu = [res[(fraction, "stable", s)].get("mu", np.nan) - res[(fraction, "explicit", s)].get("mu", np.nan) for s in ACCURACY_SEEDS]
+        dw = [res[(fraction, "stable", s)].get("wrms", np.nan) - res[(fraction, "explicit", s)].get("wrms", np.nan) for s in ACCURACY_SEEDS]
+        n = len(dmu)
+        print("  %.2f Rayleigh: d mu %s (mean %+.4f +- %.4f), d rms omega / rate %s (mean %+.2f +- %.2f)"
+              % (fraction, ", ".join("%+.4f" % v for v in dmu), np.mean(dmu), np.std(dmu, ddof=1) / np.sqrt(n),
+                 ", ".join("%+.2f" % v for v in dw), np.mean(dw), np.std(dw, ddof=1) / np.sqrt(n)))
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    if part in (None, 1):
+        part1(tmp)
+    if part in (None, 2):
+        part2(tmp)
