@@ -231,7 +231,9 @@ class ForceKernelImpl final : public ForceKernel {
     }
     if constexpr (kStableRotation) {
       s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
-      for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+      for (int i = 0; i < p.size(); ++i) {
+        s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+      }
     }
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;

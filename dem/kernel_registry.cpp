@@ -33,8 +33,8 @@ std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, co
   Rolling rolling{};
   if constexpr (Rolling::kActive) rolling = Rolling{s.material.rolling_friction, s.material.rolling_damping};
   using Law = ContactLaw<HertzNormal, Damping, Tangential, Rolling>;
-  return std::make_unique<ForceKernelImpl<Law, kStableRotation>>(Law(HertzNormal{y_star}, damping, tangential, rolling), s.dt,
-                                                bottom, top, name);
+  return std::make_unique<ForceKernelImpl<Law, kStableRotation>>(Law(HertzNormal{y_star}, damping, tangential, rolling),
+                                                                  s.dt, bottom, top, name);
 }
 
 #define GOUGE_KERNEL(D, T, R, DAMP, TANG, ROLL, NAME)                                          \

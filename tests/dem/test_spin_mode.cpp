@@ -12,7 +12,11 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+#include <unistd.h>
+
 #include "dem/contact/effective.h"
+#include "dem/restart.h"
 #include "dem/spin_inertia.h"
 #include "dem/time_step.h"
 #include "tests/dem/scene_fixture.h"
@@ -161,6 +165,31 @@ TEST(SpinMode, EffectiveInertiaIsTheContactStiffnessSum) {
   }
   // the explicit update keeps no effective inertia
   EXPECT_TRUE(LatticeEngine(kChain, dt, false).state().inv_inertia_eff.empty());
+}
+
+TEST(SpinMode, RestartContinuesTheStableRotationBitForBit) {
+  // the restart carries 1 / I_eff of the last force evaluation, which the first half kick after it uses
+  const double dt = 1.1 * kChain.spin_limit();
+  Engine a = LatticeEngine(kChain, dt, true);
+  for (int k = 0; k < 300; ++k) a.Step();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("gouge_spin_" + std::to_string(::getpid()) + ".restart")).string();
+  RunProgress progress;
+  progress.scene_hash = 42;
+  WriteRestart(path, a.state(), progress);
+  EngineState restored;
+  RunProgress read;
+  ReadRestart(path, 42, restored, read);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(restored.inv_inertia_eff == a.state().inv_inertia_eff);
+  Engine b(a.scene(), std::move(restored));
+  for (int k = 0; k < 300; ++k) {
+    a.Step();
+    b.Step();
+  }
+  EXPECT_TRUE(a.state().particles.w == b.state().particles.w);
+  EXPECT_TRUE(a.state().particles.x == b.state().particles.x);
+  EXPECT_TRUE(a.state().list.history() == b.state().list.history());
 }
 
 // Spin of grain 0 after time t_end (about a sixth of the mode's period), relative to the initial spin.
