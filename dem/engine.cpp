@@ -126,6 +126,11 @@ bool Engine::NeedsRebuild(double first, double second) const {
   return first + second > reach || first + plate_moved > reach;
 }
 
+const std::vector<double>& Engine::SpinInverseInertia() const {
+  // time.rotation = "stable": the kernel's 1 / I_eff of the last force evaluation (spin_inertia.h)
+  return scene_.rotation_scheme == RotationScheme::kStable ? state_.inv_inertia_eff : state_.particles.inv_inertia;
+}
+
 void Engine::MovePlates() {
   EngineState& s = state_;
   const double dt = scene_.dt;
@@ -150,10 +155,11 @@ void Engine::StepSerial(StepRecord* record) {
   const double dt = scene_.dt;
   const double half = 0.5 * dt;
   const int n = p.size();
+  const std::vector<double>& inv_i = SpinInverseInertia();
   const auto t0 = Clock::now();
   for (int i = 0; i < n; ++i) {
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+    p.w.col(i) += half * inv_i[i] * p.t.col(i);
     p.x.col(i) += dt * p.v.col(i);
     p.theta.col(i) += dt * p.w.col(i);
     p.Wrap(i, s.box);
@@ -175,7 +181,7 @@ void Engine::StepSerial(StepRecord* record) {
   for (int i = 0; i < n; ++i) {
     if (gravity) p.f.col(i) += p.m[i] * g;
     p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+    p.w.col(i) += half * inv_i[i] * p.t.col(i);
   }
   AddGravityWork();
   const auto t4 = Clock::now();
@@ -197,6 +203,7 @@ void Engine::StepInTeam() {
   const double dt = scene_.dt;
   const double half = 0.5 * dt;
   const int n = p.size();
+  const std::vector<double>& inv_i = SpinInverseInertia();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
@@ -210,7 +217,7 @@ void Engine::StepInTeam() {
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-      p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+      p.w.col(i) += half * inv_i[i] * p.t.col(i);
       p.x.col(i) += dt * p.v.col(i);
       p.theta.col(i) += dt * p.w.col(i);
       p.Wrap(i, s.box);
@@ -241,7 +248,7 @@ void Engine::StepInTeam() {
       for (int i = 0; i < n; ++i) {
         if (gravity) p.f.col(i) += p.m[i] * g;
         p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-        p.w.col(i) += half * p.inv_inertia[i] * p.t.col(i);
+        p.w.col(i) += half * inv_i[i] * p.t.col(i);
       }
     }
   }

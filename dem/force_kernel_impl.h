@@ -34,10 +34,14 @@
 #include "dem/contact/contact_batch.h"
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
+#include "dem/spin_inertia.h"
 
 namespace gouge::dem {
 
-template <class Law>
+// kStableRotation (time.rotation = "stable", dem/spin_inertia.h): the loop also sums each grain's
+// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff; false compiles as before.
+// Those kernels run the one-contact loop (Pair, PlateGrain), on one thread or in the team passes.
+template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
  public:
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
@@ -75,6 +79,7 @@ class ForceKernelImpl final : public ForceKernel {
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
     Eigen::Vector3d f, ti, tj;
+    double si, sj;  // stable rotation only: rotational stiffness on i and on j, N m/rad
   };
 
   template <bool kRecord>
@@ -160,6 +165,10 @@ class ForceKernelImpl final : public ForceKernel {
       po.ti = g.lever_i * lever_torque + out.moment_i;
       po.tj = lever_j * lever_torque - out.moment_i;
     }
+    if constexpr (kStableRotation) {
+      po.si = out.spin_k_t * g.lever_i * g.lever_i + out.spin_k_r;
+      po.sj = out.spin_k_t * lever_j * lever_j + out.spin_k_r;
+    }
     Note<kRecord>(rec, out, energy, false);
     Append<kRecord>(rec, i, j, PartnerKind::kParticle, out, xi + g.lever_i * g.n, d);
     return true;
@@ -219,6 +228,7 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kTorque) {
           p.t.col(i) += dist * nrm.cross(out.tangential) + out.moment_i;
         }
+        if constexpr (kStableRotation) spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
         sink(plate, out.force_i);
         Note<kRecord>(rec, out, energy, true);
         Append<kRecord>(rec, i, -1, plate == 0 ? PartnerKind::kBottomPlate : PartnerKind::kTopPlate, out,
@@ -248,11 +258,13 @@ class ForceKernelImpl final : public ForceKernel {
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
     if constexpr (Law::kNeedsSpin) RollInertia(p);
-    if (kRecord || loop_ == PairLoop::kScalar) {
+    if constexpr (kStableRotation) spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
+    if (kRecord || loop_ == PairLoop::kScalar || kStableRotation) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
       SerialBatched<kUpdate>(s, ledger, plate_power);
     }
+    if constexpr (kStableRotation) EffectiveSpinInertia(s);
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
@@ -311,6 +323,10 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kTorque) {
           p.t.col(i) += po.ti;
           p.t.col(j) += po.tj;
+        }
+        if constexpr (kStableRotation) {
+          spin_[i] += po.si;
+          spin_[j] += po.sj;
         }
       }
       ledger += row;
@@ -715,9 +731,11 @@ class ForceKernelImpl final : public ForceKernel {
         slot_tj_.resize(3, cap);
       }
       touch_.resize(static_cast<std::size_t>(cap));
+      if constexpr (kStableRotation) slot_s_.resize(2 * static_cast<std::size_t>(cap));
     }
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(n_near);
+    if constexpr (kStableRotation) spin_.resize(static_cast<std::size_t>(n));
   }
 
   // Part 2, every thread of the team: work-sharing loops only, each ending in a barrier. Contiguous
@@ -746,39 +764,85 @@ class ForceKernelImpl final : public ForceKernel {
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
     }
-    // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
+    [[maybe_unused]] double* ss = slot_s_.data();
+    [[maybe_unused]] double* spin = spin_.data();
     ContactBatch batch;
-    SlotSink sink{sf, sti, stj, touch, row_ledger};
+    if constexpr (kStableRotation) {
+      // 1. every contact of the half list, into its slot: the one-contact loop, with the stiffness
+      PairOut po;
 #pragma omp for schedule(static)
-    for (int blk = 0; blk < n_blocks; ++blk) {
-      const int begin = blk * kRowBlock;
-      Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d xi = p.x.col(i);
+        const double ri = p.r[i];
+        DissipationLedger row;
+        for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+          const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
+          touch[slot] = on ? 1 : 0;
+          if (on) {
+            Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
+            if constexpr (kTorque) {
+              Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
+              Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
+            }
+            ss[2 * slot] = po.si;
+            ss[2 * slot + 1] = po.sj;
+          }
+        }
+        row_ledger[i] = row;
+      }
+    } else {
+      // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
+      SlotSink sink{sf, sti, stj, touch, row_ledger};
+  #pragma omp for schedule(static)
+      for (int blk = 0; blk < n_blocks; ++blk) {
+        const int begin = blk * kRowBlock;
+        Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
+      }
     }
     // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
 #pragma omp for schedule(static)
     for (int k = 0; k < n; ++k) {
       Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+      [[maybe_unused]] double sk = 0.0;
       for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
         const int slot = rev_slots[r];
         if (!touch[slot]) continue;
         f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
         if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
+        if constexpr (kStableRotation) sk += ss[2 * slot + 1];
       }
       for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
         if (!touch[slot]) continue;
         f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
         if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
+        if constexpr (kStableRotation) sk += ss[2 * slot];
       }
       p.f.col(k) = f;
       p.t.col(k) = t;  // zero for a law without torques
+      if constexpr (kStableRotation) spin[k] = sk;
     }
     // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
     // plates' sums follow in grain order
-    SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
-#pragma omp for schedule(static, 1)
-    for (int blk = 0; blk < n_plate_blocks; ++blk) {
-      const int begin = blk * kPlateBlock;
-      PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
+    if constexpr (kStableRotation) {
+#pragma omp for schedule(static, 16)
+      for (int q = 0; q < n_near; ++q) {
+        int count = 0;
+        DissipationLedger grain;
+        PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
+          plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
+          plate_f_.col(q * kPlateSlots + count) = f;
+          ++count;
+        });
+        plate_count_[q] = count;
+        plate_ledger_[q] = grain;
+      }
+    } else {
+      SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
+  #pragma omp for schedule(static, 1)
+      for (int blk = 0; blk < n_plate_blocks; ++blk) {
+        const int begin = blk * kPlateBlock;
+        PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
+      }
     }
   }
 
@@ -800,10 +864,18 @@ class ForceKernelImpl final : public ForceKernel {
       }
       ledger += plate_ledger_[q];
     }
+    if constexpr (kStableRotation) EffectiveSpinInertia(s);
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
     }
+  }
+
+  // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h)
+  void EffectiveSpinInertia(EngineState& s) const {
+    const Particles& p = s.particles;
+    s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
+    for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
   }
 
   void RollInertia(const Particles& p) const {
@@ -830,6 +902,8 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling laws only: I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
+  // stable rotation only: rotational stiffness per grain, and per slot (on i, on j) for the threaded path
+  mutable std::vector<double> spin_, slot_s_;
 };
 
 }  // namespace gouge::dem
