@@ -793,7 +793,7 @@ class ForceKernelImpl final : public ForceKernel {
     } else {
       // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
       SlotSink sink{sf, sti, stj, touch, row_ledger};
-  #pragma omp for schedule(static)
+#pragma omp for schedule(static)
       for (int blk = 0; blk < n_blocks; ++blk) {
         const int begin = blk * kRowBlock;
         Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
@@ -823,8 +823,9 @@ class ForceKernelImpl final : public ForceKernel {
     }
     // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
     // plates' sums follow in grain order
+    // (contiguous too: near_plates is in grain order, so a thread's plate grains are mostly its own)
     if constexpr (kStableRotation) {
-#pragma omp for schedule(static, 16)
+#pragma omp for schedule(static)
       for (int q = 0; q < n_near; ++q) {
         int count = 0;
         DissipationLedger grain;
@@ -838,7 +839,7 @@ class ForceKernelImpl final : public ForceKernel {
       }
     } else {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
-  #pragma omp for schedule(static, 1)
+#pragma omp for schedule(static)
       for (int blk = 0; blk < n_plate_blocks; ++blk) {
         const int begin = blk * kPlateBlock;
         PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
