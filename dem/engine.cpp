@@ -113,6 +113,24 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
+// The two halves of velocity Verlet for grain i, shared by both step paths (the same arithmetic, so
+// the same trajectory bit for bit): first half kick, drift and wrap; then gravity and the second kick.
+inline void KickAndDrift(Particles& p, const std::vector<double>& inv_i, double half, double dt,
+                         const PeriodicBox& box, int i) {
+  p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+  p.w.col(i) += half * inv_i[i] * p.t.col(i);
+  p.x.col(i) += dt * p.v.col(i);
+  p.theta.col(i) += dt * p.w.col(i);
+  p.Wrap(i, box);
+}
+
+inline void Kick(Particles& p, const std::vector<double>& inv_i, double half, bool gravity, const Eigen::Vector3d& g,
+                 int i) {
+  if (gravity) p.f.col(i) += p.m[i] * g;
+  p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+  p.w.col(i) += half * inv_i[i] * p.t.col(i);
+}
+
 }  // namespace
 
 bool Engine::NeedsRebuild(double first, double second) const {
@@ -157,13 +175,7 @@ void Engine::StepSerial(StepRecord* record) {
   const int n = p.size();
   const std::vector<double>& inv_i = SpinInverseInertia();
   const auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i) {
-    p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * inv_i[i] * p.t.col(i);
-    p.x.col(i) += dt * p.v.col(i);
-    p.theta.col(i) += dt * p.w.col(i);
-    p.Wrap(i, s.box);
-  }
+  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_i, half, dt, s.box, i);
   MovePlates();
   double first = 0.0, second = 0.0;
   s.list.TwoLargestDisplacements(p, s.box, 1, first, second);
@@ -178,11 +190,7 @@ void Engine::StepSerial(StepRecord* record) {
   const auto t3 = Clock::now();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
-  for (int i = 0; i < n; ++i) {
-    if (gravity) p.f.col(i) += p.m[i] * g;
-    p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-    p.w.col(i) += half * inv_i[i] * p.t.col(i);
-  }
+  for (int i = 0; i < n; ++i) Kick(p, inv_i, half, gravity, g, i);
   AddGravityWork();
   const auto t4 = Clock::now();
   profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
@@ -216,11 +224,7 @@ void Engine::StepInTeam() {
     TwoLargest mine;
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-      p.w.col(i) += half * inv_i[i] * p.t.col(i);
-      p.x.col(i) += dt * p.v.col(i);
-      p.theta.col(i) += dt * p.w.col(i);
-      p.Wrap(i, s.box);
+      KickAndDrift(p, inv_i, half, dt, s.box, i);
       if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
     }
 #pragma omp critical
@@ -246,9 +250,7 @@ void Engine::StepInTeam() {
       t3 = Clock::now();
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
-        if (gravity) p.f.col(i) += p.m[i] * g;
-        p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
-        p.w.col(i) += half * inv_i[i] * p.t.col(i);
+        Kick(p, inv_i, half, gravity, g, i);
       }
     }
   }

@@ -416,6 +416,20 @@ class ForceKernelImpl final : public ForceKernel {
     }
   };
 
+  /// Lane k's updated springs back to its history slot (kUpdate; the set-up pass keeps them).
+  template <bool kUpdate>
+  static void StoreHistory(double* hist, const ContactBatch& b, int k) {
+    if constexpr (kUpdate && kH > 0) {
+      double* h = hist + b.slot[k] * kH;
+      if constexpr (Law::kHasTangential) {
+        for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
+      }
+      if constexpr (Law::kHasRolling) {
+        for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+      }
+    }
+  }
+
   /// Evaluates the gathered batch, stores the history (kUpdate) and hands each contact to the sink in order.
   template <bool kUpdate, class Sink>
   void Flush(double* hist, ContactBatch& b, Sink& sink) const {
@@ -429,15 +443,7 @@ class ForceKernelImpl final : public ForceKernel {
     EvaluateBatchBaseline(law_, dt_, b);
 #endif
     for (int k = 0; k < b.count; ++k) {
-      if constexpr (kUpdate && kH > 0) {
-        double* h = hist + b.slot[k] * kH;
-        if constexpr (Law::kHasTangential) {
-          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
-        }
-        if constexpr (Law::kHasRolling) {
-          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
-        }
-      }
+      StoreHistory<kUpdate>(hist, b, k);
       sink.Contact(b, k);
     }
     b.count = 0;
@@ -593,15 +599,7 @@ class ForceKernelImpl final : public ForceKernel {
     EvaluatePlateBatchBaseline(law_, dt_, b);
 #endif
     for (int k = 0; k < b.count; ++k) {
-      if constexpr (kUpdate && kH > 0) {
-        double* h = hist + b.slot[k] * kH;
-        if constexpr (Law::kHasTangential) {
-          for (int q = 0; q < 3; ++q) h[Law::kTangentialOffset + q] = b.h[q][k];
-        }
-        if constexpr (Law::kHasRolling) {
-          for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
-        }
-      }
+      StoreHistory<kUpdate>(hist, b, k);
       sink.Plate(b, k);
     }
     b.count = 0;
