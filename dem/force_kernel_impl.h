@@ -430,21 +430,26 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  /// Evaluates the gathered batch, stores the history (kUpdate) and hands each contact to the sink in order.
-  template <bool kUpdate, class Sink>
+  /// Evaluates the gathered batch (pair lanes, or plate lanes if kPlate), stores the history (kUpdate)
+  /// and hands each contact to the sink in order (sink.Contact, or sink.Plate).
+  template <bool kUpdate, bool kPlate, class Sink>
   void Flush(double* hist, ContactBatch& b, Sink& sink) const {
 #if defined(__x86_64__) && defined(__GNUC__)
     if (loop_ == PairLoop::kAvx2) {
-      EvaluateBatchAvx2(law_, dt_, b);
+      if constexpr (kPlate) EvaluatePlateBatchAvx2(law_, dt_, b); else EvaluateBatchAvx2(law_, dt_, b);
     } else {
-      EvaluateBatchBaseline(law_, dt_, b);
+      if constexpr (kPlate) EvaluatePlateBatchBaseline(law_, dt_, b); else EvaluateBatchBaseline(law_, dt_, b);
     }
 #else
-    EvaluateBatchBaseline(law_, dt_, b);
+    if constexpr (kPlate) EvaluatePlateBatchBaseline(law_, dt_, b); else EvaluateBatchBaseline(law_, dt_, b);
 #endif
     for (int k = 0; k < b.count; ++k) {
       StoreHistory<kUpdate>(hist, b, k);
-      sink.Contact(b, k);
+      if constexpr (kPlate) {
+        sink.Plate(b, k);
+      } else {
+        sink.Contact(b, k);
+      }
     }
     b.count = 0;
   }
@@ -523,10 +528,10 @@ class ForceKernelImpl final : public ForceKernel {
             for (int q = 0; q < 3; ++q) b.h[3 + q][k] = h[Law::kRollingOffset + q];
           }
         }
-        if (b.count == kBatchCap) Flush<kUpdate>(hist, b, sink);
+        if (b.count == kBatchCap) Flush<kUpdate, false>(hist, b, sink);
       }
     }
-    if (b.count > 0) Flush<kUpdate>(hist, b, sink);
+    if (b.count > 0) Flush<kUpdate, false>(hist, b, sink);
   }
 
   // ---- batched plate contacts ----
@@ -586,24 +591,6 @@ class ForceKernelImpl final : public ForceKernel {
       AddDissipation(grain_ledger[q], b, k);
     }
   };
-
-  template <bool kUpdate, class Sink>
-  void FlushPlates(double* hist, ContactBatch& b, Sink& sink) const {
-#if defined(__x86_64__) && defined(__GNUC__)
-    if (loop_ == PairLoop::kAvx2) {
-      EvaluatePlateBatchAvx2(law_, dt_, b);
-    } else {
-      EvaluatePlateBatchBaseline(law_, dt_, b);
-    }
-#else
-    EvaluatePlateBatchBaseline(law_, dt_, b);
-#endif
-    for (int k = 0; k < b.count; ++k) {
-      StoreHistory<kUpdate>(hist, b, k);
-      sink.Plate(b, k);
-    }
-    b.count = 0;
-  }
 
   /// The plate contacts of near grains q in [q_begin, q_end): PlateGrain's slot bookkeeping, the law in
   /// batches. Plate lanes: i holds q, j the plate (0 bottom, 1 top), slot the history slot.
@@ -672,14 +659,14 @@ class ForceKernelImpl final : public ForceKernel {
               for (int c = 0; c < 3; ++c) b.h[3 + c][k] = h[Law::kRollingOffset + c];
             }
           }
-          if (b.count == kBatchCap) FlushPlates<kUpdate>(hist, b, sink);
+          if (b.count == kBatchCap) Flush<kUpdate, true>(hist, b, sink);
         });
       }
       for (int k = 0; k < kPlateSlots; ++k) {
         if (!touched[k]) slots.key[i * kPlateSlots + k] = -1;  // separated
       }
     }
-    if (b.count > 0) FlushPlates<kUpdate>(hist, b, sink);
+    if (b.count > 0) Flush<kUpdate, true>(hist, b, sink);
   }
 
   void SizePlateScratch(int n_near) const {
