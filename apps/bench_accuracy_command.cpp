@@ -33,6 +33,7 @@
 #include <toml.hpp>
 
 #include "apps/commands.h"
+#include "dem/toml_input.h"
 #include "apps/shell.h"
 #include "apps/point_runner.h"
 #include "dem/restart.h"
@@ -81,15 +82,6 @@ void WriteAtomically(const fs::path& path, const std::string& text) {
 // The points are the user's scene text with a few keys replaced, so that every default derived from
 // them (servo gains from the wave speed, integral time and max_time in steps, settle speed) follows
 // the change as it would in a scene written by hand.
-
-toml::value ParseToml(const std::string& text, const std::string& source) {
-  std::istringstream in(text);
-  try {
-    return toml::parse(in, source);
-  } catch (const std::exception& e) {
-    throw SceneError(source, "", "", std::string("valid TOML: ") + e.what());
-  }
-}
 
 toml::table& Table(toml::value& root, const std::string& name) {
   toml::table& t = root.as_table();
@@ -186,7 +178,7 @@ std::vector<double> ParseNumbers(const std::string& axis, const std::string& lis
 std::string ApplyAxis(const std::string& text, const std::string& source, const Reference& ref,
                       const std::string& axis, double value, const std::string& scheme, std::string* note,
                       bool scale_times = true) {
-  toml::value root = ParseToml(text, source);
+  toml::value root = ParseTomlText(text, source);
   if (axis == "dt") {
     toml::table& t = Table(root, "time");
     EraseKey(t, "dt");
@@ -432,7 +424,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
     // no VTK output (it does not change the physics, only costs time and disk), then --reference
     Reference ref;
     {
-      toml::value root = ParseToml(base_text, scene_path);
+      toml::value root = ParseTomlText(base_text, scene_path);
       toml::table& t = Table(root, "time");
       EraseKey(t, "dt");
       SetKey(t, "dt_rayleigh_fraction", base.dt_rayleigh_fraction);

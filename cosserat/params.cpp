@@ -1,4 +1,5 @@
 #include "cosserat/params.h"
+#include "dem/toml_input.h"
 
 #include <algorithm>
 #include <cmath>
@@ -138,12 +139,7 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
 SolverSettings LoadSolverSettings(const std::string& path) {
   SolverSettings s;
   s.source = path;
-  toml::value root;
-  try {
-    root = toml::parse(path);
-  } catch (const std::exception& e) {
-    ThrowInput(path, "", "", std::string("not a readable TOML file: ") + e.what());
-  }
+  const toml::value root = ParseTomlFile(path);
   const std::map<std::string, std::set<std::string>> allowed = {
       {"mesh", {"cells"}},
       {"loading", {"strain_max", "velocity", "dgamma", "dgamma_min", "dgamma_max", "profiles_at", "stage"}},

@@ -1,6 +1,7 @@
 // Scene parsing: TOML -> checked key/value map -> resolved Scene. Every problem becomes one SceneError
 // naming the file (and line), the key, the value and what is allowed.
 #include "dem/scene.h"
+#include "dem/toml_input.h"
 
 #include <toml.hpp>
 
@@ -381,17 +382,7 @@ std::vector<int> GrainsPerClass(const Scene& scene) {
 }
 
 Scene ParseSceneText(const std::string& text, const std::string& source) {
-  toml::value root;
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, source);
-  } catch (const toml::syntax_error& e) {
-    std::string msg = e.what();
-    std::replace(msg.begin(), msg.end(), '\n', ' ');
-    throw SceneError(source, "(syntax)", "", "not valid TOML: " + msg);
-  } catch (const std::exception& e) {
-    throw SceneError(source, "(syntax)", "", std::string("not valid TOML: ") + e.what());
-  }
+  const toml::value root = ParseTomlText(text, source);
   if (!root.is_table()) throw SceneError(source, "(document)", "", "a TOML table is expected");
 
   KeyMap m;

@@ -1,4 +1,5 @@
 #include "study/overrides.h"
+#include "dem/toml_input.h"
 
 #include <charconv>
 #include <map>
@@ -144,15 +145,7 @@ std::string ValueText(const toml::value& v) {
 std::string ApplyOverrides(const std::string& base_text, const std::string& base_source,
                            const std::vector<Override>& overrides, const std::string& override_source) {
   const std::string osource = override_source.empty() ? base_source : override_source;
-  toml::value root;
-  try {
-    std::istringstream in(base_text);
-    root = toml::parse(in, base_source);
-  } catch (const std::exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg) c = c == '\n' ? ' ' : c;
-    throw SceneError(base_source, "(syntax)", "", "not valid TOML: " + msg);
-  }
+  toml::value root = ParseTomlText(base_text, base_source);
   if (!root.is_table()) throw SceneError(base_source, "(document)", "", "a TOML table is expected");
 
   // Values first, effects after, so that the order of the overrides does not matter for the effects.

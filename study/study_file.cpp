@@ -1,4 +1,5 @@
 #include "study/study_file.h"
+#include "dem/toml_input.h"
 
 #include <filesystem>
 #include <fstream>
@@ -192,14 +193,7 @@ Study ParseStudyFile(const std::string& path) {
   Study s;
   s.source = path;
   if (!fs::is_regular_file(path)) throw SceneError(path, "", "", "an existing study file (TOML)");
-  toml::value root;
-  try {
-    root = toml::parse(path);
-  } catch (const std::exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg) c = c == '\n' ? ' ' : c;
-    throw SceneError(path, "(syntax)", "", "not valid TOML: " + msg);
-  }
+  const toml::value root = ParseTomlFile(path);
   OnlyKeys(root, path, "", {"study", "overrides", "axes", "sets"});
   const toml::value* st = Find(root, "study");
   if (st == nullptr || !st->is_table()) throw SceneError(path, "study", "(missing)", "a [study] table with base = \"scene.toml\"");

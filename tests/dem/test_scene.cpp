@@ -165,6 +165,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"missing required key", "lx = 0.01\n", "", "box.lx", "required"},
         BadCase{"integer count not whole", "count = 2", "count = 2.5", "particles.count", "wrong type"},
         BadCase{"syntax error", "[box]", "[box", "(syntax)", "not valid TOML"},
+        // toml11 3.7.1 read past its buffer on this (found by the fuzzer): an invalid byte in a literal string
+        BadCase{"invalid UTF-8 in a literal string", "[box]", "[box]\nname = 'ab\xff'", "(syntax)", "is not UTF-8"},
         BadCase{"dashpot scheme without the dashpot", "dt = 1.0e-8", "dt = 1.0e-8\nrolling_dashpot = \"stable\"",
                 "time.rolling_dashpot", "effects.rolling_damping"},
         BadCase{"rotation scheme unknown", "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"implicit\"", "time.rotation",

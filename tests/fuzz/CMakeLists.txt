@@ -12,6 +12,7 @@ set(fuzz_sources
     ${PROJECT_SOURCE_DIR}/dem/scene.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene_schema.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene_error.cpp
+    ${PROJECT_SOURCE_DIR}/dem/toml_input.cpp
     ${PROJECT_SOURCE_DIR}/dem/time_step.cpp)
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 get_target_property(toml_includes toml11::toml11 INTERFACE_INCLUDE_DIRECTORIES)
@@ -30,16 +31,19 @@ add_custom_command(
           -Wall -Wextra -Werror -Wno-unused-parameter ${fuzz_includes} ${fuzz_sources} -o ${fuzz_binary}
   DEPENDS ${fuzz_sources} ${PROJECT_SOURCE_DIR}/dem/scene.h ${PROJECT_SOURCE_DIR}/dem/scene_schema.h
           ${PROJECT_SOURCE_DIR}/dem/scene_error.h ${PROJECT_SOURCE_DIR}/dem/time_step.h
+          ${PROJECT_SOURCE_DIR}/dem/toml_input.h
   COMMENT "clang++ libFuzzer target for the scene parser"
   VERBATIM)
 add_custom_target(fuzz_scene_target ALL DEPENDS ${fuzz_binary})
 
-# the corpus grows in the build folder; data/scenes/*.toml are the read-only seeds
+# the corpus grows in the build folder; data/scenes/*.toml and regressions/ (inputs that once crashed
+# it) are the read-only seeds. The seed is fixed so that CI runs the same inputs each time (a failure
+# there is then reproducible); bench/fuzz_long.sh explores with fresh seeds for as long as one wants.
 set(fuzz_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 file(MAKE_DIRECTORY ${fuzz_corpus})
 add_test(NAME fuzz_scene_parser
          COMMAND ${fuzz_binary} -max_total_time=20 -timeout=10 -rss_limit_mb=2048 -max_len=8192
-                 -dict=${CMAKE_CURRENT_SOURCE_DIR}/scene.dict -print_final_stats=1
-                 ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/data/scenes)
+                 -dict=${CMAKE_CURRENT_SOURCE_DIR}/scene.dict -print_final_stats=1 -seed=20261212
+                 ${fuzz_corpus} ${PROJECT_SOURCE_DIR}/data/scenes ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
 set_tests_properties(fuzz_scene_parser PROPERTIES LABELS "unit;fuzz" TIMEOUT 120
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
