@@ -6,6 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace gouge::dem {
 
@@ -124,6 +127,23 @@ inline void KickAndDrift(Particles& p, const std::vector<double>& inv_i, double 
   p.Wrap(i, box);
 }
 
+// The grains this thread of the team owns: the force kernel's blocks of its last evaluation
+// (EngineState::team_blocks), or equal blocks before the first.
+inline void OwnGrains(const std::vector<int>& blocks, int n, int& begin, int& end) {
+#ifdef _OPENMP
+  const int team = omp_get_num_threads(), t = omp_get_thread_num();
+#else
+  const int team = 1, t = 0;
+#endif
+  if (static_cast<int>(blocks.size()) == team + 1 && blocks[team] == n) {
+    begin = blocks[t];
+    end = blocks[t + 1];
+  } else {
+    begin = static_cast<int>(static_cast<long long>(n) * t / team);
+    end = static_cast<int>(static_cast<long long>(n) * (t + 1) / team);
+  }
+}
+
 inline void Kick(Particles& p, const std::vector<double>& inv_i, double half, bool gravity, const Eigen::Vector3d& g,
                  int i) {
   if (gravity) p.f.col(i) += p.m[i] * g;
@@ -216,29 +236,31 @@ void Engine::StepInTeam() {
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
   TwoLargest moved;
-  bool rebuild = false;
   Clock::time_point t1, t2, t3;
   const auto t0 = Clock::now();
 #pragma omp parallel num_threads(threads_)
   {
     TwoLargest mine;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
+    int begin = 0, end = n;
+    OwnGrains(s.team_blocks, n, begin, end);
+    for (int i = begin; i < end; ++i) {
       KickAndDrift(p, inv_i, half, dt, s.box, i);
       if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
     }
+#pragma omp master
+    MovePlates();  // nothing reads the plates before the barrier below
 #pragma omp critical
     {
       moved.Offer(mine.first);
       moved.Offer(mine.second);
     }
 #pragma omp barrier
-#pragma omp single
+    // every thread reaches the same answer from the same shared values (no single, no extra barrier)
+    const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
+    const bool rebuild = NeedsRebuild(first, second);
+#pragma omp master
     {
       t1 = Clock::now();
-      MovePlates();
-      const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
-      rebuild = NeedsRebuild(first, second);
       if (rebuild) ++profile_.builds;
     }
     if (rebuild) RebuildLists();
@@ -248,10 +270,8 @@ void Engine::StepInTeam() {
       kernel_->ComputeInTeam(s);
 #pragma omp master
       t3 = Clock::now();
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
-        Kick(p, inv_i, half, gravity, g, i);
-      }
+      OwnGrains(s.team_blocks, n, begin, end);  // the blocks of this evaluation
+      for (int i = begin; i < end; ++i) Kick(p, inv_i, half, gravity, g, i);
     }
   }
   ThrowIfNoGrid();

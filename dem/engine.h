@@ -63,6 +63,11 @@ struct EngineState {
   /// time.rotation = "stable" only (else empty): 1 / I_eff per grain from the last force evaluation
   /// (dem/spin_inertia.h), used by both spin half kicks; in the grains' current order
   std::vector<double> inv_inertia_eff;
+  /// Threaded steps: thread t of the team owns grains [team_blocks[t], team_blocks[t+1]). The force
+  /// kernel sets the blocks at each evaluation (ForceKernelImpl::BalanceBlocks) and the engine's kicks
+  /// follow them, so a grain's forces, velocity and position stay in one core's cache (a grain kicked
+  /// on the other core than the one that summed its forces cost 1.7x the step). Not part of the state.
+  std::vector<int> team_blocks;
 };
 
 /// Filled by the force kernel on sampling steps only (the recording instantiation).

@@ -3,29 +3,34 @@
 // no virtual call, no exception in the loop.
 //
 // Threads (OpenMP, EngineState-independent scratch kept in the kernel): with one thread the loop adds
-// each pair's force to both grains as it goes. With T > 1 threads it runs in DEM-Engine's shape
-// (STYLE.md 3.6): one pass over the half list's rows computes each contact into per-slot arrays, a
-// second pass over grains sums each grain's contributions in exactly the order the one-thread loop
-// adds them (the slots where it is the partner, by ascending row, then its own row), so the forces,
-// torques and therefore the trajectory are bit-identical for every thread count. Dissipation is
-// summed per row (per grain for plate contacts) and the partial sums are added in grain order, again
-// the same for every thread count. Recording steps (rare) run the one-thread loop. The threaded
-// evaluation is split in three parts (TeamPrologue, TeamPasses, TeamEpilogue) so that Engine::StepInTeam
-// can run it inside the step's one parallel region (ComputeInTeam), with the per-grain loops in the
-// same contiguous blocks as the engine's kicks.
+// each pair's force to both grains as it goes. With T > 1 threads each thread owns a contiguous block
+// of grains (cell order, so a region of the layer), runs the same loop over its own rows and adds each
+// contact straight to both grains, except to grains that an earlier block's rows also reach: those
+// contributions wait in the thread's list and are added by the grain's owner once every block is done,
+// in thread order. Every grain then receives its contributions in the one-thread loop's order, so the
+// forces, torques and therefore the trajectory are bit-identical for every thread count (TeamPasses).
+// Dissipation is summed per row (per grain for plate contacts) and the partial sums are added in grain
+// order, again the same for every thread count. Recording steps (rare) run the one-thread loop. The
+// threaded evaluation is split in three parts (TeamPrologue, TeamPasses, TeamEpilogue) so that
+// Engine::StepInTeam can run it inside the step's one parallel region (ComputeInTeam), with the
+// per-grain loops in the same contiguous blocks as the engine's kicks.
 //
 // Batches (issue 6, dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
 // gather the touching pairs into batches of kBatchCap lanes, evaluate geometry and law over a whole
 // batch in one vectorised loop, and hand the results back in list order (Rows/Flush): the one-thread
-// path adds them to the grains as it goes, the threaded path stores them per slot. The batch loop
+// path adds them to the grains as it goes, the threaded path through its team target. The batch loop
 // performs the scalar law's operations, so forces, torques, history and dissipation are bit for bit
 // those of the one-contact loop (Pair), which the recording steps still run.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -60,11 +65,20 @@ class ForceKernelImpl final : public ForceKernel {
   std::string Name() const override { return name_; }
   void SetThreads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
   int threads() const override { return threads_; }
+  // Inside Engine::StepInTeam's region. The epilogue's single has no barrier of its own: it writes only
+  // the plates' forces and the ledger, which nothing reads before the region ends (the engine's kick
+  // loop, which follows, ends in a barrier).
   void ComputeInTeam(EngineState& s) const override {
+#ifdef _OPENMP
+    const int team = omp_get_num_threads();
+#else
+    const int team = 1;
+#endif
 #pragma omp single
-    TeamPrologue(s);
+    TeamPrologue(s, team);
     TeamPasses<true>(s);
-#pragma omp single
+#pragma omp barrier
+#pragma omp single nowait
     TeamEpilogue<true>(s);
   }
 
@@ -73,8 +87,6 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
   static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
-  static constexpr int kRowBlock = 64;    ///< rows per block of the threaded pair pass
-  static constexpr int kPlateBlock = 16;  ///< near grains per block of the threaded plate pass
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -243,7 +255,7 @@ class ForceKernelImpl final : public ForceKernel {
   template <bool kRecord, bool kUpdate>
   void Run(EngineState& s, StepRecord* rec) const {
     if (!kRecord && threads_ > 1) {
-      TeamPrologue(s);
+      TeamPrologue(s, threads_);
 #pragma omp parallel num_threads(threads_)
       TeamPasses<kUpdate>(s);
       TeamEpilogue<kUpdate>(s);
@@ -389,28 +401,68 @@ class ForceKernelImpl final : public ForceKernel {
     }
   };
 
-  /// Threads: each contact into its slot, the dissipation into its row's ledger.
-  struct SlotSink {
-    double* sf;
-    double* sti;
-    double* stj;
-    std::uint8_t* touch;
+  /// A contribution the threaded passes add to a grain only once the grain's earlier contributors are
+  /// done (TeamPasses): force, torque and (stable rotation) rotational stiffness.
+  struct Deferred {
+    int grain;
+    double f[3], t[3], s;
+  };
+  /// One thread's deferred contributions, in the order they came (padded: threads push at once).
+  struct alignas(64) DeferredList {
+    std::vector<Deferred> items;
+  };
+
+  /// Where a thread's contributions go: straight into the grain when the grain is the thread's own and
+  /// no earlier thread adds to it (its first row, NeighborList::first_row, is in this thread's block),
+  /// else to the deferred list, which the grain's owner adds after the pass, thread by thread. Either
+  /// way a grain receives its contributions in the one-thread loop's order, so every thread count gives
+  /// its bits; and no thread writes another's grains during the pass (no cache line of forces is
+  /// shared between two cores).
+  struct TeamTarget {
+    Particles& p;
+    double* spin;  // stable rotation only
+    const int* first_row;
+    int begin, end;
+    std::vector<Deferred>& later;
+    /// sign +1: f as it is; -1: f taken from the grain (the partner's side of a pair)
+    template <int kSign>
+    void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk) {
+      if (g < end && first_row[g] >= begin) {
+        if constexpr (kSign > 0) {
+          p.f(0, g) += fx;
+          p.f(1, g) += fy;
+          p.f(2, g) += fz;
+        } else {
+          p.f(0, g) -= fx;
+          p.f(1, g) -= fy;
+          p.f(2, g) -= fz;
+        }
+        if constexpr (kTorque) {
+          p.t(0, g) += tx;
+          p.t(1, g) += ty;
+          p.t(2, g) += tz;
+        }
+        if constexpr (kStableRotation) spin[g] += sk;
+      } else {
+        // a - b and a + (-b) are the same IEEE operation, so the deferred sum keeps the bits
+        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}, sk});
+      }
+    }
+  };
+
+  /// Threads: each batched contact to its two grains through the team target, the dissipation per row.
+  struct TeamSink {
+    TeamTarget& to;
     DissipationLedger* row_ledger;
     void Row(int i) { row_ledger[i] = DissipationLedger{}; }
-    void Listed(int slot, bool touching) { touch[slot] = touching ? 1 : 0; }
+    void Listed(int, bool) {}
     void Contact(const ContactBatch& b, int k) {
-      const int slot = b.slot[k];
-      touch[slot] = 1;
-      sf[3 * slot] = b.fx[k];
-      sf[3 * slot + 1] = b.fy[k];
-      sf[3 * slot + 2] = b.fz[k];
       if constexpr (kTorque) {
-        sti[3 * slot] = b.tix[k];
-        sti[3 * slot + 1] = b.tiy[k];
-        sti[3 * slot + 2] = b.tiz[k];
-        stj[3 * slot] = b.tjx[k];
-        stj[3 * slot + 1] = b.tjy[k];
-        stj[3 * slot + 2] = b.tjz[k];
+        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], 0.0);
+        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], b.tjx[k], b.tjy[k], b.tjz[k], 0.0);
+      } else {
+        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0);
+        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0);
       }
       AddDissipation(row_ledger[b.i[k]], b, k);
     }
@@ -698,123 +750,174 @@ class ForceKernelImpl final : public ForceKernel {
   // The threaded evaluation in three parts, so that Engine::StepInTeam runs it inside the step's one
   // parallel region (ComputeInTeam) and Run inside a region of its own.
   // Part 1, one thread: plate forces zeroed, spin shares counted, scratch grown.
-  void TeamPrologue(EngineState& s) const {
-    const Particles& p = s.particles;
-    const int n = p.size();
+  void TeamPrologue(EngineState& s, int team) const {
+    const int n = s.particles.size();
     s.bottom.force.setZero();
     s.top.force.setZero();
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
     if constexpr (Law::kNeedsSpin) roll_inertia_.resize(static_cast<std::size_t>(n));
-    const int n_slots = s.list.offsets()[n];
-    const int n_near = static_cast<int>(s.near_plates.size());
-    // scratch, grown only (no allocation once the list has reached its size)
-    if (slot_f_.cols() < n_slots) {
-      const Eigen::Index cap = n_slots + n_slots / 4 + 64;
-      slot_f_.resize(3, cap);
-      if constexpr (kTorque) {
-        slot_ti_.resize(3, cap);
-        slot_tj_.resize(3, cap);
-      }
-      touch_.resize(static_cast<std::size_t>(cap));
-      if constexpr (kStableRotation) slot_s_.resize(2 * static_cast<std::size_t>(cap));
-    }
+    // scratch, grown only (no allocation once the run has reached its size)
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
-    SizePlateScratch(n_near);
-    if constexpr (kStableRotation) spin_.resize(static_cast<std::size_t>(n));
+    SizePlateScratch(static_cast<int>(s.near_plates.size()));
+    if (static_cast<int>(deferred_.size()) < threads_) deferred_.resize(static_cast<std::size_t>(threads_));
+    BalanceBlocks(team, s.list.builds());
+    SetBlocks(s, team);
+    if constexpr (kStableRotation) {
+      spin_.resize(static_cast<std::size_t>(n));
+      s.inv_inertia_eff.resize(static_cast<std::size_t>(n));
+    }
   }
 
-  // Part 2, every thread of the team: work-sharing loops only, each ending in a barrier. Contiguous
-  // blocks (schedule(static)): grains are in cell order, so a thread's block is a region of the layer,
-  // only rows at its edge read another thread's grains, and the thread that evaluates a grain's rows
-  // also sums and (in Engine::StepInTeam) integrates it.
+  /// The team's grain blocks (EngineState::team_blocks): contiguous rows, block k holding the share
+  /// cut_[k+1] - cut_[k] of the list's slots.
+  void SetBlocks(EngineState& s, int team) const {
+    const int n = s.particles.size();
+    const int* offsets = s.list.offsets().data();
+    s.team_blocks.resize(static_cast<std::size_t>(team) + 1);
+    s.team_blocks[0] = 0;
+    for (int k = 1; k < team; ++k) {
+      const auto target = static_cast<long long>(cut_[k] * offsets[n]);
+      s.team_blocks[k] = static_cast<int>(std::lower_bound(offsets, offsets + n, target) - offsets);
+    }
+    s.team_blocks[team] = n;
+  }
+
+  /// At each neighbour rebuild, moves the block cuts so that each thread's share of the slots follows
+  /// its speed since the last one (share / busy time), half way. Equal shares of the slots left the
+  /// second of two threads 1.2x the work of the first (it adds most deferred contributions), equal
+  /// numbers of grains the first 1.3x (the pairs across a block boundary, the periodic one included,
+  /// sit in the lower block's rows); and a core of a shared machine can be slower than the other. Only
+  /// at rebuilds: a grain that changes owner moves its data to the other core's cache, which a
+  /// re-sort does anyway (moving the cuts at every step cost more than the imbalance it removed).
+  /// Any cut gives the same bits (TeamPasses), so the balance changes only the time.
+  void BalanceBlocks(int team, std::int64_t builds) const {
+    if (static_cast<int>(cut_.size()) != team + 1 || static_cast<int>(busy_.size()) < team) {
+      cut_.resize(static_cast<std::size_t>(team) + 1);
+      for (int k = 0; k <= team; ++k) cut_[k] = static_cast<double>(k) / team;
+      busy_.assign(static_cast<std::size_t>(std::max(team, 1)), BusyTime{});
+      balanced_at_build_ = builds;
+      return;
+    }
+    if (builds == balanced_at_build_) return;
+    balanced_at_build_ = builds;
+    double speed_sum = 0.0;
+    std::vector<double>& speed = speed_scratch_;
+    speed.resize(static_cast<std::size_t>(team));
+    for (int k = 0; k < team; ++k) {
+      const double share = cut_[k + 1] - cut_[k];
+      if (!(busy_[k].seconds > 0.0)) return;  // no threaded evaluation since the last rebuild
+      speed[k] = share / busy_[k].seconds;
+      speed_sum += speed[k];
+    }
+    const double floor = 0.1 / team;  // no block shrinks to nothing on one slow measurement
+    double at = 0.0;
+    for (int k = 0; k < team; ++k) {
+      const double share = cut_[k + 1] - cut_[k];
+      const double want = std::max(floor, 0.5 * share + 0.5 * speed[k] / speed_sum);
+      cut_[k] = at;
+      at += want;
+    }
+    for (int k = 1; k < team; ++k) cut_[k] /= at;
+    cut_[team] = 1.0;
+    for (BusyTime& b : busy_) b.seconds = 0.0;
+  }
+
+  // Part 2, every thread of the team. Each thread owns a contiguous block of grains (they are in cell
+  // order, so a block is a region of the layer), evaluates the rows of its block and adds each contact
+  // straight to its two grains, except to grains an earlier block also reaches (first_row below the
+  // block): those contributions wait in the thread's deferred list until every thread has finished
+  // its rows, then each owner adds them in thread order. Every grain thus sums its contacts exactly as
+  // the one-thread loop does (bit-identical for any thread count) with no per-slot arrays, and a team
+  // of one runs the one-thread loop itself. Three barriers: forces zeroed, rows done, plates done.
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
     const int n = p.size();
+#ifdef _OPENMP
+    const int team = omp_get_num_threads(), t = omp_get_thread_num();
+#else
+    const int team = 1, t = 0;
+#endif
+    if (static_cast<int>(s.team_blocks.size()) != team + 1) {  // a team of another size than the prologue's
+#pragma omp barrier
+#pragma omp single
+      {
+        BalanceBlocks(team, s.list.builds());
+        SetBlocks(s, team);
+      }
+    }
+    const int begin = s.team_blocks[t], end = s.team_blocks[t + 1];
+    using Clock = std::chrono::steady_clock;  // each thread's busy time, for BalanceBlocks
+    const auto t_zero = Clock::now();
+    [[maybe_unused]] double* spin = spin_.data();
+    // 0. own grains: forces zeroed, I + m r^2 for the rolling laws
+    for (int i = begin; i < end; ++i) {
+      p.f.col(i).setZero();
+      p.t.col(i).setZero();
+      if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+      if constexpr (kStableRotation) spin[i] = 0.0;
+    }
+    const auto t_zeroed = Clock::now();
+#pragma omp barrier
+    const auto t_rows = Clock::now();
+    // 1. own rows
     const PeriodicBox box = s.box;
     const int* offsets = s.list.offsets().data();
     const int* partners = s.list.partners().data();
-    const int* rev_offsets = s.list.reverse_offsets().data();
-    const int* rev_slots = s.list.reverse_slots().data();
     double* hist = s.list.history().data();
-    const int n_near = static_cast<int>(s.near_plates.size());
-    double* sf = slot_f_.data();
-    double* sti = slot_ti_.data();
-    double* stj = slot_tj_.data();
-    std::uint8_t* touch = touch_.data();
     DissipationLedger* row_ledger = row_ledger_.data();
-    const int n_blocks = (n + kRowBlock - 1) / kRowBlock;
-    const int n_plate_blocks = (n_near + kPlateBlock - 1) / kPlateBlock;
-    if constexpr (Law::kNeedsSpin) {
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
-    }
-    [[maybe_unused]] double* ss = slot_s_.data();
-    [[maybe_unused]] double* spin = spin_.data();
+    std::vector<Deferred>& later = deferred_[static_cast<std::size_t>(t)].items;
+    later.clear();
+    TeamTarget to{p, spin, s.list.first_row().data(), begin, end, later};
     ContactBatch batch;
     if constexpr (kStableRotation) {
-      // 1. every contact of the half list, into its slot: the one-contact loop, with the stiffness
+      // the one-contact loop, with the stiffness
       PairOut po;
-#pragma omp for schedule(static)
-      for (int i = 0; i < n; ++i) {
+      for (int i = begin; i < end; ++i) {
         const Eigen::Vector3d xi = p.x.col(i);
         const double ri = p.r[i];
         DissipationLedger row;
         for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
-          const bool on = Pair<false, kUpdate>(p, box, i, xi, ri, partners[slot], hist + slot * kH, po, row, nullptr);
-          touch[slot] = on ? 1 : 0;
-          if (on) {
-            Eigen::Map<Eigen::Vector3d>(sf + 3 * slot) = po.f;
-            if constexpr (kTorque) {
-              Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
-              Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
-            }
-            ss[2 * slot] = po.si;
-            ss[2 * slot + 1] = po.sj;
-          }
+          const int j = partners[slot];
+          if (!Pair<false, kUpdate>(p, box, i, xi, ri, j, hist + slot * kH, po, row, nullptr)) continue;
+          to.template Add<1>(i, po.f.x(), po.f.y(), po.f.z(), po.ti.x(), po.ti.y(), po.ti.z(), po.si);
+          to.template Add<-1>(j, po.f.x(), po.f.y(), po.f.z(), po.tj.x(), po.tj.y(), po.tj.z(), po.sj);
         }
         row_ledger[i] = row;
       }
     } else {
-      // 1. every contact of the half list, into its slot (blocks of kRowBlock rows, in batches)
-      SlotSink sink{sf, sti, stj, touch, row_ledger};
-#pragma omp for schedule(static)
-      for (int blk = 0; blk < n_blocks; ++blk) {
-        const int begin = blk * kRowBlock;
-        Rows<kUpdate>(p, box, offsets, partners, hist, begin, std::min(n, begin + kRowBlock), batch, sink);
+      TeamSink sink{to, row_ledger};
+      Rows<kUpdate>(p, box, offsets, partners, hist, begin, end, batch, sink);
+    }
+    const auto t_rows_done = Clock::now();
+#pragma omp barrier
+    const auto t_after = Clock::now();
+    // 2. the deferred contributions to own grains, thread by thread in order (the first block has none)
+    for (int u = 0; u <= t && t > 0; ++u) {
+      for (const Deferred& d : deferred_[static_cast<std::size_t>(u)].items) {
+        const int g = d.grain;
+        if (g < begin || g >= end) continue;
+        p.f(0, g) += d.f[0];
+        p.f(1, g) += d.f[1];
+        p.f(2, g) += d.f[2];
+        if constexpr (kTorque) {
+          p.t(0, g) += d.t[0];
+          p.t(1, g) += d.t[1];
+          p.t(2, g) += d.t[2];
+        }
+        if constexpr (kStableRotation) spin[g] += d.s;
       }
     }
-    // 2. each grain sums its contacts in the one-thread loop's order: as partner, then as row owner
-#pragma omp for schedule(static)
-    for (int k = 0; k < n; ++k) {
-      Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-      [[maybe_unused]] double sk = 0.0;
-      for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
-        const int slot = rev_slots[r];
-        if (!touch[slot]) continue;
-        f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
-        if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
-        if constexpr (kStableRotation) sk += ss[2 * slot + 1];
-      }
-      for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
-        if (!touch[slot]) continue;
-        f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
-        if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
-        if constexpr (kStableRotation) sk += ss[2 * slot];
-      }
-      p.f.col(k) = f;
-      p.t.col(k) = t;  // zero for a law without torques
-      if constexpr (kStableRotation) spin[k] = sk;
-    }
-    // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
-    // plates' sums follow in grain order
-    // (contiguous too: near_plates is in grain order, so a thread's plate grains are mostly its own)
+    // 3. plate contacts of own grains (near_plates is in grain order), each grain on its own; the plates'
+    // sums follow in grain order in the epilogue
+    const std::vector<int>& near = s.near_plates;
+    const int q_begin = static_cast<int>(std::lower_bound(near.begin(), near.end(), begin) - near.begin());
+    const int q_end = static_cast<int>(std::lower_bound(near.begin(), near.end(), end) - near.begin());
     if constexpr (kStableRotation) {
-#pragma omp for schedule(static)
-      for (int q = 0; q < n_near; ++q) {
+      for (int q = q_begin; q < q_end; ++q) {
         int count = 0;
         DissipationLedger grain;
-        PlateGrain<false, kUpdate>(s, s.near_plates[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
+        PlateGrain<false, kUpdate>(s, near[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
           plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
           plate_f_.col(q * kPlateSlots + count) = f;
           ++count;
@@ -822,25 +925,31 @@ class ForceKernelImpl final : public ForceKernel {
         plate_count_[q] = count;
         plate_ledger_[q] = grain;
       }
+      for (int i = begin; i < end; ++i) {
+        s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin[i], dt_);
+      }
     } else {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
-#pragma omp for schedule(static)
-      for (int blk = 0; blk < n_plate_blocks; ++blk) {
-        const int begin = blk * kPlateBlock;
-        PlateRows<kUpdate>(s, begin, std::min(n_near, begin + kPlateBlock), batch, plates);
-      }
+      PlateRows<kUpdate>(s, q_begin, q_end, batch, plates);
+    }
+    // 4. the first thread (it has no deferred contributions to add) sums the rows' dissipation in order
+    if (t == 0) {
+      DissipationLedger rows;
+      for (int i = 0; i < n; ++i) rows += row_ledger[i];
+      rows_ledger_ = rows;
+    }
+    if (t < static_cast<int>(busy_.size())) {
+      busy_[t].seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows) +
+                                                       (Clock::now() - t_after)).count();
     }
   }
 
-  // Part 3, one thread: dissipation and plate forces summed in grain order, as the one-thread loop does.
+  // Part 3, one thread, after a barrier: plate forces summed in grain order, as the one-thread loop does.
   template <bool kUpdate>
   void TeamEpilogue(EngineState& s) const {
-    const int n = s.particles.size();
     const int n_near = static_cast<int>(s.near_plates.size());
-    const DissipationLedger* row_ledger = row_ledger_.data();
-    DissipationLedger ledger;
+    DissipationLedger ledger = rows_ledger_;
     double plate_power = 0.0;
-    for (int i = 0; i < n; ++i) ledger += row_ledger[i];
     for (int q = 0; q < n_near; ++q) {
       for (int c = 0; c < plate_count_[q]; ++c) {
         PlateState& ps = plate_id_[q * kPlateSlots + c] == 0 ? s.bottom : s.top;
@@ -850,7 +959,6 @@ class ForceKernelImpl final : public ForceKernel {
       }
       ledger += plate_ledger_[q];
     }
-    if constexpr (kStableRotation) EffectiveSpinInertia(s);
     if constexpr (kUpdate) {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
@@ -876,9 +984,16 @@ class ForceKernelImpl final : public ForceKernel {
   const PlateSurface& top_;
   std::string name_;
   int threads_ = 1;
-  // scratch of the threaded path (per slot, per grain near a plate)
-  mutable Eigen::Matrix3Xd slot_f_, slot_ti_, slot_tj_, plate_f_;
-  mutable std::vector<std::uint8_t> touch_;
+  // scratch of the threaded path (per thread, per row, per grain near a plate)
+  mutable std::vector<DeferredList> deferred_;
+  struct alignas(64) BusyTime {
+    double seconds = 0.0;
+  };
+  mutable std::vector<BusyTime> busy_;           // each thread's busy time since the last rebalance
+  mutable std::int64_t balanced_at_build_ = -1;  // the list build the cuts were last moved at
+  mutable std::vector<double> cut_, speed_scratch_;  // block cuts, fractions of the slots (BalanceBlocks)
+  mutable DissipationLedger rows_ledger_;
+  mutable Eigen::Matrix3Xd plate_f_;
   mutable std::vector<DissipationLedger> row_ledger_, plate_ledger_;
   mutable std::vector<int> plate_count_;
   mutable std::vector<std::int8_t> plate_id_;
@@ -888,8 +1003,8 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling laws only: I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
-  // stable rotation only: rotational stiffness per grain, and per slot (on i, on j) for the threaded path
-  mutable std::vector<double> spin_, slot_s_;
+  // stable rotation only: rotational stiffness per grain
+  mutable std::vector<double> spin_;
 };
 
 }  // namespace gouge::dem

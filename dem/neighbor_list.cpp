@@ -80,7 +80,7 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   {
     x_at_build_ = p.x;
     ++builds_;
-    BuildReverse(n);
+    FindFirstRows(n);
   }
 }
 
@@ -196,14 +196,16 @@ void NeighborList::CarryRow(int i, const int* order) {
   }
 }
 
-void NeighborList::BuildReverse(int n) {
-  rev_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-  const int n_slots = static_cast<int>(partners_.size());
-  for (int s = 0; s < n_slots; ++s) ++rev_offsets_[partners_[s] + 1];
-  for (int k = 0; k < n; ++k) rev_offsets_[k + 1] += rev_offsets_[k];
-  rev_slots_.resize(partners_.size());
-  fill_.assign(rev_offsets_.begin(), rev_offsets_.end() - 1);
-  for (int s = 0; s < n_slots; ++s) rev_slots_[fill_[partners_[s]]++] = s;  // ascending slot = ascending row
+void NeighborList::FindFirstRows(int n) {
+  first_row_.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) first_row_[k] = k;
+  // rows in ascending order: the first row that lists j is the lowest (and j > row always)
+  for (int i = 0; i < n; ++i) {
+    for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
+      const int j = partners_[s];
+      if (first_row_[j] == j) first_row_[j] = i;
+    }
+  }
 }
 
 namespace {
@@ -320,7 +322,7 @@ void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, 
   skin_ = skin;
   x_at_build_ = x_at_build;
   builds_ = builds;
-  BuildReverse(std::max(0, static_cast<int>(offsets_.size()) - 1));
+  FindFirstRows(std::max(0, static_cast<int>(offsets_.size()) - 1));
 }
 
 }  // namespace gouge::dem

@@ -2,8 +2,9 @@
 // image in x and z. Contact history lives in a flat array aligned with the partner slots
 // (history_[slot * history_size + k], as LAMMPS pair_granular does) and is carried to the new slots on
 // every rebuild by searching the old row of the same grain: no hash lookup per pair per step.
-// The reverse list (for each grain, the slots where it is the partner, in slot order) lets the
-// threaded force loop reduce per-slot results to grains without races (force_kernel_impl.h).
+// Each grain's first row (the lowest row that lists it, or its own) tells the threaded force loop which
+// thread adds to a grain first, so that every grain sums its contacts in the one-thread order
+// (force_kernel_impl.h, TeamPasses).
 #pragma once
 
 #include <Eigen/Core>
@@ -63,9 +64,9 @@ class NeighborList {
   const std::vector<int>& partners() const { return partners_; }
   std::vector<double>& history() { return history_; }
   const std::vector<double>& history() const { return history_; }
-  /// Grain k is the partner on slots reverse_slots()[reverse_offsets()[k] .. reverse_offsets()[k+1]).
-  const std::vector<int>& reverse_offsets() const { return rev_offsets_; }
-  const std::vector<int>& reverse_slots() const { return rev_slots_; }
+  /// first_row()[k]: the lowest row whose contacts reach grain k: the first row listing k as a partner,
+  /// or k itself (partners are always greater than their row, so it is <= k).
+  const std::vector<int>& first_row() const { return first_row_; }
   int history_size() const { return history_size_; }
   std::int64_t builds() const { return builds_; }
   double skin() const { return skin_; }
@@ -93,8 +94,8 @@ class NeighborList {
   double skin_ = 0.0;
   Eigen::Matrix3Xd x_at_build_;
   std::int64_t builds_ = 0;
-  std::vector<int> rev_offsets_{0}, rev_slots_;
-  void BuildReverse(int n);
+  std::vector<int> first_row_;
+  void FindFirstRows(int n);
   // parts of Build
   bool BinGrains(const Particles& p, const PeriodicBox& box);
   void FindRow(const Particles& p, const PeriodicBox& box, int i, std::vector<int>& row) const;

@@ -1,7 +1,7 @@
 // Thread count of the DEM engine (OpenMP). One process-wide setting, read by each Engine when it is
 // built: the default is OMP_NUM_THREADS if it is set to a positive integer, else 1, so that runs, CI
 // and tests are single-threaded unless asked otherwise. Whatever the count, a run gives the same
-// trajectory bit for bit (force_kernel_impl.h: per-contact results reduced to grains in a fixed order).
+// trajectory bit for bit (force_kernel_impl.h: every grain sums its contacts in the one-thread order).
 #pragma once
 
 namespace gouge::dem {

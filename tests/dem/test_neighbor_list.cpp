@@ -164,17 +164,21 @@ TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   // a rebuild without a re-sort carries it over unchanged
   l.Build(p, box, 3e-5, hs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
-  // reverse list in the new names: every slot once, at its partner
+  // first rows in the new names: the lowest row listing each grain, or the grain itself
   for (int k = 0; k < p.size(); ++k) {
-    for (int r = l.reverse_offsets()[k]; r < l.reverse_offsets()[k + 1]; ++r) {
-      EXPECT_EQ(l.partners()[l.reverse_slots()[r]], k);
+    int lowest = k;
+    for (int i = 0; i < k && lowest == k; ++i) {
+      for (int sl = l.offsets()[i]; sl < l.offsets()[i + 1]; ++sl) {
+        if (l.partners()[sl] == k) lowest = i;
+      }
     }
+    EXPECT_EQ(l.first_row()[k], lowest) << "grain " << k;
   }
 }
 
 TEST(NeighborList, BuildByATeamOfThreadsGivesTheOneThreadListSlotForSlot) {
   // Engine's threaded step calls Build from every thread of its region: rows found in parallel must
-  // give the list, history and reverse list of the one-thread build exactly, re-sort included
+  // give the list, history and first rows of the one-thread build exactly, re-sort included
   const PeriodicBox box{3e-3, 2.4e-3};
   Particles p = RandomGrains(900, box, 2e-3, 31);
   const int hs = 3;
@@ -200,7 +204,7 @@ TEST(NeighborList, BuildByATeamOfThreadsGivesTheOneThreadListSlotForSlot) {
     EXPECT_EQ(t.offsets(), one.offsets()) << threads << " threads";
     EXPECT_EQ(t.partners(), one.partners()) << threads << " threads";
     EXPECT_EQ(t.history(), one.history()) << threads << " threads";
-    EXPECT_EQ(t.reverse_slots(), one.reverse_slots()) << threads << " threads";
+    EXPECT_EQ(t.first_row(), one.first_row()) << threads << " threads";
   }
   EXPECT_EQ(Listed(one), BruteForce(p, box, 3e-5));
 }
