@@ -269,12 +269,11 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
+    if constexpr (Law::kNeedsSpin) RollInertia(p);
     if constexpr (kStableRotation) spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
     if (kRecord || loop_ == PairLoop::kScalar || kStableRotation) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
-      rec_.resize(static_cast<std::size_t>(p.size()));
-      for (int i = 0; i < p.size(); ++i) FillRecord(p, i);
       SerialBatched<kUpdate>(s, ledger, plate_power);
     }
     if constexpr (kStableRotation) EffectiveSpinInertia(s);
@@ -516,19 +515,20 @@ class ForceKernelImpl final : public ForceKernel {
   void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
     b.count = 0;
-    const GrainRecord* g = rec_.data();
+    const double* x = p.x.data();
+    const double* v = p.v.data();
+    const double* w = p.w.data();
+    const double* r = p.r.data();
     for (int i = begin; i < end; ++i) {
       sink.Row(i);
-      const GrainRecord& gi = g[i];
-      const double xi0 = gi.x, xi1 = gi.y, xi2 = gi.z;
-      const double ri = gi.r;
+      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double ri = r[i];
       for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
         const int j = partners[slot];
-        const GrainRecord& gj = g[j];
-        const double dx = PeriodicBox::MinImage(gj.x - xi0, box.lx);
-        const double dy = gj.y - xi1;
-        const double dz = PeriodicBox::MinImage(gj.z - xi2, box.lz);
-        const double rj = gj.r;
+        const double dx = PeriodicBox::MinImage(x[3 * j] - xi0, box.lx);
+        const double dy = x[3 * j + 1] - xi1;
+        const double dz = PeriodicBox::MinImage(x[3 * j + 2] - xi2, box.lz);
+        const double rj = r[j];
         const double rsum = ri + rj;
         const double dist2 = (dx * dx + dy * dy) + dz * dz;
         const bool touching = dist2 < rsum * rsum;
@@ -550,25 +550,25 @@ class ForceKernelImpl final : public ForceKernel {
         b.ri[k] = ri;
         b.rj[k] = rj;
         if constexpr (kNeedsVRel) {
-          b.dvx[k] = gi.vx - gj.vx;
-          b.dvy[k] = gi.vy - gj.vy;
-          b.dvz[k] = gi.vz - gj.vz;
+          b.dvx[k] = v[3 * i] - v[3 * j];
+          b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
+          b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
         }
         if constexpr (kNeedsVRel || Law::kNeedsSpin) {
-          b.wix[k] = gi.wx;
-          b.wiy[k] = gi.wy;
-          b.wiz[k] = gi.wz;
-          b.wjx[k] = gj.wx;
-          b.wjy[k] = gj.wy;
-          b.wjz[k] = gj.wz;
+          b.wix[k] = w[3 * i];
+          b.wiy[k] = w[3 * i + 1];
+          b.wiz[k] = w[3 * i + 2];
+          b.wjx[k] = w[3 * j];
+          b.wjy[k] = w[3 * j + 1];
+          b.wjz[k] = w[3 * j + 2];
         }
         if constexpr (Law::kHasDamping) {
-          b.mi[k] = gi.m;
-          b.mj[k] = gj.m;
+          b.mi[k] = p.m[i];
+          b.mj[k] = p.m[j];
         }
         if constexpr (Law::kNeedsSpin) {
-          b.ii[k] = gi.ii;
-          b.ij[k] = gj.ii;
+          b.ii[k] = roll_inertia_[i];
+          b.ij[k] = roll_inertia_[j];
         }
         if constexpr (Law::kNeedsInertiaShare) b.share[k] = std::min(share_[i], share_[j]);
         if constexpr (kH > 0) {
@@ -700,7 +700,7 @@ class ForceKernelImpl final : public ForceKernel {
           b.wjy[k] = ps.velocity.y();
           b.wjz[k] = ps.velocity.z();
           b.mi[k] = p.m[i];
-          if constexpr (Law::kNeedsSpin) b.ii[k] = rec_[i].ii;
+          if constexpr (Law::kNeedsSpin) b.ii[k] = roll_inertia_[i];
           if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
           if constexpr (kH > 0) {
             const double* h = hist + (i * kPlateSlots + slot) * kH;
@@ -755,7 +755,7 @@ class ForceKernelImpl final : public ForceKernel {
     s.bottom.force.setZero();
     s.top.force.setZero();
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if constexpr (!kStableRotation) rec_.resize(static_cast<std::size_t>(n));
+    if constexpr (Law::kNeedsSpin) roll_inertia_.resize(static_cast<std::size_t>(n));
     // scratch, grown only (no allocation once the run has reached its size)
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(static_cast<int>(s.near_plates.size()));
@@ -854,7 +854,7 @@ class ForceKernelImpl final : public ForceKernel {
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
       p.t.col(i).setZero();
-      if constexpr (!kStableRotation) FillRecord(p, i);
+      if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
       if constexpr (kStableRotation) spin[i] = 0.0;
     }
     const auto t_zeroed = Clock::now();
@@ -972,21 +972,10 @@ class ForceKernelImpl final : public ForceKernel {
     for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
   }
 
-  /// Grain i's record for the batched pair loop, from this step's state.
-  void FillRecord(const Particles& p, int i) const {
-    GrainRecord& g = rec_[i];
-    g.x = p.x(0, i);
-    g.y = p.x(1, i);
-    g.z = p.x(2, i);
-    g.r = p.r[i];
-    g.vx = p.v(0, i);
-    g.vy = p.v(1, i);
-    g.vz = p.v(2, i);
-    g.m = p.m[i];
-    g.wx = p.w(0, i);
-    g.wy = p.w(1, i);
-    g.wz = p.w(2, i);
-    g.ii = Law::kNeedsSpin ? p.inertia[i] + p.m[i] * p.r[i] * p.r[i] : 0.0;  // I + m r^2, the rolling laws'
+  void RollInertia(const Particles& p) const {
+    const int n = p.size();
+    roll_inertia_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
   }
 
   Law law_;
@@ -1011,15 +1000,8 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
-  // What the batched pair loop reads of each grain, one record per grain (filled before each batched
-  // evaluation): a partner's position, radius, velocities, mass and I + m r^2 in two cache lines
-  // instead of one line per array (at 40,000 grains the pair loop waits on these loads).
-  struct alignas(32) GrainRecord {
-    double x, y, z, r;      // every listed pair
-    double vx, vy, vz, m;   // touching pairs
-    double wx, wy, wz, ii;  // ii = I + m r^2 (rolling laws)
-  };
-  mutable std::vector<GrainRecord> rec_;
+  // rolling laws only: I + m r^2 per grain, this step
+  mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
   // stable rotation only: rotational stiffness per grain
   mutable std::vector<double> spin_;
