@@ -115,19 +115,19 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 
 // The two halves of velocity Verlet for grain i, shared by both step paths (the same arithmetic, so
 // the same trajectory bit for bit): first half kick, drift and wrap; then gravity and the second kick.
-inline void KickAndDrift(Particles& p, const std::vector<double>& inv_i, double half, double dt,
-                         const PeriodicBox& box, int i) {
-  p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+inline void KickAndDrift(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
+                         double dt, const PeriodicBox& box, int i) {
+  p.v.col(i) += half * inv_m[i] * p.f.col(i);
   p.w.col(i) += half * inv_i[i] * p.t.col(i);
   p.x.col(i) += dt * p.v.col(i);
   p.theta.col(i) += dt * p.w.col(i);
   p.Wrap(i, box);
 }
 
-inline void Kick(Particles& p, const std::vector<double>& inv_i, double half, bool gravity, const Eigen::Vector3d& g,
-                 int i) {
+inline void Kick(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
+                 bool gravity, const Eigen::Vector3d& g, int i) {
   if (gravity) p.f.col(i) += p.m[i] * g;
-  p.v.col(i) += half * p.inv_m[i] * p.f.col(i);
+  p.v.col(i) += half * inv_m[i] * p.f.col(i);
   p.w.col(i) += half * inv_i[i] * p.t.col(i);
 }
 
@@ -147,6 +147,11 @@ bool Engine::NeedsRebuild(double first, double second) const {
 const std::vector<double>& Engine::SpinInverseInertia() const {
   // time.rotation = "stable": the kernel's 1 / I_eff of the last force evaluation (spin_inertia.h)
   return scene_.rotation_scheme == RotationScheme::kStable ? state_.inv_inertia_eff : state_.particles.inv_inertia;
+}
+
+const std::vector<double>& Engine::TranslationInverseMass() const {
+  // time.translation = "stable": the kernel's 1 / m_eff of the last force evaluation (spin_inertia.h)
+  return scene_.translation_scheme == TranslationScheme::kStable ? state_.inv_mass_eff : state_.particles.inv_m;
 }
 
 void Engine::MovePlates() {
@@ -174,8 +179,9 @@ void Engine::StepSerial(StepRecord* record) {
   const double half = 0.5 * dt;
   const int n = p.size();
   const std::vector<double>& inv_i = SpinInverseInertia();
+  const std::vector<double>& inv_m = TranslationInverseMass();
   const auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_i, half, dt, s.box, i);
+  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_m, inv_i, half, dt, s.box, i);
   MovePlates();
   double first = 0.0, second = 0.0;
   s.list.TwoLargestDisplacements(p, s.box, 1, first, second);
@@ -190,7 +196,7 @@ void Engine::StepSerial(StepRecord* record) {
   const auto t3 = Clock::now();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
-  for (int i = 0; i < n; ++i) Kick(p, inv_i, half, gravity, g, i);
+  for (int i = 0; i < n; ++i) Kick(p, inv_m, inv_i, half, gravity, g, i);
   AddGravityWork();
   const auto t4 = Clock::now();
   profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
@@ -212,6 +218,7 @@ void Engine::StepInTeam() {
   const double half = 0.5 * dt;
   const int n = p.size();
   const std::vector<double>& inv_i = SpinInverseInertia();
+  const std::vector<double>& inv_m = TranslationInverseMass();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
@@ -224,7 +231,7 @@ void Engine::StepInTeam() {
     TwoLargest mine;
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      KickAndDrift(p, inv_i, half, dt, s.box, i);
+      KickAndDrift(p, inv_m, inv_i, half, dt, s.box, i);
       if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
     }
 #pragma omp critical
@@ -250,7 +257,7 @@ void Engine::StepInTeam() {
       t3 = Clock::now();
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
-        Kick(p, inv_i, half, gravity, g, i);
+        Kick(p, inv_m, inv_i, half, gravity, g, i);
       }
     }
   }

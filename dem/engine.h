@@ -63,6 +63,9 @@ struct EngineState {
   /// time.rotation = "stable" only (else empty): 1 / I_eff per grain from the last force evaluation
   /// (dem/spin_inertia.h), used by both spin half kicks; in the grains' current order
   std::vector<double> inv_inertia_eff;
+  /// filled with inv_inertia_eff (stable-rotation kernels), used only with time.translation = "stable":
+  /// 1 / m_eff per grain (dem/spin_inertia.h), for both velocity half kicks; in the grains' current order
+  std::vector<double> inv_mass_eff;
 };
 
 /// Filled by the force kernel on sampling steps only (the recording instantiation).
@@ -177,6 +180,7 @@ class Engine {
   void AddGravityWork();                                 ///< gravity's work of the step into the ledger
   void ThrowIfNoGrid() const;                            ///< after RebuildLists, outside any parallel region
   const std::vector<double>& SpinInverseInertia() const;  ///< 1 / I of the spin kicks (rotation scheme)
+  const std::vector<double>& TranslationInverseMass() const;  ///< 1 / m of the velocity kicks (translation scheme)
 
   Scene scene_;
   PlateSurface bottom_surface_, top_surface_;

@@ -39,7 +39,9 @@
 namespace gouge::dem {
 
 // kStableRotation (time.rotation = "stable", dem/spin_inertia.h): the loop also sums each grain's
-// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff; false compiles as before.
+// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff, and (time.translation =
+// "stable", which needs the stable rotation) the translational one S^t_i into EngineState::inv_mass_eff;
+// false compiles as before.
 // Those kernels run the one-contact loop (Pair, PlateGrain), on one thread or in the team passes.
 template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
@@ -80,6 +82,7 @@ class ForceKernelImpl final : public ForceKernel {
   struct PairOut {
     Eigen::Vector3d f, ti, tj;
     double si, sj;  // stable rotation only: rotational stiffness on i and on j, N m/rad
+    double st;      // stable rotation only: translational stiffness of the contact (both grains), N/m
   };
 
   template <bool kRecord>
@@ -168,6 +171,7 @@ class ForceKernelImpl final : public ForceKernel {
     if constexpr (kStableRotation) {
       po.si = out.spin_k_t * g.lever_i * g.lever_i + out.spin_k_r;
       po.sj = out.spin_k_t * lever_j * lever_j + out.spin_k_r;
+      po.st = out.trans_k;
     }
     Note<kRecord>(rec, out, energy, false);
     Append<kRecord>(rec, i, j, PartnerKind::kParticle, out, xi + g.lever_i * g.n, d);
@@ -228,7 +232,10 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kTorque) {
           p.t.col(i) += dist * nrm.cross(out.tangential) + out.moment_i;
         }
-        if constexpr (kStableRotation) spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
+        if constexpr (kStableRotation) {
+          spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
+          trans_[i] += out.trans_k;
+        }
         sink(plate, out.force_i);
         Note<kRecord>(rec, out, energy, true);
         Append<kRecord>(rec, i, -1, plate == 0 ? PartnerKind::kBottomPlate : PartnerKind::kTopPlate, out,
@@ -258,7 +265,10 @@ class ForceKernelImpl final : public ForceKernel {
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
     if constexpr (Law::kNeedsSpin) RollInertia(p);
-    if constexpr (kStableRotation) spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
+    if constexpr (kStableRotation) {
+      spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
+      trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
+    }
     if (kRecord || loop_ == PairLoop::kScalar || kStableRotation) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
@@ -327,6 +337,8 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kStableRotation) {
           spin_[i] += po.si;
           spin_[j] += po.sj;
+          trans_[i] += po.st;
+          trans_[j] += po.st;
         }
       }
       ledger += row;
@@ -716,11 +728,14 @@ class ForceKernelImpl final : public ForceKernel {
         slot_tj_.resize(3, cap);
       }
       touch_.resize(static_cast<std::size_t>(cap));
-      if constexpr (kStableRotation) slot_s_.resize(2 * static_cast<std::size_t>(cap));
+      if constexpr (kStableRotation) slot_s_.resize(3 * static_cast<std::size_t>(cap));
     }
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(n_near);
-    if constexpr (kStableRotation) spin_.resize(static_cast<std::size_t>(n));
+    if constexpr (kStableRotation) {
+      spin_.resize(static_cast<std::size_t>(n));
+      trans_.resize(static_cast<std::size_t>(n));
+    }
   }
 
   // Part 2, every thread of the team: work-sharing loops only, each ending in a barrier. Contiguous
@@ -751,6 +766,7 @@ class ForceKernelImpl final : public ForceKernel {
     }
     [[maybe_unused]] double* ss = slot_s_.data();
     [[maybe_unused]] double* spin = spin_.data();
+    [[maybe_unused]] double* trans = trans_.data();
     ContactBatch batch;
     if constexpr (kStableRotation) {
       // 1. every contact of the half list, into its slot: the one-contact loop, with the stiffness
@@ -769,8 +785,9 @@ class ForceKernelImpl final : public ForceKernel {
               Eigen::Map<Eigen::Vector3d>(sti + 3 * slot) = po.ti;
               Eigen::Map<Eigen::Vector3d>(stj + 3 * slot) = po.tj;
             }
-            ss[2 * slot] = po.si;
-            ss[2 * slot + 1] = po.sj;
+            ss[3 * slot] = po.si;
+            ss[3 * slot + 1] = po.sj;
+            ss[3 * slot + 2] = po.st;
           }
         }
         row_ledger[i] = row;
@@ -788,23 +805,32 @@ class ForceKernelImpl final : public ForceKernel {
 #pragma omp for schedule(static)
     for (int k = 0; k < n; ++k) {
       Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-      [[maybe_unused]] double sk = 0.0;
+      [[maybe_unused]] double sk = 0.0, tk = 0.0;
       for (int r = rev_offsets[k]; r < rev_offsets[k + 1]; ++r) {
         const int slot = rev_slots[r];
         if (!touch[slot]) continue;
         f -= Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
         if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(stj + 3 * slot);
-        if constexpr (kStableRotation) sk += ss[2 * slot + 1];
+        if constexpr (kStableRotation) {
+          sk += ss[3 * slot + 1];
+          tk += ss[3 * slot + 2];
+        }
       }
       for (int slot = offsets[k]; slot < offsets[k + 1]; ++slot) {
         if (!touch[slot]) continue;
         f += Eigen::Map<const Eigen::Vector3d>(sf + 3 * slot);
         if constexpr (kTorque) t += Eigen::Map<const Eigen::Vector3d>(sti + 3 * slot);
-        if constexpr (kStableRotation) sk += ss[2 * slot];
+        if constexpr (kStableRotation) {
+          sk += ss[3 * slot];
+          tk += ss[3 * slot + 2];
+        }
       }
       p.f.col(k) = f;
       p.t.col(k) = t;  // zero for a law without torques
-      if constexpr (kStableRotation) spin[k] = sk;
+      if constexpr (kStableRotation) {
+        spin[k] = sk;
+        trans[k] = tk;
+      }
     }
     // 3. plate contacts, each grain on its own (blocks of kPlateBlock near grains, in batches); the
     // plates' sums follow in grain order
@@ -857,11 +883,16 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h)
+  // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h), and
+  // 1 / m_eff for the stable translation (Engine uses it only when the scene asks for it)
   void EffectiveSpinInertia(EngineState& s) const {
     const Particles& p = s.particles;
     s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
-    for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+    s.inv_mass_eff.resize(static_cast<std::size_t>(p.size()));
+    for (int i = 0; i < p.size(); ++i) {
+      s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+      s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans_[i], dt_);
+    }
   }
 
   void RollInertia(const Particles& p) const {
@@ -888,8 +919,9 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling laws only: I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
-  // stable rotation only: rotational stiffness per grain, and per slot (on i, on j) for the threaded path
-  mutable std::vector<double> spin_, slot_s_;
+  // stable rotation only: rotational and translational stiffness per grain, and per slot (on i, on j,
+  // translational) for the threaded path
+  mutable std::vector<double> spin_, trans_, slot_s_;
 };
 
 }  // namespace gouge::dem

@@ -185,6 +185,11 @@ class StageRunner {
     summary.guard_bits = guard_bits_;
     summary.max_spin_ratio = max_spin_ratio_;
     summary.max_abs_drift = max_abs_drift_;
+    summary.mass_ratio_max = mass_ratio_max_;
+    summary.mass_ratio_mean_max = mass_ratio_mean_max_;
+    summary.mass_ratio_mean_end = mass_ratio_mean_end_;
+    summary.extra_kinetic_max = extra_kinetic_max_;
+    summary.plate_work_end = plate_work_end_;
     summary.guard_stop = guard_stop_;
     if (stopped_) {
       summary.stopped = true;
@@ -393,6 +398,7 @@ class StageRunner {
         for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
         p.sum_steps = 0;
         CheckFinite(engine, row);
+        NoteMassAdded(engine);
         if (Watch(row, k)) {  // guards.stop_on_guard: stop like --max-steps (restart, then return)
           stopped_ = true;
           stage_steps_now_ = s.step - start_step;
@@ -566,6 +572,26 @@ class StageRunner {
     return r;
   }
 
+  // time.translation = "stable": the mass the velocity update adds at this row (for the summary)
+  void NoteMassAdded(const Engine& engine) {
+    if (scene_.translation_scheme != TranslationScheme::kStable) return;
+    const EngineState& s = engine.state();
+    const Particles& p = s.particles;
+    if (s.inv_mass_eff.size() != static_cast<std::size_t>(p.size())) return;
+    double m = 0.0, m_eff = 0.0, extra = 0.0;
+    for (int i = 0; i < p.size(); ++i) {
+      const double me = 1.0 / s.inv_mass_eff[i];
+      mass_ratio_max_ = std::max(mass_ratio_max_, me * p.inv_m[i]);
+      m += p.m[i];
+      m_eff += me;
+      extra += 0.5 * (me - p.m[i]) * p.v.col(i).squaredNorm();
+    }
+    mass_ratio_mean_end_ = m > 0.0 ? m_eff / m : 1.0;
+    mass_ratio_mean_max_ = std::max(mass_ratio_mean_max_, mass_ratio_mean_end_);
+    extra_kinetic_max_ = std::max(extra_kinetic_max_, extra);
+    plate_work_end_ = s.plate_work;
+  }
+
   // Logs the first row of each stage that raises a flag (and each new kind), counts flagged rows;
   // returns true if the scene asks to stop on it (the message is then in guard_stop_).
   bool Watch(const TimeseriesRow& row, int k) {
@@ -593,18 +619,21 @@ class StageRunner {
   std::string GuardMessage(const TimeseriesRow& row) const {
     const Guards& gd = scene_.guards;
     std::string m;
-    char buf[640];
+    char buf[800];
     if (row.watchdog & kGuardEnergyDrift) {
       std::snprintf(buf, sizeof buf,
                     "energy ledger drift |energy_residual_rel| = %.3g exceeds guards.max_energy_drift = %.3g "
                     "(plate work no longer matches kinetic + elastic + dissipated energy: the step is inaccurate "
-                    "or unstable); lower time.dt%s%s, or raise guards.max_energy_drift",
+                    "or unstable); lower time.dt%s%s%s, or raise guards.max_energy_drift",
                     std::abs(row.energy_residual_rel), gd.max_energy_drift,
                     scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
                         ? " or set time.rolling_dashpot = \"stable\""
                         : "",
                     scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
                         ? " or set time.rotation = \"stable\""
+                        : "",
+                    scene_.effects.tangential_friction && scene_.translation_scheme == TranslationScheme::kExplicit
+                        ? " or set time.translation = \"stable\" (with time.rotation = \"stable\")"
                         : "");
       m += buf;
     }
@@ -654,6 +683,9 @@ class StageRunner {
                   : "")
           << (scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
                   ? ", or set time.rotation = \"stable\""
+                  : "")
+          << (scene_.effects.tangential_friction && scene_.translation_scheme == TranslationScheme::kExplicit
+                  ? ", or set time.translation = \"stable\" (with time.rotation = \"stable\")"
                   : "")
           << ". "
           << (have_finite ? "State of step " + std::to_string(last_finite_->step) + " (the last good output row)"
@@ -712,6 +744,8 @@ class StageRunner {
   int guard_rows_ = 0, guard_bits_ = 0;
   int guard_stage_ = -1, guard_logged_ = 0;  // flags already logged in the current stage
   double max_spin_ratio_ = 0.0, max_abs_drift_ = 0.0;
+  double mass_ratio_max_ = 0.0, mass_ratio_mean_max_ = 0.0, mass_ratio_mean_end_ = 0.0;  // stable translation
+  double extra_kinetic_max_ = 0.0, plate_work_end_ = 0.0;
   std::string guard_stop_;
   int stop_signal_ = 0;
   bool is_tty_ = isatty(STDERR_FILENO) != 0;
@@ -767,6 +801,15 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   }
   o << buf;
   if (!s.guard_stop.empty()) o << "STOPPED by the watchdog at " << s.guard_stop << "\n";
+  if (s.mass_ratio_max > 0.0) {
+    std::snprintf(buf, sizeof buf,
+                  "stable translation (per-grain density scaling): largest m_eff / m %.3g, mass-weighted mean "
+                  "m_eff / m %.3g at the end (largest %.3g); kinetic energy at m_eff minus at m (the ledger books "
+                  "m) at most %.3g J, against %.3g J of plate work\n",
+                  s.mass_ratio_max, s.mass_ratio_mean_end, s.mass_ratio_mean_max, s.extra_kinetic_max,
+                  s.plate_work_end);
+    o << buf;
+  }
   for (const auto& st : s.stages) {
     if (!st.completed) {
       if (st.spec.type == StageSpec::Type::kCompress) {
@@ -830,7 +873,15 @@ std::string DescribeScene(const Scene& scene) {
       o << buf;
     }
   }
-  if (b.translational_limit > 0) {
+  if (b.translational_limit > 0 && b.translation_stable) {
+    std::snprintf(buf, sizeof buf,
+                  "  translational contact modes: stable translation (time.translation = \"stable\"), step limit: "
+                  "none (the explicit update's would be %.4g s within the stable rotation, dt is %.2f of it); "
+                  "mass added: m_eff / m = %.3g for a small grain with Z = 5 contacts at 3x the mean force "
+                  "(per-grain density scaling: the run summary gives the measured figures)\n",
+                  b.translational_limit, scene.dt / b.translational_limit, b.expected_mass_ratio);
+    o << buf;
+  } else if (b.translational_limit > 0) {
     std::snprintf(buf, sizeof buf,
                   "  translational contact modes (checkerboard, Z = 5)%s: limit %.4g s (dt is %.2f of it)\n",
                   b.rotation_stable ? ", the bound the stable rotation leaves" : "", b.translational_limit,
@@ -840,8 +891,9 @@ std::string DescribeScene(const Scene& scene) {
       std::snprintf(buf, sizeof buf,
                     "  WARNING: the time step exceeds the translational contact-mode estimate (an upper bound of "
                     "the fastest mode for Z = 5; loose packings run above it): watch the energy ledger; use "
-                    "time.dt < %.3g s (%.2f of the Rayleigh step) to be sure\n",
-                    b.translational_limit, b.translational_limit / b.rayleigh);
+                    "time.dt < %.3g s (%.2f of the Rayleigh step) to be sure%s\n",
+                    b.translational_limit, b.translational_limit / b.rayleigh,
+                    b.rotation_stable ? ", or time.translation = \"stable\"" : "");
       o << buf;
     }
   }

@@ -63,6 +63,13 @@ struct RunSummary {
   int guard_bits = 0;             ///< OR of every flag seen (kGuardEnergyDrift | kGuardSpin)
   double max_spin_ratio = 0.0;    ///< largest spin_ratio of this process's rows
   double max_abs_drift = 0.0;     ///< largest |energy_residual_rel| of this process's rows
+  // time.translation = "stable" (docs/STABILITY.md 3c): the mass the velocity update adds, over this
+  // process's output rows (0 when the scene uses the explicit translation)
+  double mass_ratio_max = 0.0;        ///< largest m_eff / m of a grain
+  double mass_ratio_mean_max = 0.0;   ///< largest mass-weighted mean m_eff / m of a row
+  double mass_ratio_mean_end = 0.0;   ///< mass-weighted mean m_eff / m at the last row
+  double extra_kinetic_max = 0.0;     ///< largest sum 1/2 (m_eff - m) v^2 of a row (the ledger books m), J
+  double plate_work_end = 0.0;        ///< cumulative plate work at the last row, J (scale for the above)
   /// set when guards.stop_on_guard stopped the run: what went wrong and what to change (the state is
   /// in stop_restart, as for any stop)
   std::string guard_stop;

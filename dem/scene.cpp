@@ -521,6 +521,14 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
                                  : RollingDashpotScheme::kExplicit;
   s.rotation_scheme = Has(m, "time.rotation") && m.at("time.rotation").text == "stable" ? RotationScheme::kStable
                                                                                      : RotationScheme::kExplicit;
+  s.translation_scheme = Has(m, "time.translation") && m.at("time.translation").text == "stable"
+                             ? TranslationScheme::kStable
+                             : TranslationScheme::kExplicit;
+  if (s.translation_scheme == TranslationScheme::kStable && s.rotation_scheme != RotationScheme::kStable) {
+    // the stable-rotation kernels sum the translational stiffness too (dem/force_kernel_impl.h)
+    throw SceneError(m.at("time.translation").where, "time.translation", m.at("time.translation").written,
+                     "\"stable\" needs time.rotation = \"stable\" (set it too, or time.translation = \"explicit\")");
+  }
   if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
     const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
     throw SceneError(m.at(key).where, key, m.at(key).written,
@@ -661,6 +669,7 @@ std::string ResolvedSceneToml(const Scene& s) {
   }
   if (s.effects.tangential_friction) {
     o << "rotation = \"" << (s.rotation_scheme == RotationScheme::kStable ? "stable" : "explicit") << "\"\n";
+    o << "translation = \"" << (s.translation_scheme == TranslationScheme::kStable ? "stable" : "explicit") << "\"\n";
   }
   o << "\n";
   o << "[neighbor]\nskin = " << s.skin << "  # m\n\n";

@@ -30,6 +30,11 @@ enum class RollingDashpotScheme { kExplicit, kStable };
 /// update only, by dt^2 / c times the rotational stiffness of its contacts (no spin-mode step limit).
 enum class RotationScheme { kExplicit, kStable };
 
+/// How the velocities are advanced (time.translation; dem/spin_inertia.h, docs/STABILITY.md 3c): explicit =
+/// v += dt/2 F / m; stable = each grain's mass augmented, for the velocity update only, by dt^2 / c_t times
+/// the translational stiffness of its contacts (per-grain density scaling; needs the stable rotation).
+enum class TranslationScheme { kExplicit, kStable };
+
 struct Material {
   double youngs_modulus = 0.0;  ///< Y, Pa
   double poisson_ratio = 0.0;   ///< nu
@@ -88,6 +93,7 @@ struct Scene {
   bool allow_unstable = false;      ///< run even when dt violates a hard bound
   RollingDashpotScheme rolling_dashpot_scheme = RollingDashpotScheme::kExplicit;
   RotationScheme rotation_scheme = RotationScheme::kExplicit;
+  TranslationScheme translation_scheme = TranslationScheme::kExplicit;
 
   double skin = 0.0;  ///< Verlet skin, m
 

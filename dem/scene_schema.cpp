@@ -82,6 +82,11 @@ constexpr KeyDecl kSceneKeys[] = {
      "spin update: explicit (the paper's and LIGGGHTS' w += dt/2 T / I; the tangential-spring spin mode limits "
      "the step) or stable (each grain's spin inertia raised, for the velocity update only, by 2 dt^2 times the "
      "rotational stiffness of its contacts: no spin-mode step limit); default explicit"},
+    {"time.translation", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "tangential_friction",
+     "velocity update: explicit (the paper's v += dt/2 F / m; the translational contact modes limit the step) or "
+     "stable (each grain's mass raised, for the velocity update only, by dt^2 times the translational stiffness "
+     "of its contacts: per-grain density scaling, no step limit; needs time.rotation = \"stable\"); "
+     "default explicit"},
 
     {"guards.max_energy_drift", K::kDouble, "", 0, kInf, kOpen, kOpen, "", "",
      "flag a time-series row when |energy_residual_rel| exceeds this (watchdog bit 1); default 0.05"},

@@ -50,6 +50,11 @@ StepBounds ComputeStepBounds(const Scene& s) {
     b.rotation_stable = s.rotation_scheme == RotationScheme::kStable;
   }
   if (delta > 0.0) b.translational_limit = TranslationalStepLimit(k_tangent, mass, z, b.rotation_stable);
+  b.translation_stable = s.translation_scheme == TranslationScheme::kStable;
+  if (b.translation_stable && delta > 0.0) {
+    const double k_t = 8.0 * EffectiveShear(s.material.youngs_modulus, nu) * std::sqrt(r_eff * delta);
+    b.expected_mass_ratio = 1.0 / (mass * InverseEffectiveMass(mass, z * (k_tangent + k_t), s.dt));
+  }
 
   if (s.effects.rolling_resistance && delta > 0.0) {
     const double k_n = 4.0 / 3.0 * y_star * std::sqrt(r_eff * delta);

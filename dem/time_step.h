@@ -37,6 +37,11 @@ struct StepBounds {
   /// stiffness k_n): m x'' = -2 Z k_n x, omega_t = sqrt(2 Z k_n / m). Explicit rotation: 2 / omega_t;
   /// stable rotation: what the bound of dem/spin_inertia.h leaves, sqrt(4 - 2 c) / omega_t, s
   double translational_limit = 0.0;
+  /// time.translation = "stable": no translational limit either (translational_limit then holds what the
+  /// explicit velocity update's would be, within the stable rotation, for the report)
+  bool translation_stable = false;
+  /// stable translation: m_eff / m of that small grain (Z = 5 contacts, k_n + k_t each, 3x the mean force)
+  double expected_mass_ratio = 1.0;
 };
 
 /// Same-sense ("gear") spin mode of a grain of spin inertia I with z contacts, each a tangential

@@ -108,6 +108,11 @@ class ContactLaw {
       if constexpr (kRecord) energy += 0.5 * k_t * xi_v.squaredNorm();
     }
 
+    // read only by the stable-rotation kernels, for the stable translation (else a dead store): the
+    // Hertz tangent stiffness dF_n/d delta = 3/2 k_n, the normal dashpot as 2 gamma_n / dt, the tangential part
+    out.trans_k = 1.5 * normal.k_n + 2.0 * gamma_n / dt;
+    if constexpr (Tangential::kActive) out.trans_k += out.spin_k_t;
+
     if constexpr (Rolling::kActive) {
       Eigen::Map<Eigen::Vector3d> mk(history + kRollingOffset);
       const Eigen::Vector3d w_r = g.w_rel - g.w_rel.dot(n) * n;

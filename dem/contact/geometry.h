@@ -32,6 +32,8 @@ struct ContactResult {
   bool rolling_at_cap = false; ///< rolling spring at its plastic cap
   double spin_k_t = 0.0;       ///< stable rotation: tangential stiffness k_t + 2 gamma_t / dt, N/m
   double spin_k_r = 0.0;       ///< stable rotation: rolling stiffness k_r + 2 C_r / dt, N m/rad
+  /// stable translation: dF_n/d delta + 2 gamma_n / dt + spin_k_t (the contact's translational stiffness), N/m
+  double trans_k = 0.0;
 };
 
 /// Energy dissipated inside contacts, accumulated every step (SCIENCE.md section 1.9), J.

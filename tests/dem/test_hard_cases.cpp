@@ -47,6 +47,7 @@ struct HardCase {
   double strain = 0.05;        // shear strain
   bool stable = false;         // use the stable dashpot
   bool stable_rotation = false;  // time.rotation = "stable"
+  bool stable_translation = false;  // time.translation = "stable" (needs stable_rotation)
   unsigned seed = 2024;        // insertion seed: another packing
   double overlap_growth = 0.0;  // grow every radius by this fraction after compression
   double servo_start = 1.0;     // the shear stage's target is pressure; compression went to servo_start * it
@@ -90,6 +91,7 @@ roughness = "sawtooth"
 dt_rayleigh_fraction = %.17g
 rolling_dashpot = "%s"
 rotation = "%s"
+translation = "%s"
 
 [[stages]]
 type = "compress"
@@ -102,7 +104,7 @@ velocity = %.17g
 strain = %.17g
 )",
                 c.seed, c.density, c.mu_r, c.eta_r, c.dt_fraction, c.stable ? "stable" : "explicit",
-                c.stable_rotation ? "stable" : "explicit",
+                c.stable_rotation ? "stable" : "explicit", c.stable_translation ? "stable" : "explicit",
                 c.pressure * c.servo_start, c.pressure, c.velocity, c.strain);
   return text;
 }
@@ -113,6 +115,8 @@ struct Figures {
   bool check_warns = false;        // and DescribeScene says so
   bool tangential_warned = false;  // dt above the tangential-spring spin limit, and DescribeScene says so
   bool spin_limit_removed = false;  // stable rotation: DescribeScene reports no tangential spin-mode limit
+  bool translational_limit_removed = false;  // stable translation: DescribeScene reports no translational limit
+  bool translational_warned = false;  // DescribeScene warns about the translational contact-mode estimate
   double omega_ratio = 0.0;        // max |omega| / shear rate during the shear, every grain
   double network_omega_ratio = 0.0;  // same over grains with at least 2 contacts (rattlers excluded)
   double rms_omega_ratio = 0.0;    // largest rms |omega| / shear rate
@@ -127,6 +131,9 @@ struct Figures {
   double coordination = 0.0;       // contacts per grain (2 pairs + plate) at the start of the shear
   double compress_error = 0.0;     // servo error at its end
   double seconds = 0.0;
+  // stable translation: largest m_eff / m of a grain and mass-weighted mean m_eff / m over the shear's
+  // samples, and the largest sum 1/2 (m_eff - m) v^2 (what the ledger, booking m, leaves out) / scale
+  double mass_ratio_max = 0.0, mass_ratio_mean = 0.0, extra_kinetic_rel = 0.0;
 };
 
 double MaxOmega(const Particles& p) {
@@ -170,6 +177,12 @@ Figures RunCase(HardCase c) {
   f.spin_limit_removed = b.rotation_stable && DescribeScene(explicit_scene).find(
                                                   "tangential-spring spin mode: stable rotation (time.rotation = "
                                                   "\"stable\"), step limit: none") != std::string::npos;
+  f.translational_limit_removed =
+      b.translation_stable && DescribeScene(explicit_scene).find("translational contact modes: stable translation "
+                                                                 "(time.translation = \"stable\"), step limit: "
+                                                                 "none") != std::string::npos;
+  f.translational_warned = DescribeScene(explicit_scene).find("WARNING: the time step exceeds the translational "
+                                                              "contact-mode estimate") != std::string::npos;
   if (f.explicit_unstable) {
     f.check_warns = DescribeScene(explicit_scene).find("WARNING: the time step exceeds the explicit rolling-dashpot "
                                                        "limit") != std::string::npos;
@@ -273,6 +286,18 @@ Figures RunCase(HardCase c) {
     const double work = s.plate_work - work0;
     const double scale = std::max({std::abs(work), held, 1e-300});
     f.drift = std::max(f.drift, std::abs(work - (held - held0)) / scale);
+    if (c.stable_translation && s.inv_mass_eff.size() == static_cast<std::size_t>(p.size())) {
+      double m = 0.0, m_eff = 0.0, extra = 0.0;
+      for (int i = 0; i < p.size(); ++i) {
+        const double me = 1.0 / s.inv_mass_eff[i];
+        f.mass_ratio_max = std::max(f.mass_ratio_max, me * p.inv_m[i]);
+        m += p.m[i];
+        m_eff += me;
+        extra += 0.5 * (me - p.m[i]) * p.v.col(i).squaredNorm();
+      }
+      f.mass_ratio_mean = std::max(f.mass_ratio_mean, m_eff / m);
+      f.extra_kinetic_rel = std::max(f.extra_kinetic_rel, extra / scale);
+    }
     f.omega_ratio = std::max(f.omega_ratio, MaxOmega(p) / rate);
     if (k > 0 && k >= steps / 2) {
       const double e = window / window_n;
@@ -348,6 +373,14 @@ void Report(const Figures& f) {
                                   : "stable",
               f.omega_ratio, f.network_omega_ratio, f.rms_omega_ratio, f.servo_error, f.servo_error_max, f.drift, f.ridge_caught, f.ridge_omega_ratio,
               f.periodic_tooth, f.rms_speed, f.compress_steps, f.compress_error, f.coordination, f.seconds);
+  if (f.mass_ratio_max > 0.0) {
+    ::testing::Test::RecordProperty("mass_ratio_max", std::to_string(f.mass_ratio_max));
+    ::testing::Test::RecordProperty("mass_ratio_mean", std::to_string(f.mass_ratio_mean));
+    ::testing::Test::RecordProperty("extra_kinetic_rel", std::to_string(f.extra_kinetic_rel));
+    std::printf("  stable translation: largest m_eff / m %.3g, mass-weighted mean m_eff / m %.3g (largest over the "
+                "shear), kinetic energy at m_eff - at m: %.3g of the ledger scale\n",
+                f.mass_ratio_max, f.mass_ratio_mean, f.extra_kinetic_rel);
+  }
 }
 
 void ExpectStable(const Figures& f, double rms_bound = kRmsOmegaBound, double network_bound = kNetworkOmegaBound) {
@@ -428,6 +461,30 @@ TEST(HardCases, StepAt09OfRayleighWithTheStableRotationIsWarnedForTheTranslation
     EXPECT_TRUE(f.spin_limit_removed) << "gouge check reports the spin-mode limit as removed";
     EXPECT_FALSE(f.tangential_warned);
     if (f.finite && f.drift <= kDriftBound) ExpectStable(f);
+  }
+}
+
+TEST(HardCases, StepAt09OfRayleighRunsStablyWithTheStableRotationAndTranslationOnThreePackings) {
+  // What the explicit velocity update cannot do at 0.9 of the Rayleigh step (the test above: seed 31
+  // drifts beyond the bound; the check warns for the translational estimate), the stable translation
+  // must: m_eff = m + dt^2 S_t / c_t per grain keeps every contact's Gershgorin bound within the budget
+  // whatever dt (dem/spin_inertia.h). The check reports no translational limit (and no warning for it),
+  // and each packing passes every bound of a stable run, with the explicit dashpot inside the stable
+  // rotation as at 0.7.
+  for (unsigned seed : kSeeds) {
+    HardCase c;
+    c.dt_fraction = 0.9;
+    c.seed = seed;
+    c.stable_rotation = true;
+    c.stable_translation = true;
+    const Figures f = RunCase(c);
+    std::printf("seed %u, stable rotation and translation at 0.9: ", seed);
+    EXPECT_TRUE(f.spin_limit_removed);
+    EXPECT_TRUE(f.translational_limit_removed) << "gouge check reports the translational limit as removed";
+    EXPECT_FALSE(f.translational_warned);
+    EXPECT_FALSE(f.tangential_warned);
+    EXPECT_FALSE(f.explicit_unstable) << "no dashpot limit within the stable rotation";
+    ExpectStable(f);
   }
 }
 

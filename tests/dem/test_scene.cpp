@@ -90,6 +90,23 @@ TEST(Scene, RotationSchemeNeedsTheTangentialSpring) {
   EXPECT_EQ(ParseSceneText(BaseSceneText(), "default.toml").rotation_scheme, RotationScheme::kExplicit);
 }
 
+TEST(Scene, StableTranslationNeedsTheStableRotation) {
+  const std::string both = Replace(BaseSceneText(), "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"stable\"\ntranslation = \"stable\"");
+  const Scene ok = ParseSceneText(both, "ok.toml");
+  EXPECT_EQ(ok.translation_scheme, TranslationScheme::kStable);
+  EXPECT_NE(ResolvedSceneToml(ok).find("translation = \"stable\""), std::string::npos);
+  // the resolved scene parses back to the same scheme (run folders' scene.toml, resume)
+  EXPECT_EQ(ParseSceneText(ResolvedSceneToml(ok), "resolved.toml").translation_scheme, TranslationScheme::kStable);
+  EXPECT_EQ(ParseSceneText(BaseSceneText(), "default.toml").translation_scheme, TranslationScheme::kExplicit);
+  try {
+    ParseSceneText(Replace(both, "rotation = \"stable\"", "rotation = \"explicit\""), "bad.toml");
+    FAIL() << "accepted time.translation = stable with the explicit rotation";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "time.translation") << e.what();
+    EXPECT_NE(std::string(e.what()).find("time.rotation"), std::string::npos) << e.what();
+  }
+}
+
 struct BadCase {
   const char* name;
   const char* from;
@@ -171,6 +188,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "time.rolling_dashpot", "effects.rolling_damping"},
         BadCase{"rotation scheme unknown", "dt = 1.0e-8", "dt = 1.0e-8\nrotation = \"implicit\"", "time.rotation",
                 "one of {explicit,stable}"},
+        BadCase{"translation scheme unknown", "dt = 1.0e-8", "dt = 1.0e-8\ntranslation = \"implicit\"",
+                "time.translation", "one of {explicit,stable}"},
+        BadCase{"stable translation without the stable rotation", "dt = 1.0e-8",
+                "dt = 1.0e-8\ntranslation = \"stable\"", "time.translation", "needs time.rotation = \"stable\""},
         BadCase{"guard threshold zero", "[time]", "[guards]\nmax_energy_drift = 0.0\n\n[time]",
                 "guards.max_energy_drift", "(0, inf)"},
         BadCase{"guard threshold NaN", "[time]", "[guards]\nmax_spin_ratio = nan\n\n[time]", "guards.max_spin_ratio",

@@ -78,6 +78,7 @@ void ExpectThreadedIsBitIdentical(const Scene& scene, const EngineState& packed)
   EXPECT_TRUE(a.list.history() == b.list.history());
   EXPECT_TRUE(a.plate_slots.history == b.plate_slots.history);
   EXPECT_TRUE(a.inv_inertia_eff == b.inv_inertia_eff);
+  EXPECT_TRUE(a.inv_mass_eff == b.inv_mass_eff);
   EXPECT_EQ(a.top.base_y, b.top.base_y);
   EXPECT_EQ(a.plate_work, b.plate_work);
   EXPECT_EQ(a.dissipation.sliding, b.dissipation.sliding);
@@ -107,6 +108,25 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableRotation) {
   for (std::size_t i = 0; i < packed.inv_inertia_eff.size(); ++i) {
     EXPECT_LE(packed.inv_inertia_eff[i], packed.particles.inv_inertia[i]);
     augmented += packed.inv_inertia_eff[i] < packed.particles.inv_inertia[i] ? 1 : 0;
+  }
+  EXPECT_GT(augmented, 100);
+}
+
+TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableTranslation) {
+  // time.translation = "stable": the per-grain translational stiffness sums (third value per slot) are
+  // summed in the one-thread order too; at 0.9 Rayleigh, above the translational estimate
+  const std::string text = testing::Replace(TinyText(), "dt_rayleigh_fraction = 0.2",
+                                            "dt_rayleigh_fraction = 0.9\nrotation = \"stable\"\n"
+                                            "translation = \"stable\"");
+  const Scene scene = ParseSceneText(text, "tiny-stable-translation");
+  ASSERT_EQ(scene.translation_scheme, TranslationScheme::kStable);
+  const EngineState packed = Packed(scene, "translation");
+  ExpectThreadedIsBitIdentical(scene, packed);
+  ASSERT_EQ(packed.inv_mass_eff.size(), packed.particles.m.size());
+  int augmented = 0;
+  for (std::size_t i = 0; i < packed.inv_mass_eff.size(); ++i) {
+    EXPECT_LE(packed.inv_mass_eff[i], packed.particles.inv_m[i]);
+    augmented += packed.inv_mass_eff[i] < packed.particles.inv_m[i] ? 1 : 0;
   }
   EXPECT_GT(augmented, 100);
 }

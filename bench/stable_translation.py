@@ -1,0 +1,190 @@
+#!/usr/bin/python3
+"""The stable translation (time.translation = "stable", per-grain density scaling) against the step (issue 5).
+
+The layer of bench/spin_mode.py: data/scenes/tiny.toml without rolling resistance, compressed to 10 MPa.
+
+Part 1 (stability): sheared to strain 0.02 at dt / Rayleigh = 0.8, 0.9, 1.0 with time.rotation and
+time.translation = "stable", on 3 packings (scene.seed). Each cell: the largest |energy_residual_rel| of
+the run / its largest change during the shear / the largest |omega| of a grain over the shear rate
+(snapshots every strain 0.002) / largest m_eff / m and mass-weighted mean m_eff / m at the end (summary.txt);
+a run that stops is listed as such. (The explicit and stable-rotation rows are bench/spin_mode.py's.)
+
+Part 2 (accuracy cost): sheared to strain 0.3 at 0.15, 0.3 and 0.5 Rayleigh, the explicit updates
+against rotation + translation stable, on the packings given (default 6): steady mu and rms |omega| /
+shear rate (means over strain 0.1-0.3), and their same-packing differences.
+
+Usage: /usr/bin/python3 bench/stable_translation.py [path/to/gouge] [--part 1|2] [--seeds N]
+Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md 3c).
+"""
+import glob
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+args = list(sys.argv[1:])
+part = None
+n_seeds = 6
+if "--part" in args:
+    k = args.index("--part")
+    part = int(args[k + 1])
+    del args[k:k + 2]
+if "--seeds" in args:
+    k = args.index("--seeds")
+    n_seeds = int(args[k + 1])
+    del args[k:k + 2]
+gouge = args[0] if args else os.path.join(root, "build", "apps", "gouge")
+tiny = open(os.path.join(root, "data", "scenes", "tiny.toml")).read()
+
+SEEDS = (12345, 7, 31)
+ACCURACY_SEEDS = (12345, 7, 31, 101, 202, 303)[:n_seeds]
+ACCURACY_FRACTIONS = (0.15, 0.3, 0.5)
+FRACTIONS = (0.8, 0.9, 1.0)
+# (rotation, translation)
+EXPLICIT = ("explicit", "explicit")
+STABLE = ("stable", "stable")
+
+
+def scene(seed, fraction, schemes, strain, snapshot_strain):
+    t = tiny
+    t = t.replace("seed = 12345", "seed = %d" % seed)
+    t = t.replace("rolling_resistance = true", "rolling_resistance = false")
+    t = t.replace("rolling_damping = true", "rolling_damping = false")
+    t = t.replace("rolling_friction = 0.5\n", "").replace("rolling_damping = 0.5\n", "")
+    t = t.replace("dt_rayleigh_fraction = 0.2",
+                  "dt_rayleigh_fraction = %g\nallow_unstable = true\nrotation = \"%s\"\ntranslation = \"%s\""
+                  % (fraction, schemes[0], schemes[1]))
+    t = t.replace("snapshot_strain = 0.01", "snapshot_strain = %g" % snapshot_strain)
+    t = t.replace("timeseries_strain = 0.005", "timeseries_strain = 0.001")
+    t = t.replace("strain = 0.3", "strain = %g" % strain)
+    return t
+
+
+def run(tmp, text):
+    path = os.path.join(tmp, "s.toml")
+    out = os.path.join(tmp, "run")
+    open(path, "w").write(text)
+    r = subprocess.run([gouge, "run", path, "--out", out, "--force", "--quiet"], capture_output=True, text=True)
+    res = {"code": r.returncode, "stderr": r.stderr}
+    csv = os.path.join(out, "timeseries.csv")
+    if os.path.exists(csv):
+        d = np.atleast_1d(np.genfromtxt(csv, delimiter=",", names=True))
+        shear = d[d["stage"] == 1]
+        res["drift"] = float(np.nanmax(np.abs(d["energy_residual_rel"]))) if len(d) else float("nan")
+        if len(shear):
+            start = d[d["stage"] == 0]["energy_residual_rel"][-1] if np.any(d["stage"] == 0) else 0.0
+            res["shear_drift"] = float(np.nanmax(np.abs(shear["energy_residual_rel"] - start)))
+            rate = 1.5e-3 / shear["height"][-1]
+            wmax = 0.0
+            for snap in sorted(glob.glob(os.path.join(out, "snapshots", "*.h5"))):
+                with h5py.File(snap, "r") as f:
+                    w = np.asarray(f["particles"]["w"])
+                    w = w.reshape(-1, 3) if w.shape[-1] == 3 else w.T
+                    wmax = max(wmax, float(np.nanmax(np.linalg.norm(w, axis=1))))
+            res["wmax"] = wmax / rate
+            win = shear[shear["strain"] >= 0.1]
+            if len(win):
+                res["mu"] = float(np.mean(win["mu"]))
+                res["wrms"] = float(np.mean(win["omega_rms"])) / rate
+    summary = os.path.join(out, "summary.txt")
+    if os.path.exists(summary):
+        m = re.search(r"largest m_eff / m ([0-9.e+-]+), mass-weighted mean m_eff / m ([0-9.e+-]+) at the end "
+                      r"\(largest ([0-9.e+-]+)\); kinetic energy at m_eff minus at m \(the ledger books m\) at most "
+                      r"([0-9.e+-]+) J, against ([0-9.e+-]+) J", open(summary).read())
+        if m:
+            res["mass_max"], res["mass_mean"], res["mass_mean_max"], res["extra_ke"], res["work"] = map(float, m.groups())
+    m = re.search(r"step (\d+): ([^.]*)", r.stderr)
+    res["failure"] = (m.group(2) + " at step " + m.group(1)) if (m and r.returncode != 0) else ""
+    return res
+
+
+def progress(done, total, t0, what):
+    el = time.time() - t0
+    eta = el / done * (total - done) if done else 0.0
+    print("[%d/%d] %s (%.0f s, ETA %.0f s)" % (done, total, what, el, eta), flush=True)
+
+
+def part1(tmp):
+    total = len(SEEDS) * len(FRACTIONS)
+    t0 = time.time()
+    done = 0
+    table = {}
+    for fraction in FRACTIONS:
+        for seed in SEEDS:
+            r = run(tmp, scene(seed, fraction, STABLE, 0.02, 0.002))
+            done += 1
+            if r["failure"] or r["code"] != 0:
+                cell = "stopped: %s" % (r["failure"].replace("left the gap between the plates", "left the gap")
+                                        or "exit %d" % r["code"])
+            else:
+                cell = "%.3f / %.3f / %.0f / %.2g, %.3g" % (r["drift"], r.get("shear_drift", float("nan")),
+                                                            r.get("wmax", float("nan")), r.get("mass_max", float("nan")),
+                                                            r.get("mass_mean", float("nan")))
+                if "extra_ke" in r:
+                    cell += " (KE at m_eff - at m: %.2g of the plate work)" % (r["extra_ke"] / max(abs(r["work"]), 1e-300))
+            table[(fraction, seed)] = cell
+            progress(done, total, t0, "dt %.1f Rayleigh, rotation + translation stable, seed %d: %s" % (fraction, seed, cell))
+    print("\n| dt / Rayleigh | update | " + " | ".join("seed %d" % s for s in SEEDS) + " |")
+    print("|---|---|" + "---|" * len(SEEDS))
+    for fraction in FRACTIONS:
+        print("| %.1f | rotation + translation stable | " % fraction + " | ".join(table[(fraction, s)] for s in SEEDS) + " |")
+    print("\ncells: largest |energy_residual_rel| of the run / its largest change during the shear / largest |omega|"
+          " of a grain over the shear rate / largest m_eff / m, mass-weighted mean m_eff / m at the end")
+
+
+def part2(tmp):
+    total = len(ACCURACY_SEEDS) * len(ACCURACY_FRACTIONS) * 2
+    t0 = time.time()
+    done = 0
+    res = {}
+    for fraction in ACCURACY_FRACTIONS:
+        for schemes in (EXPLICIT, STABLE):
+            for seed in ACCURACY_SEEDS:
+                r = run(tmp, scene(seed, fraction, schemes, 0.3, 0.05))
+                done += 1
+                res[(fraction, schemes, seed)] = r
+                progress(done, total, t0, "dt %.2f Rayleigh, rotation %s, translation %s, seed %d: mu %.4f, rms omega / "
+                         "rate %.2f, drift %.3g, m_eff/m max %.3g mean %.3g"
+                         % (fraction, schemes[0], schemes[1], seed, r.get("mu", float("nan")),
+                            r.get("wrms", float("nan")), r.get("drift", float("nan")), r.get("mass_max", float("nan")),
+                            r.get("mass_mean", float("nan"))))
+    print("\n| dt / Rayleigh | update | steady mu (mean of %d) | rms omega / rate (mean) | stable - explicit, same "
+          "seed: d mu | d rms omega / rate | m_eff / m: largest, mass-weighted mean at the end |" % len(ACCURACY_SEEDS))
+    print("|---|---|---|---|---|---|---|")
+    n = len(ACCURACY_SEEDS)
+    for fraction in ACCURACY_FRACTIONS:
+        for schemes in (EXPLICIT, STABLE):
+            mus = [res[(fraction, schemes, s)].get("mu", np.nan) for s in ACCURACY_SEEDS]
+            ws = [res[(fraction, schemes, s)].get("wrms", np.nan) for s in ACCURACY_SEEDS]
+            name = "explicit" if schemes == EXPLICIT else "rotation + translation stable"
+            diff = mass = ""
+            if schemes == STABLE:
+                dmu = [res[(fraction, STABLE, s)].get("mu", np.nan) - res[(fraction, EXPLICIT, s)].get("mu", np.nan)
+                       for s in ACCURACY_SEEDS]
+                dw = [res[(fraction, STABLE, s)].get("wrms", np.nan) - res[(fraction, EXPLICIT, s)].get("wrms", np.nan)
+                      for s in ACCURACY_SEEDS]
+                se = (lambda v: np.std(v, ddof=1) / np.sqrt(n)) if n > 1 else (lambda v: float("nan"))
+                diff = "%+.3f +- %.3f | %+.1f +- %.1f" % (np.mean(dmu), se(dmu), np.mean(dw), se(dw))
+                mass = "%.3g, %.3g" % (np.mean([res[(fraction, STABLE, s)].get("mass_max", np.nan) for s in ACCURACY_SEEDS]),
+                                       np.mean([res[(fraction, STABLE, s)].get("mass_mean", np.nan) for s in ACCURACY_SEEDS]))
+            else:
+                diff = " | "
+            print("| %.2f | %s | %.3f | %.1f | %s | %s |" % (fraction, name, np.mean(mus), np.mean(ws), diff, mass))
+    print("\nper seed (mu, rms omega / rate):")
+    for key in sorted(res, key=lambda k: (k[0], k[1], k[2])):
+        r = res[key]
+        print("  %.2f %s/%s seed %d: %.4f, %.2f" % (key[0], key[1][0], key[1][1], key[2], r.get("mu", np.nan),
+                                                   r.get("wrms", np.nan)))
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    if part in (None, 1):
+        part1(tmp)
+    if part in (None, 2):
+        part2(tmp)
