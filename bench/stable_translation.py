@@ -95,8 +95,8 @@ def run(tmp, text):
     summary = os.path.join(out, "summary.txt")
     if os.path.exists(summary):
         m = re.search(r"largest m_eff / m ([0-9.e+-]+), mass-weighted mean m_eff / m ([0-9.e+-]+) at the end "
-                      r"\(largest ([0-9.e+-]+)\); kinetic energy at m_eff minus at m \(the ledger books m\) at most "
-                      r"([0-9.e+-]+) J, against ([0-9.e+-]+) J", open(summary).read())
+                      r"\(largest ([0-9.e+-]+)\); mass-scaling work \(kinetic energy of the scaled update beyond "
+                      r"1/2 m v\^2, booked in the ledger\) ([0-9.e+-]+) J, against ([0-9.e+-]+) J", open(summary).read())
         if m:
             res["mass_max"], res["mass_mean"], res["mass_mean_max"], res["extra_ke"], res["work"] = map(float, m.groups())
     m = re.search(r"step (\d+): ([^.]*)", r.stderr)
@@ -127,7 +127,7 @@ def part1(tmp):
                                                             r.get("wmax", float("nan")), r.get("mass_max", float("nan")),
                                                             r.get("mass_mean", float("nan")))
                 if "extra_ke" in r:
-                    cell += " (KE at m_eff - at m: %.2g of the plate work)" % (r["extra_ke"] / max(abs(r["work"]), 1e-300))
+                    cell += " (mass-scaling work %.2g of the plate work)" % (r["extra_ke"] / max(abs(r["work"]), 1e-300))
             table[(fraction, seed)] = cell
             progress(done, total, t0, "dt %.1f Rayleigh, rotation + translation stable, seed %d: %s" % (fraction, seed, cell))
     print("\n| dt / Rayleigh | update | " + " | ".join("seed %d" % s for s in SEEDS) + " |")
@@ -135,7 +135,8 @@ def part1(tmp):
     for fraction in FRACTIONS:
         print("| %.1f | rotation + translation stable | " % fraction + " | ".join(table[(fraction, s)] for s in SEEDS) + " |")
     print("\ncells: largest |energy_residual_rel| of the run / its largest change during the shear / largest |omega|"
-          " of a grain over the shear rate / largest m_eff / m, mass-weighted mean m_eff / m at the end")
+          " of a grain over the shear rate / largest m_eff / m, mass-weighted mean m_eff / m at the end (the ledger"
+          " books the mass-scaling work next to the kinetic energy)")
 
 
 def part2(tmp):

@@ -115,9 +115,20 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 
 // The two halves of velocity Verlet for grain i, shared by both step paths (the same arithmetic, so
 // the same trajectory bit for bit): first half kick, drift and wrap; then gravity and the second kick.
-inline void KickAndDrift(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
-                         double dt, const PeriodicBox& box, int i) {
+// kick_work (stable translation only, else null): adds 1/2 (m_eff - m) (v'^2 - v^2) of the velocity kick
+inline void VelocityKick(Particles& p, const std::vector<double>& inv_m, double half, double* kick_work, int i) {
+  if (kick_work == nullptr) {
+    p.v.col(i) += half * inv_m[i] * p.f.col(i);
+    return;
+  }
+  const double before = p.v.col(i).squaredNorm();
   p.v.col(i) += half * inv_m[i] * p.f.col(i);
+  kick_work[i] += 0.5 * (1.0 / inv_m[i] - p.m[i]) * (p.v.col(i).squaredNorm() - before);
+}
+
+inline void KickAndDrift(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
+                         double dt, const PeriodicBox& box, double* kick_work, int i) {
+  VelocityKick(p, inv_m, half, kick_work, i);
   p.w.col(i) += half * inv_i[i] * p.t.col(i);
   p.x.col(i) += dt * p.v.col(i);
   p.theta.col(i) += dt * p.w.col(i);
@@ -125,9 +136,9 @@ inline void KickAndDrift(Particles& p, const std::vector<double>& inv_m, const s
 }
 
 inline void Kick(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
-                 bool gravity, const Eigen::Vector3d& g, int i) {
+                 bool gravity, const Eigen::Vector3d& g, double* kick_work, int i) {
   if (gravity) p.f.col(i) += p.m[i] * g;
-  p.v.col(i) += half * inv_m[i] * p.f.col(i);
+  VelocityKick(p, inv_m, half, kick_work, i);
   p.w.col(i) += half * inv_i[i] * p.t.col(i);
 }
 
@@ -152,6 +163,19 @@ const std::vector<double>& Engine::SpinInverseInertia() const {
 const std::vector<double>& Engine::TranslationInverseMass() const {
   // time.translation = "stable": the kernel's 1 / m_eff of the last force evaluation (spin_inertia.h)
   return scene_.translation_scheme == TranslationScheme::kStable ? state_.inv_mass_eff : state_.particles.inv_m;
+}
+
+double* Engine::BeginKickWork() {
+  if (scene_.translation_scheme != TranslationScheme::kStable) return nullptr;
+  kick_work_.assign(static_cast<std::size_t>(state_.particles.size()), 0.0);
+  return kick_work_.data();
+}
+
+void Engine::EndKickWork() {
+  if (scene_.translation_scheme != TranslationScheme::kStable) return;
+  double w = 0.0;
+  for (double k : kick_work_) w += k;  // index order: the same sum for every thread count
+  state_.mass_scaling_work += w;
 }
 
 void Engine::MovePlates() {
@@ -180,8 +204,9 @@ void Engine::StepSerial(StepRecord* record) {
   const int n = p.size();
   const std::vector<double>& inv_i = SpinInverseInertia();
   const std::vector<double>& inv_m = TranslationInverseMass();
+  double* kick_work = BeginKickWork();
   const auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_m, inv_i, half, dt, s.box, i);
+  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_m, inv_i, half, dt, s.box, kick_work, i);
   MovePlates();
   double first = 0.0, second = 0.0;
   s.list.TwoLargestDisplacements(p, s.box, 1, first, second);
@@ -196,8 +221,9 @@ void Engine::StepSerial(StepRecord* record) {
   const auto t3 = Clock::now();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
-  for (int i = 0; i < n; ++i) Kick(p, inv_m, inv_i, half, gravity, g, i);
+  for (int i = 0; i < n; ++i) Kick(p, inv_m, inv_i, half, gravity, g, kick_work, i);
   AddGravityWork();
+  EndKickWork();
   const auto t4 = Clock::now();
   profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
   profile_.neighbor += Seconds(t1, t2);
@@ -219,6 +245,7 @@ void Engine::StepInTeam() {
   const int n = p.size();
   const std::vector<double>& inv_i = SpinInverseInertia();
   const std::vector<double>& inv_m = TranslationInverseMass();
+  double* kick_work = BeginKickWork();
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
@@ -231,7 +258,7 @@ void Engine::StepInTeam() {
     TwoLargest mine;
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      KickAndDrift(p, inv_m, inv_i, half, dt, s.box, i);
+      KickAndDrift(p, inv_m, inv_i, half, dt, s.box, kick_work, i);
       if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
     }
 #pragma omp critical
@@ -257,12 +284,13 @@ void Engine::StepInTeam() {
       t3 = Clock::now();
 #pragma omp for schedule(static)
       for (int i = 0; i < n; ++i) {
-        Kick(p, inv_m, inv_i, half, gravity, g, i);
+        Kick(p, inv_m, inv_i, half, gravity, g, kick_work, i);
       }
     }
   }
   ThrowIfNoGrid();
   AddGravityWork();
+  EndKickWork();
   const auto t4 = Clock::now();
   profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
   profile_.neighbor += Seconds(t1, t2);

@@ -66,6 +66,10 @@ struct EngineState {
   /// filled with inv_inertia_eff (stable-rotation kernels), used only with time.translation = "stable":
   /// 1 / m_eff per grain (dem/spin_inertia.h), for both velocity half kicks; in the grains' current order
   std::vector<double> inv_mass_eff;
+  /// time.translation = "stable" only (else 0): the kinetic energy the scaled velocity update moves that
+  /// the ledger's 1/2 m v^2 does not show, summed over every half kick of grain i: 1/2 (m_eff,i - m_i)
+  /// (v'^2 - v^2), J (docs/STABILITY.md 3c; the ledger books it next to the kinetic energy)
+  double mass_scaling_work = 0.0;
 };
 
 /// Filled by the force kernel on sampling steps only (the recording instantiation).
@@ -181,6 +185,8 @@ class Engine {
   void ThrowIfNoGrid() const;                            ///< after RebuildLists, outside any parallel region
   const std::vector<double>& SpinInverseInertia() const;  ///< 1 / I of the spin kicks (rotation scheme)
   const std::vector<double>& TranslationInverseMass() const;  ///< 1 / m of the velocity kicks (translation scheme)
+  double* BeginKickWork();  ///< stable translation: zeroed per-grain kick work (else nullptr)
+  void EndKickWork();       ///< adds the step's kick work to EngineState::mass_scaling_work
 
   Scene scene_;
   PlateSurface bottom_surface_, top_surface_;
@@ -195,6 +201,8 @@ class Engine {
   const std::vector<int>* resort_ = nullptr;  // &order_ if the last rebuild re-sorted the grains
   Particles particles_scratch_;
   PlateContactSlots slots_scratch_;
+  // stable translation: each grain's share of the step's mass-scaling work (summed in index order)
+  std::vector<double> kick_work_;
 };
 
 }  // namespace gouge::dem

@@ -14,7 +14,7 @@ namespace gouge::dem {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'O', 'U', 'G', 'E', 'R', 'S', 'T'};
-constexpr std::uint32_t kVersion = 4;  // 3: inv_inertia_eff (time.rotation = "stable"); 4: inv_mass_eff
+constexpr std::uint32_t kVersion = 4;  // 3: inv_inertia_eff (time.rotation = "stable"); 4: inv_mass_eff, mass_scaling_work
 
 class Writer {
  public:
@@ -177,6 +177,7 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Pod(s.servo_integral);
     w.Vec(s.inv_inertia_eff);
     w.Vec(s.inv_mass_eff);
+    w.Pod(s.mass_scaling_work);
     out.flush();
     if (!out) throw std::runtime_error("write failed: " + tmp);
   }
@@ -234,6 +235,7 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Pod(s.servo_integral);
   r.Vec(s.inv_inertia_eff);
   r.Vec(s.inv_mass_eff);
+  r.Pod(s.mass_scaling_work);
   if (s.step != header_step) r.Fail("step in the header and in the state differ");
   char end = 0;
   if (in.read(&end, 1)) r.Fail("trailing bytes");

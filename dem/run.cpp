@@ -188,7 +188,7 @@ class StageRunner {
     summary.mass_ratio_max = mass_ratio_max_;
     summary.mass_ratio_mean_max = mass_ratio_mean_max_;
     summary.mass_ratio_mean_end = mass_ratio_mean_end_;
-    summary.extra_kinetic_max = extra_kinetic_max_;
+    summary.mass_scaling_work = mass_scaling_work_;
     summary.plate_work_end = plate_work_end_;
     summary.guard_stop = guard_stop_;
     if (stopped_) {
@@ -553,7 +553,9 @@ class StageRunner {
     r.dissipated_rolling_viscous = s.dissipation.rolling_viscous;
     r.dissipated_normal_viscous = s.dissipation.normal_viscous;
     r.dissipated_tangential_viscous = s.dissipation.tangential_viscous;
-    const double held = r.ke_translational + r.ke_rotational + r.elastic_energy + s.dissipation.Total();
+    double held = r.ke_translational + r.ke_rotational + r.elastic_energy + s.dissipation.Total();
+    // stable translation: the kinetic energy the scaled velocity update moves beyond 1/2 m v^2 (engine.h)
+    if (scene_.translation_scheme == TranslationScheme::kStable) held += s.mass_scaling_work;
     r.energy_residual = s.plate_work - held;
     const double scale = std::max(std::abs(s.plate_work), held);
     r.energy_residual_rel = scale > 0 ? r.energy_residual / scale : 0.0;
@@ -578,17 +580,16 @@ class StageRunner {
     const EngineState& s = engine.state();
     const Particles& p = s.particles;
     if (s.inv_mass_eff.size() != static_cast<std::size_t>(p.size())) return;
-    double m = 0.0, m_eff = 0.0, extra = 0.0;
+    double m = 0.0, m_eff = 0.0;
     for (int i = 0; i < p.size(); ++i) {
       const double me = 1.0 / s.inv_mass_eff[i];
       mass_ratio_max_ = std::max(mass_ratio_max_, me * p.inv_m[i]);
       m += p.m[i];
       m_eff += me;
-      extra += 0.5 * (me - p.m[i]) * p.v.col(i).squaredNorm();
     }
     mass_ratio_mean_end_ = m > 0.0 ? m_eff / m : 1.0;
     mass_ratio_mean_max_ = std::max(mass_ratio_mean_max_, mass_ratio_mean_end_);
-    extra_kinetic_max_ = std::max(extra_kinetic_max_, extra);
+    mass_scaling_work_ = s.mass_scaling_work;
     plate_work_end_ = s.plate_work;
   }
 
@@ -745,7 +746,7 @@ class StageRunner {
   int guard_stage_ = -1, guard_logged_ = 0;  // flags already logged in the current stage
   double max_spin_ratio_ = 0.0, max_abs_drift_ = 0.0;
   double mass_ratio_max_ = 0.0, mass_ratio_mean_max_ = 0.0, mass_ratio_mean_end_ = 0.0;  // stable translation
-  double extra_kinetic_max_ = 0.0, plate_work_end_ = 0.0;
+  double mass_scaling_work_ = 0.0, plate_work_end_ = 0.0;
   std::string guard_stop_;
   int stop_signal_ = 0;
   bool is_tty_ = isatty(STDERR_FILENO) != 0;
@@ -804,9 +805,9 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   if (s.mass_ratio_max > 0.0) {
     std::snprintf(buf, sizeof buf,
                   "stable translation (per-grain density scaling): largest m_eff / m %.3g, mass-weighted mean "
-                  "m_eff / m %.3g at the end (largest %.3g); kinetic energy at m_eff minus at m (the ledger books "
-                  "m) at most %.3g J, against %.3g J of plate work\n",
-                  s.mass_ratio_max, s.mass_ratio_mean_end, s.mass_ratio_mean_max, s.extra_kinetic_max,
+                  "m_eff / m %.3g at the end (largest %.3g); mass-scaling work (kinetic energy of the scaled "
+                  "update beyond 1/2 m v^2, booked in the ledger) %.3g J, against %.3g J of plate work\n",
+                  s.mass_ratio_max, s.mass_ratio_mean_end, s.mass_ratio_mean_max, s.mass_scaling_work,
                   s.plate_work_end);
     o << buf;
   }

@@ -68,7 +68,7 @@ struct RunSummary {
   double mass_ratio_max = 0.0;        ///< largest m_eff / m of a grain
   double mass_ratio_mean_max = 0.0;   ///< largest mass-weighted mean m_eff / m of a row
   double mass_ratio_mean_end = 0.0;   ///< mass-weighted mean m_eff / m at the last row
-  double extra_kinetic_max = 0.0;     ///< largest sum 1/2 (m_eff - m) v^2 of a row (the ledger books m), J
+  double mass_scaling_work = 0.0;     ///< EngineState::mass_scaling_work at the last row, J
   double plate_work_end = 0.0;        ///< cumulative plate work at the last row, J (scale for the above)
   /// set when guards.stop_on_guard stopped the run: what went wrong and what to change (the state is
   /// in stop_restart, as for any stop)

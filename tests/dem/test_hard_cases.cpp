@@ -133,7 +133,7 @@ struct Figures {
   double seconds = 0.0;
   // stable translation: largest m_eff / m of a grain and mass-weighted mean m_eff / m over the shear's
   // samples, and the largest sum 1/2 (m_eff - m) v^2 (what the ledger, booking m, leaves out) / scale
-  double mass_ratio_max = 0.0, mass_ratio_mean = 0.0, extra_kinetic_rel = 0.0;
+  double mass_ratio_max = 0.0, mass_ratio_mean = 0.0, drift_without_scaling_work = 0.0;
 };
 
 double MaxOmega(const Particles& p) {
@@ -258,7 +258,7 @@ Figures RunCase(HardCase c) {
   const double rate = st.velocity / engine->LayerHeight();
   const auto steps = static_cast<int>(std::min(st.strain / (rate * scene.dt), 2.0e5));
   constexpr int kSample = 100;
-  double held0 = 0.0, work0 = 0.0;
+  double held0 = 0.0, work0 = 0.0, scaling0 = 0.0;
   double err_sum = 0.0, window = 0.0;
   int err_n = 0, window_n = 0;
   for (int k = 0; k <= steps; ++k) {
@@ -272,8 +272,9 @@ Figures RunCase(HardCase c) {
     ++window_n;
     if (!sample) continue;
     const Particles& p = s.particles;
+    // (stable translation: plus the mass-scaling work, as gouge run's ledger books it)
     const double held = engine->TranslationalEnergy() + engine->RotationalEnergy() + rec.elastic_energy +
-                        s.dissipation.Total();
+                        s.dissipation.Total() + (c.stable_translation ? s.mass_scaling_work : 0.0);
     if (!std::isfinite(held) || !Healthy(*engine)) {
       f.finite = false;
       break;
@@ -281,22 +282,24 @@ Figures RunCase(HardCase c) {
     if (k == 0) {
       held0 = held;
       work0 = s.plate_work;
+      scaling0 = s.mass_scaling_work;
       f.coordination = (2.0 * rec.particle_contacts + rec.plate_contacts) / p.size();
     }
     const double work = s.plate_work - work0;
     const double scale = std::max({std::abs(work), held, 1e-300});
     f.drift = std::max(f.drift, std::abs(work - (held - held0)) / scale);
     if (c.stable_translation && s.inv_mass_eff.size() == static_cast<std::size_t>(p.size())) {
-      double m = 0.0, m_eff = 0.0, extra = 0.0;
+      double m = 0.0, m_eff = 0.0;
       for (int i = 0; i < p.size(); ++i) {
         const double me = 1.0 / s.inv_mass_eff[i];
         f.mass_ratio_max = std::max(f.mass_ratio_max, me * p.inv_m[i]);
         m += p.m[i];
         m_eff += me;
-        extra += 0.5 * (me - p.m[i]) * p.v.col(i).squaredNorm();
       }
       f.mass_ratio_mean = std::max(f.mass_ratio_mean, m_eff / m);
-      f.extra_kinetic_rel = std::max(f.extra_kinetic_rel, extra / scale);
+      // the ledger without the mass-scaling work: how much the booking matters
+      const double bare = std::abs(work - (held - held0) + (s.mass_scaling_work - scaling0)) / scale;
+      f.drift_without_scaling_work = std::max(f.drift_without_scaling_work, bare);
     }
     f.omega_ratio = std::max(f.omega_ratio, MaxOmega(p) / rate);
     if (k > 0 && k >= steps / 2) {
@@ -376,10 +379,10 @@ void Report(const Figures& f) {
   if (f.mass_ratio_max > 0.0) {
     ::testing::Test::RecordProperty("mass_ratio_max", std::to_string(f.mass_ratio_max));
     ::testing::Test::RecordProperty("mass_ratio_mean", std::to_string(f.mass_ratio_mean));
-    ::testing::Test::RecordProperty("extra_kinetic_rel", std::to_string(f.extra_kinetic_rel));
+    ::testing::Test::RecordProperty("drift_without_scaling_work", std::to_string(f.drift_without_scaling_work));
     std::printf("  stable translation: largest m_eff / m %.3g, mass-weighted mean m_eff / m %.3g (largest over the "
-                "shear), kinetic energy at m_eff - at m: %.3g of the ledger scale\n",
-                f.mass_ratio_max, f.mass_ratio_mean, f.extra_kinetic_rel);
+                "shear), ledger drift without the mass-scaling work %.3g\n",
+                f.mass_ratio_max, f.mass_ratio_mean, f.drift_without_scaling_work);
   }
 }
 
