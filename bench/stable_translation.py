@@ -9,9 +9,10 @@ the run / its largest change during the shear / the largest |omega| of a grain o
 (snapshots every strain 0.002) / largest m_eff / m and mass-weighted mean m_eff / m at the end (summary.txt);
 a run that stops is listed as such. (The explicit and stable-rotation rows are bench/spin_mode.py's.)
 
-Part 2 (accuracy cost): sheared to strain 0.3 at 0.15, 0.3 and 0.5 Rayleigh, the explicit updates
-against rotation + translation stable, on the packings given (default 6): steady mu and rms |omega| /
-shear rate (means over strain 0.1-0.3), and their same-packing differences.
+Part 2 (accuracy cost): sheared to strain 0.3 at 0.15, 0.3 and 0.5 Rayleigh, the explicit updates,
+the stable rotation alone, and rotation + translation stable, on the packings given (default 6, at most
+12): steady mu and rms |omega| / shear rate (means over strain 0.1-0.3), and the same-packing
+differences against the explicit run.
 
 Usage: /usr/bin/python3 bench/stable_translation.py [path/to/gouge] [--part 1|2] [--seeds N]
 Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md 3c).
@@ -43,12 +44,14 @@ gouge = args[0] if args else os.path.join(root, "build", "apps", "gouge")
 tiny = open(os.path.join(root, "data", "scenes", "tiny.toml")).read()
 
 SEEDS = (12345, 7, 31)
-ACCURACY_SEEDS = (12345, 7, 31, 101, 202, 303)[:n_seeds]
+ACCURACY_SEEDS = (12345, 7, 31, 101, 202, 303, 404, 505, 606, 707, 808, 909)[:n_seeds]
 ACCURACY_FRACTIONS = (0.15, 0.3, 0.5)
 FRACTIONS = (0.8, 0.9, 1.0)
 # (rotation, translation)
 EXPLICIT = ("explicit", "explicit")
+ROTATION = ("stable", "explicit")
 STABLE = ("stable", "stable")
+NAMES = {EXPLICIT: "explicit", ROTATION: "rotation stable", STABLE: "rotation + translation stable"}
 
 
 def scene(seed, fraction, schemes, strain, snapshot_strain):
@@ -140,12 +143,12 @@ def part1(tmp):
 
 
 def part2(tmp):
-    total = len(ACCURACY_SEEDS) * len(ACCURACY_FRACTIONS) * 2
+    total = len(ACCURACY_SEEDS) * len(ACCURACY_FRACTIONS) * 3
     t0 = time.time()
     done = 0
     res = {}
     for fraction in ACCURACY_FRACTIONS:
-        for schemes in (EXPLICIT, STABLE):
+        for schemes in (EXPLICIT, ROTATION, STABLE):
             for seed in ACCURACY_SEEDS:
                 r = run(tmp, scene(seed, fraction, schemes, 0.3, 0.05))
                 done += 1
@@ -160,28 +163,29 @@ def part2(tmp):
     print("|---|---|---|---|---|---|---|")
     n = len(ACCURACY_SEEDS)
     for fraction in ACCURACY_FRACTIONS:
-        for schemes in (EXPLICIT, STABLE):
+        for schemes in (EXPLICIT, ROTATION, STABLE):
             mus = [res[(fraction, schemes, s)].get("mu", np.nan) for s in ACCURACY_SEEDS]
             ws = [res[(fraction, schemes, s)].get("wrms", np.nan) for s in ACCURACY_SEEDS]
-            name = "explicit" if schemes == EXPLICIT else "rotation + translation stable"
+            name = NAMES[schemes]
             diff = mass = ""
-            if schemes == STABLE:
-                dmu = [res[(fraction, STABLE, s)].get("mu", np.nan) - res[(fraction, EXPLICIT, s)].get("mu", np.nan)
+            if schemes != EXPLICIT:
+                dmu = [res[(fraction, schemes, s)].get("mu", np.nan) - res[(fraction, EXPLICIT, s)].get("mu", np.nan)
                        for s in ACCURACY_SEEDS]
-                dw = [res[(fraction, STABLE, s)].get("wrms", np.nan) - res[(fraction, EXPLICIT, s)].get("wrms", np.nan)
+                dw = [res[(fraction, schemes, s)].get("wrms", np.nan) - res[(fraction, EXPLICIT, s)].get("wrms", np.nan)
                       for s in ACCURACY_SEEDS]
                 se = (lambda v: np.std(v, ddof=1) / np.sqrt(n)) if n > 1 else (lambda v: float("nan"))
                 diff = "%+.3f +- %.3f | %+.1f +- %.1f" % (np.mean(dmu), se(dmu), np.mean(dw), se(dw))
-                mass = "%.3g, %.3g" % (np.mean([res[(fraction, STABLE, s)].get("mass_max", np.nan) for s in ACCURACY_SEEDS]),
-                                       np.mean([res[(fraction, STABLE, s)].get("mass_mean", np.nan) for s in ACCURACY_SEEDS]))
             else:
                 diff = " | "
+            if schemes == STABLE:
+                mass = "%.3g, %.3g" % (np.mean([res[(fraction, STABLE, s)].get("mass_max", np.nan) for s in ACCURACY_SEEDS]),
+                                       np.mean([res[(fraction, STABLE, s)].get("mass_mean", np.nan) for s in ACCURACY_SEEDS]))
             print("| %.2f | %s | %.3f | %.1f | %s | %s |" % (fraction, name, np.mean(mus), np.mean(ws), diff, mass))
     print("\nper seed (mu, rms omega / rate):")
     for key in sorted(res, key=lambda k: (k[0], k[1], k[2])):
         r = res[key]
-        print("  %.2f %s/%s seed %d: %.4f, %.2f" % (key[0], key[1][0], key[1][1], key[2], r.get("mu", np.nan),
-                                                   r.get("wrms", np.nan)))
+        print("  %.2f %s seed %d: %.4f, %.2f" % (key[0], NAMES[key[1]], key[2], r.get("mu", np.nan),
+                                                r.get("wrms", np.nan)))
 
 
 with tempfile.TemporaryDirectory() as tmp:
