@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -186,6 +188,31 @@ TEST(StableTranslation, RestartContinuesTheStableTranslationBitForBit) {
   EXPECT_TRUE(a.state().particles.v == b.state().particles.v);
   EXPECT_TRUE(a.state().particles.x == b.state().particles.x);
   EXPECT_TRUE(a.state().inv_mass_eff == b.state().inv_mass_eff);
+}
+
+TEST(StableTranslation, RestartOfTheFormerVersionIsRefusedWithTheVersionMessage) {
+  // version 3 files have no inv_mass_eff: refused as version 2 files were when version 3 came
+  Engine a = LatticeEngine(kChain, kChain.translational_limit(), true);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("gouge_trans_v3_" + std::to_string(::getpid()) + ".restart")).string();
+  RunProgress progress;
+  progress.scene_hash = 42;
+  WriteRestart(path, a.state(), progress);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8);  // after the 8-byte magic: the uint32 version
+    const std::uint32_t old_version = 3;
+    f.write(reinterpret_cast<const char*>(&old_version), sizeof old_version);
+  }
+  EngineState s;
+  RunProgress read;
+  try {
+    ReadRestart(path, 42, s, read);
+    ADD_FAILURE() << "read a version 3 restart";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("version 3, this gouge reads 4"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(StableTranslation, CheckReportsNoTranslationalLimitAndTheMassAdded) {
