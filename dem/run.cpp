@@ -624,9 +624,10 @@ class StageRunner {
     if (row.watchdog & kGuardEnergyDrift) {
       std::snprintf(buf, sizeof buf,
                     "energy ledger drift |energy_residual_rel| = %.3g exceeds guards.max_energy_drift = %.3g "
-                    "(plate work no longer matches kinetic + elastic + dissipated energy: the step is inaccurate "
+                    "(plate work no longer matches kinetic + elastic + dissipated energy%s: the step is inaccurate "
                     "or unstable); lower time.dt%s%s%s, or raise guards.max_energy_drift",
                     std::abs(row.energy_residual_rel), gd.max_energy_drift,
+                    scene_.translation_scheme == TranslationScheme::kStable ? " + mass-scaling work" : "",
                     scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
                         ? " or set time.rolling_dashpot = \"stable\""
                         : "",

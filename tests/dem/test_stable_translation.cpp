@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -231,6 +232,81 @@ TEST(StableTranslation, CheckReportsNoTranslationalLimitAndTheMassAdded) {
   const Scene explicit_translation = LatticeEngine(kChain, dt, false).scene();
   EXPECT_FALSE(ComputeStepBounds(explicit_translation).translation_stable);
   EXPECT_EQ(DescribeScene(explicit_translation).find("stable translation"), std::string::npos);
+}
+
+TEST(StableTranslation, RunSummaryReportsTheMassAddedAndTheLedgerBooksTheMassScalingWork) {
+  // tiny.toml at 0.9 Rayleigh with both stable updates, 4000 steps of its compression (insertion
+  // collisions included): the summary gives m_eff / m and the mass-scaling work; the time series'
+  // energy_residual is the plate work minus the kinetic (physical mass), elastic and dissipated energy
+  // and minus the mass-scaling work
+  std::ifstream in(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  const Scene scene = ParseSceneText(Replace(text.str(), "dt_rayleigh_fraction = 0.2",
+                                             "dt_rayleigh_fraction = 0.9\nrotation = \"stable\"\n"
+                                             "translation = \"stable\""),
+                                     "tiny-stable-translation.toml");
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("gouge_trans_run_" + std::to_string(::getpid()));
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.force = true;
+  o.progress = false;
+  o.max_steps = 4000;
+  o.handle_signals = false;
+  const RunSummary summary = RunScene(scene, o);
+  std::ifstream st(dir / "summary.txt");
+  std::stringstream written;
+  written << st.rdbuf();
+  // the time series' last row, by column name
+  std::ifstream ts(dir / "timeseries.csv");
+  std::string header, line, last;
+  std::getline(ts, header);
+  while (std::getline(ts, line)) {
+    if (!line.empty()) last = line;
+  }
+  std::filesystem::remove_all(dir);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    return out;
+  };
+  const std::vector<std::string> names = split(header), values = split(last);
+  ASSERT_EQ(names.size(), values.size());
+  auto col = [&](const std::string& name) {
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (names[k] == name) return std::stod(values[k]);
+    }
+    ADD_FAILURE() << "no column " << name;
+    return 0.0;
+  };
+  double held = col("ke_translational") + col("ke_rotational") + col("elastic_energy");
+  for (const char* d : {"dissipated_sliding", "dissipated_rolling_plastic", "dissipated_rolling_viscous",
+                        "dissipated_normal_viscous", "dissipated_tangential_viscous"}) {
+    held += col(d);
+  }
+  const double unbooked = col("plate_work") - held - col("energy_residual");
+  EXPECT_NEAR(unbooked, summary.mass_scaling_work, 1e-6 * std::abs(col("plate_work")))
+      << "the residual books the mass-scaling work (the summary's is the last row's)";
+  std::printf("largest m_eff / m %.3g, mean %.3g at the end (largest %.3g), mass-scaling work %.3g J of %.3g J plate "
+              "work, largest |energy_residual_rel| %.3g\n",
+              summary.mass_ratio_max, summary.mass_ratio_mean_end, summary.mass_ratio_mean_max,
+              summary.mass_scaling_work, summary.plate_work_end, summary.max_abs_drift);
+  RecordProperty("mass_ratio_max", std::to_string(summary.mass_ratio_max));
+  RecordProperty("mass_ratio_mean_end", std::to_string(summary.mass_ratio_mean_end));
+  EXPECT_GT(summary.mass_ratio_max, 2.0) << "stiffly held grains at 0.9 Rayleigh";
+  EXPECT_GE(summary.mass_ratio_mean_max, summary.mass_ratio_mean_end);
+  EXPECT_GE(summary.mass_ratio_mean_end, 1.0);
+  EXPECT_LT(summary.mass_ratio_mean_end, summary.mass_ratio_max);
+  EXPECT_NE(summary.mass_scaling_work, 0.0);
+  EXPECT_TRUE(std::isfinite(summary.max_abs_drift));
+  EXPECT_NE(written.str().find("stable translation (per-grain density scaling): largest m_eff / m"), std::string::npos)
+      << written.str();
+  // an explicit scene's summary has no such line
+  RunSummary plain;
+  EXPECT_EQ(FormatSummary(scene, plain).find("stable translation"), std::string::npos);
 }
 
 }  // namespace
