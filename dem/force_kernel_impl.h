@@ -44,7 +44,9 @@
 namespace gouge::dem {
 
 // kStableRotation (time.rotation = "stable", dem/spin_inertia.h): the loop also sums each grain's
-// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff; false compiles as before.
+// rotational contact stiffness S_i and fills EngineState::inv_inertia_eff, and (time.translation =
+// "stable", which needs the stable rotation) the translational one S^t_i into EngineState::inv_mass_eff;
+// false compiles as before.
 // Those kernels run the one-contact loop (Pair, PlateGrain), on one thread or in the team passes.
 template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
@@ -92,6 +94,7 @@ class ForceKernelImpl final : public ForceKernel {
   struct PairOut {
     Eigen::Vector3d f, ti, tj;
     double si, sj;  // stable rotation only: rotational stiffness on i and on j, N m/rad
+    double st;      // stable rotation only: translational stiffness of the contact (both grains), N/m
   };
 
   template <bool kRecord>
@@ -180,6 +183,7 @@ class ForceKernelImpl final : public ForceKernel {
     if constexpr (kStableRotation) {
       po.si = out.spin_k_t * g.lever_i * g.lever_i + out.spin_k_r;
       po.sj = out.spin_k_t * lever_j * lever_j + out.spin_k_r;
+      po.st = out.trans_k;
     }
     Note<kRecord>(rec, out, energy, false);
     Append<kRecord>(rec, i, j, PartnerKind::kParticle, out, xi + g.lever_i * g.n, d);
@@ -240,7 +244,10 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kTorque) {
           p.t.col(i) += dist * nrm.cross(out.tangential) + out.moment_i;
         }
-        if constexpr (kStableRotation) spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
+        if constexpr (kStableRotation) {
+          spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
+          trans_[i] += out.trans_k;
+        }
         sink(plate, out.force_i);
         Note<kRecord>(rec, out, energy, true);
         Append<kRecord>(rec, i, -1, plate == 0 ? PartnerKind::kBottomPlate : PartnerKind::kTopPlate, out,
@@ -270,7 +277,10 @@ class ForceKernelImpl final : public ForceKernel {
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
     if constexpr (Law::kNeedsSpin) RollInertia(p);
-    if constexpr (kStableRotation) spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
+    if constexpr (kStableRotation) {
+      spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
+      trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
+    }
     if (kRecord || loop_ == PairLoop::kScalar || kStableRotation) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
     } else {
@@ -339,6 +349,8 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kStableRotation) {
           spin_[i] += po.si;
           spin_[j] += po.sj;
+          trans_[i] += po.st;
+          trans_[j] += po.st;
         }
       }
       ledger += row;
@@ -405,7 +417,7 @@ class ForceKernelImpl final : public ForceKernel {
   /// done (TeamPasses): force, torque and (stable rotation) rotational stiffness.
   struct Deferred {
     int grain;
-    double f[3], t[3], s;
+    double f[3], t[3], s, st;  // s, st: rotational and translational stiffness (stable rotation only)
   };
   /// One thread's deferred contributions, in the order they came (padded: threads push at once).
   struct alignas(64) DeferredList {
@@ -420,13 +432,15 @@ class ForceKernelImpl final : public ForceKernel {
   /// shared between two cores).
   struct TeamTarget {
     Particles& p;
-    double* spin;  // stable rotation only
+    double* spin;   // stable rotation only
+    double* trans;  // stable rotation only
     const int* first_row;
     int begin, end;
     std::vector<Deferred>& later;
     /// sign +1: f as it is; -1: f taken from the grain (the partner's side of a pair)
     template <int kSign>
-    void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk) {
+    void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk,
+             [[maybe_unused]] double st) {
       if (g < end && first_row[g] >= begin) {
         if constexpr (kSign > 0) {
           p.f(0, g) += fx;
@@ -442,10 +456,13 @@ class ForceKernelImpl final : public ForceKernel {
           p.t(1, g) += ty;
           p.t(2, g) += tz;
         }
-        if constexpr (kStableRotation) spin[g] += sk;
+        if constexpr (kStableRotation) {
+          spin[g] += sk;
+          trans[g] += st;
+        }
       } else {
         // a - b and a + (-b) are the same IEEE operation, so the deferred sum keeps the bits
-        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}, sk});
+        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}, sk, st});
       }
     }
   };
@@ -458,11 +475,11 @@ class ForceKernelImpl final : public ForceKernel {
     void Listed(int, bool) {}
     void Contact(const ContactBatch& b, int k) {
       if constexpr (kTorque) {
-        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], 0.0);
-        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], b.tjx[k], b.tjy[k], b.tjz[k], 0.0);
+        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], 0.0, 0.0);
+        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], b.tjx[k], b.tjy[k], b.tjz[k], 0.0, 0.0);
       } else {
-        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0);
-        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0);
+        to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0, 0.0);
+        to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], 0.0, 0.0, 0.0, 0.0, 0.0);
       }
       AddDissipation(row_ledger[b.i[k]], b, k);
     }
@@ -764,7 +781,9 @@ class ForceKernelImpl final : public ForceKernel {
     SetBlocks(s, team);
     if constexpr (kStableRotation) {
       spin_.resize(static_cast<std::size_t>(n));
+      trans_.resize(static_cast<std::size_t>(n));
       s.inv_inertia_eff.resize(static_cast<std::size_t>(n));
+      s.inv_mass_eff.resize(static_cast<std::size_t>(n));
     }
   }
 
@@ -850,12 +869,16 @@ class ForceKernelImpl final : public ForceKernel {
     using Clock = std::chrono::steady_clock;  // each thread's busy time, for BalanceBlocks
     const auto t_zero = Clock::now();
     [[maybe_unused]] double* spin = spin_.data();
+    [[maybe_unused]] double* trans = trans_.data();
     // 0. own grains: forces zeroed, I + m r^2 for the rolling laws
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
       p.t.col(i).setZero();
       if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
-      if constexpr (kStableRotation) spin[i] = 0.0;
+      if constexpr (kStableRotation) {
+        spin[i] = 0.0;
+        trans[i] = 0.0;
+      }
     }
     const auto t_zeroed = Clock::now();
 #pragma omp barrier
@@ -868,7 +891,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger* row_ledger = row_ledger_.data();
     std::vector<Deferred>& later = deferred_[static_cast<std::size_t>(t)].items;
     later.clear();
-    TeamTarget to{p, spin, s.list.first_row().data(), begin, end, later};
+    TeamTarget to{p, spin, trans, s.list.first_row().data(), begin, end, later};
     ContactBatch batch;
     if constexpr (kStableRotation) {
       // the one-contact loop, with the stiffness
@@ -880,8 +903,8 @@ class ForceKernelImpl final : public ForceKernel {
         for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
           const int j = partners[slot];
           if (!Pair<false, kUpdate>(p, box, i, xi, ri, j, hist + slot * kH, po, row, nullptr)) continue;
-          to.template Add<1>(i, po.f.x(), po.f.y(), po.f.z(), po.ti.x(), po.ti.y(), po.ti.z(), po.si);
-          to.template Add<-1>(j, po.f.x(), po.f.y(), po.f.z(), po.tj.x(), po.tj.y(), po.tj.z(), po.sj);
+          to.template Add<1>(i, po.f.x(), po.f.y(), po.f.z(), po.ti.x(), po.ti.y(), po.ti.z(), po.si, po.st);
+          to.template Add<-1>(j, po.f.x(), po.f.y(), po.f.z(), po.tj.x(), po.tj.y(), po.tj.z(), po.sj, po.st);
         }
         row_ledger[i] = row;
       }
@@ -905,7 +928,10 @@ class ForceKernelImpl final : public ForceKernel {
           p.t(1, g) += d.t[1];
           p.t(2, g) += d.t[2];
         }
-        if constexpr (kStableRotation) spin[g] += d.s;
+        if constexpr (kStableRotation) {
+          spin[g] += d.s;
+          trans[g] += d.st;
+        }
       }
     }
     // 3. plate contacts of own grains (near_plates is in grain order), each grain on its own; the plates'
@@ -927,6 +953,7 @@ class ForceKernelImpl final : public ForceKernel {
       }
       for (int i = begin; i < end; ++i) {
         s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin[i], dt_);
+        s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans[i], dt_);
       }
     } else {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
@@ -965,11 +992,16 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h)
+  // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h), and
+  // 1 / m_eff for the stable translation (Engine uses it only when the scene asks for it)
   void EffectiveSpinInertia(EngineState& s) const {
     const Particles& p = s.particles;
     s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
-    for (int i = 0; i < p.size(); ++i) s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+    s.inv_mass_eff.resize(static_cast<std::size_t>(p.size()));
+    for (int i = 0; i < p.size(); ++i) {
+      s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
+      s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans_[i], dt_);
+    }
   }
 
   void RollInertia(const Particles& p) const {
@@ -1003,8 +1035,8 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling laws only: I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
-  // stable rotation only: rotational stiffness per grain
-  mutable std::vector<double> spin_;
+  // stable rotation only: rotational and translational stiffness per grain
+  mutable std::vector<double> spin_, trans_;
 };
 
 }  // namespace gouge::dem
