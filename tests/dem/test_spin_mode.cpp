@@ -19,6 +19,7 @@
 #include "dem/restart.h"
 #include "dem/spin_inertia.h"
 #include "dem/time_step.h"
+#include "tests/dem/lattice_fixture.h"
 #include "tests/dem/scene_fixture.h"
 
 namespace gouge::dem {
@@ -28,83 +29,21 @@ using testing::BaseSceneText;
 using testing::MakeEngine;
 using testing::Replace;
 
-constexpr double kR = 1e-3, kOverlap = 1e-7, kDensity = 2500.0, kYoungs = 7e10, kNu = 0.3;
-constexpr double kW0 = 1e-3;  // rad/s: the springs stay far below the Coulomb cap before they grow
-constexpr double kV0 = 1e-9;  // m/s: alternating x velocity that seeds the translational mode
-
-// The lattice's stiffnesses at the overlap kOverlap (every contact alike).
-struct Lattice {
-  int nx = 8, nz = 1;  // grains along x and z (nz = 1: a chain along x, Z = 2; 4 x 4: a square layer, Z = 4)
-  double z() const { return nz == 1 ? 2.0 : 4.0; }
-  double mass() const { return kDensity * 4.0 / 3.0 * M_PI * kR * kR * kR; }
-  double inertia() const { return 0.4 * mass() * kR * kR; }
-  double lever() const { return kR - 0.5 * kOverlap; }
-  double k_t() const { return 8.0 * EffectiveShear(kYoungs, kNu) * std::sqrt(0.5 * kR * kOverlap); }
-  double k_n() const { return 2.0 * EffectiveYoungs(kYoungs, kNu) * std::sqrt(0.5 * kR * kOverlap); }  // tangent
-  /// the explicit update's limit for the same-sense spin mode
-  double spin_limit() const { return TangentialSpinStepLimit(k_t(), lever(), inertia(), z()); }
-  /// the fastest translational mode, the checkerboard along x: m a'' = -4 k a with k = k_n for the chain
-  /// (two normal contacts), k_n + k_t for the square layer (two normal, two tangential); stable = true:
-  /// the bound the stable update guarantees, sqrt(3) / omega_t
-  double translational_limit(bool stable = false) const {
-    return TranslationalStepLimit(nz == 1 ? k_n() : k_n() + k_t(), mass(), 2.0, stable);
-  }
-};
-
-constexpr Lattice kChain{8, 1};
-constexpr Lattice kSquare{4, 4};
-
-Engine LatticeEngine(const Lattice& l, double dt, bool stable, bool seed_translation = false) {
-  std::string t = BaseSceneText();
-  t = Replace(t, "friction = 0.5", "friction = 1.0");
-  const double spacing = 2.0 * kR - kOverlap;
-  char box[160];
-  std::snprintf(box, sizeof box, "lx = %.17g\nly = 0.01\nlz = %.17g", l.nx * spacing, l.nz == 1 ? 0.01 : l.nz * spacing);
-  t = Replace(t, "lx = 0.01\nly = 0.01\nlz = 0.01", box);
-  char dt_text[160];
-  std::snprintf(dt_text, sizeof dt_text, "dt = %.17g\nallow_unstable = true\nrotation = \"%s\"", dt,
-                stable ? "stable" : "explicit");
-  t = Replace(t, "dt = 1.0e-8", dt_text);
-  const Scene s = ParseSceneText(t, "lattice.toml");
-  std::vector<Eigen::Vector3d> x, v, w;
-  for (int k = 0; k < l.nz; ++k) {
-    for (int i = 0; i < l.nx; ++i) {
-      x.emplace_back((i + 0.5) * spacing, 5e-3, l.nz == 1 ? 5e-3 : (k + 0.5) * spacing);
-      v.emplace_back(seed_translation ? ((i + k) % 2 == 0 ? kV0 : -kV0) : 0.0, 0.0, 0.0);
-      // the same sense for every grain: about z for the chain, about y for the square layer
-      w.emplace_back(0.0, l.nz == 1 ? 0.0 : kW0, l.nz == 1 ? kW0 : 0.0);
-    }
-  }
-  return MakeEngine(s, x, v, kR, 0.0, 0.05, {}, w);
-}
-
-// Largest |w| / kW0 and |v| / kV0 over the grains after `steps` steps (or once either passes 1e3: an
-// unstable lattice then flies apart, which only costs time).
-struct Growth {
-  double spin = 0.0, translation = 0.0;
-};
-Growth RunLattice(const Lattice& l, double dt, int steps, bool stable, bool seed_translation = false) {
-  Engine e = LatticeEngine(l, dt, stable, seed_translation);
-  Growth g;
-  for (int k = 1; k <= steps; ++k) {
-    e.Step();
-    if (k % 50 != 0 && k != steps) continue;
-    const Particles& p = e.state().particles;
-    g = Growth{};
-    for (int i = 0; i < p.size(); ++i) {
-      g.spin = std::max(g.spin, p.w.col(i).norm() / kW0);
-      g.translation = std::max(g.translation, p.v.col(i).norm() / kV0);
-    }
-    if (g.spin > 1e3 || g.translation > 1e3) break;
-  }
-  return g;
-}
+using testing::Growth;
+using testing::kChain;
+using testing::kSquare;
+using testing::kV0;
+using testing::kW0;
+using testing::Lattice;
+using testing::LatticeEngine;
+using testing::LatticeRun;
+using testing::RunLattice;
 
 TEST(SpinMode, ExplicitLimitIsWherePredictedForTwoAndFourContacts) {
   for (const Lattice& l : {kChain, kSquare}) {
     const double limit = l.spin_limit();
-    const Growth below = RunLattice(l, 0.97 * limit, 2000, false);
-    const Growth above = RunLattice(l, 1.03 * limit, 2000, false);
+    const Growth below = RunLattice(l, 0.97 * limit, 2000, {});
+    const Growth above = RunLattice(l, 1.03 * limit, 2000, {});
     char name[8];
     std::snprintf(name, sizeof name, "z%d", static_cast<int>(l.z()));
     const std::string tag = name;
@@ -126,8 +65,8 @@ TEST(SpinMode, StableRotationIsStableAboveTheSpinLimit) {
     const double top = 0.99 * l.translational_limit(true) / limit;
     ASSERT_GT(top, 1.2);
     for (double f : {1.1, top}) {
-      const Growth ex = RunLattice(l, f * limit, 2000, false);
-      const Growth st = RunLattice(l, f * limit, 2000, true);
+      const Growth ex = RunLattice(l, f * limit, 2000, {});
+      const Growth st = RunLattice(l, f * limit, 2000, {.stable_rotation = true});
       std::printf("z%.0f at %.2f x the spin limit: explicit growth %.3g, stable %.3g\n", l.z(), f, ex.spin, st.spin);
       EXPECT_GT(ex.spin, 10.0) << "explicit at " << f << " x the spin limit";
       EXPECT_LT(st.spin, 1.01) << "stable at " << f << " x the spin limit";
@@ -139,8 +78,8 @@ TEST(SpinMode, StableRotationLeavesTheTranslationalLimit) {
   // the chain's normal checkerboard mode does not couple to the spins: its limit 2 / sqrt(4 k_n / m)
   // is what remains, exactly
   const double limit = kChain.translational_limit();
-  const Growth below = RunLattice(kChain, 0.97 * limit, 2000, true, true);
-  const Growth above = RunLattice(kChain, 1.03 * limit, 2000, true, true);
+  const Growth below = RunLattice(kChain, 0.97 * limit, 2000, {.stable_rotation = true, .seed_translation = true});
+  const Growth above = RunLattice(kChain, 1.03 * limit, 2000, {.stable_rotation = true, .seed_translation = true});
   RecordProperty("translational_limit_s", std::to_string(limit));
   RecordProperty("growth_at_0_97", std::to_string(below.translation));
   RecordProperty("growth_at_1_03", std::to_string(above.translation));
@@ -154,7 +93,7 @@ TEST(SpinMode, StableRotationLeavesTheTranslationalLimit) {
 TEST(SpinMode, EffectiveInertiaIsTheContactStiffnessSum) {
   // every grain of the chain: S = 2 k_t l^2 (two contacts), I_eff = I + dt^2 S / c
   const double dt = 2.0 * kChain.spin_limit();
-  Engine e = LatticeEngine(kChain, dt, true);
+  Engine e = LatticeEngine(kChain, dt, {.stable_rotation = true});
   const EngineState& s = e.state();
   ASSERT_EQ(s.inv_inertia_eff.size(), 8u);
   const double S = 2.0 * kChain.k_t() * kChain.lever() * kChain.lever();
@@ -164,13 +103,13 @@ TEST(SpinMode, EffectiveInertiaIsTheContactStiffnessSum) {
     EXPECT_LT(dt * dt * S * inv, kSpinSafety);
   }
   // the explicit update keeps no effective inertia
-  EXPECT_TRUE(LatticeEngine(kChain, dt, false).state().inv_inertia_eff.empty());
+  EXPECT_TRUE(LatticeEngine(kChain, dt, {}).state().inv_inertia_eff.empty());
 }
 
 TEST(SpinMode, RestartContinuesTheStableRotationBitForBit) {
   // the restart carries 1 / I_eff of the last force evaluation, which the first half kick after it uses
   const double dt = 1.1 * kChain.spin_limit();
-  Engine a = LatticeEngine(kChain, dt, true);
+  Engine a = LatticeEngine(kChain, dt, {.stable_rotation = true});
   for (int k = 0; k < 300; ++k) a.Step();
   const std::string path =
       (std::filesystem::temp_directory_path() / ("gouge_spin_" + std::to_string(::getpid()) + ".restart")).string();
@@ -194,7 +133,7 @@ TEST(SpinMode, RestartContinuesTheStableRotationBitForBit) {
 
 // Spin of grain 0 after time t_end (about a sixth of the mode's period), relative to the initial spin.
 double SpinAt(double dt, double t_end, bool stable) {
-  Engine e = LatticeEngine(kChain, dt, stable);
+  Engine e = LatticeEngine(kChain, dt, {.stable_rotation = stable});
   const int steps = static_cast<int>(std::lround(t_end / dt));
   for (int k = 0; k < steps; ++k) e.Step();
   return e.state().particles.w(2, 0) / kW0;

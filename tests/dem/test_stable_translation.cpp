@@ -24,6 +24,7 @@
 #include "dem/run.h"
 #include "dem/spin_inertia.h"
 #include "dem/time_step.h"
+#include "tests/dem/lattice_fixture.h"
 #include "tests/dem/scene_fixture.h"
 
 namespace gouge::dem {
@@ -33,71 +34,15 @@ using testing::BaseSceneText;
 using testing::MakeEngine;
 using testing::Replace;
 
-constexpr double kR = 1e-3, kOverlap = 1e-7, kDensity = 2500.0, kYoungs = 7e10, kNu = 0.3;
-constexpr double kW0 = 1e-3;  // rad/s: a same-sense spin, far below the Coulomb cap
-constexpr double kV0 = 1e-9;  // m/s: the alternating x velocity of the translational mode
-
-struct Lattice {
-  int nx = 8, nz = 1;  // 8 x 1: a chain along x (Z = 2); 4 x 4: a square layer (Z = 4)
-  double mass() const { return kDensity * 4.0 / 3.0 * M_PI * kR * kR * kR; }
-  double k_t() const { return 8.0 * EffectiveShear(kYoungs, kNu) * std::sqrt(0.5 * kR * kOverlap); }
-  double k_n() const { return 2.0 * EffectiveYoungs(kYoungs, kNu) * std::sqrt(0.5 * kR * kOverlap); }  // tangent
-  double z() const { return nz == 1 ? 2.0 : 4.0; }
-  /// the checkerboard along x: two normal contacts (chain), plus two tangential ones (square layer);
-  /// the explicit velocity update's exact limit, with the stable rotation (the spins do not couple)
-  double translational_limit() const {
-    return TranslationalStepLimit(nz == 1 ? k_n() : k_n() + k_t(), mass(), 2.0, false);
-  }
-  /// a grain's translational stiffness sum S_t: every contact k_n + k_t (spin_inertia.h)
-  double stiffness_sum() const { return z() * (k_n() + k_t()); }
-};
-
-constexpr Lattice kChain{8, 1};
-constexpr Lattice kSquare{4, 4};
-
-Engine LatticeEngine(const Lattice& l, double dt, bool stable_translation, bool stable_rotation = true) {
-  std::string t = BaseSceneText();
-  t = Replace(t, "friction = 0.5", "friction = 1.0");
-  const double spacing = 2.0 * kR - kOverlap;
-  char box[160];
-  std::snprintf(box, sizeof box, "lx = %.17g\nly = 0.01\nlz = %.17g", l.nx * spacing, l.nz == 1 ? 0.01 : l.nz * spacing);
-  t = Replace(t, "lx = 0.01\nly = 0.01\nlz = 0.01", box);
-  char dt_text[200];
-  std::snprintf(dt_text, sizeof dt_text, "dt = %.17g\nallow_unstable = true\nrotation = \"%s\"\ntranslation = \"%s\"",
-                dt, stable_rotation ? "stable" : "explicit", stable_translation ? "stable" : "explicit");
-  t = Replace(t, "dt = 1.0e-8", dt_text);
-  const Scene s = ParseSceneText(t, "lattice.toml");
-  std::vector<Eigen::Vector3d> x, v, w;
-  for (int k = 0; k < l.nz; ++k) {
-    for (int i = 0; i < l.nx; ++i) {
-      x.emplace_back((i + 0.5) * spacing, 5e-3, l.nz == 1 ? 5e-3 : (k + 0.5) * spacing);
-      v.emplace_back((i + k) % 2 == 0 ? kV0 : -kV0, 0.0, 0.0);
-      w.emplace_back(0.0, l.nz == 1 ? 0.0 : kW0, l.nz == 1 ? kW0 : 0.0);
-    }
-  }
-  return MakeEngine(s, x, v, kR, 0.0, 0.05, {}, w);
-}
-
-// Largest |v| / kV0 and |w| / kW0 over the grains after `steps` steps (stops early past 1e3).
-struct Growth {
-  double translation = 0.0, spin = 0.0;
-};
-Growth RunLattice(const Lattice& l, double dt, int steps, bool stable_translation) {
-  Engine e = LatticeEngine(l, dt, stable_translation);
-  Growth g;
-  for (int k = 1; k <= steps; ++k) {
-    e.Step();
-    if (k % 50 != 0 && k != steps) continue;
-    const Particles& p = e.state().particles;
-    g = Growth{};
-    for (int i = 0; i < p.size(); ++i) {
-      g.translation = std::max(g.translation, p.v.col(i).norm() / kV0);
-      g.spin = std::max(g.spin, p.w.col(i).norm() / kW0);
-    }
-    if (g.translation > 1e3 || g.spin > 1e3) break;
-  }
-  return g;
-}
+using testing::Growth;
+using testing::kChain;
+using testing::kSquare;
+using testing::kV0;
+using testing::kW0;
+using testing::Lattice;
+using testing::LatticeEngine;
+using testing::LatticeRun;
+using testing::RunLattice;
 
 TEST(StableTranslation, ExplicitVelocityUpdateGrowsAboveTheTranslationalLimitAndTheStableOneStaysBounded) {
   for (const Lattice& l : {kChain, kSquare}) {
@@ -105,8 +50,8 @@ TEST(StableTranslation, ExplicitVelocityUpdateGrowsAboveTheTranslationalLimitAnd
     char name[8];
     std::snprintf(name, sizeof name, "z%d", static_cast<int>(l.z()));
     const std::string tag = name;
-    const Growth below = RunLattice(l, 0.97 * limit, 2000, false);
-    const Growth above = RunLattice(l, 1.03 * limit, 2000, false);
+    const Growth below = RunLattice(l, 0.97 * limit, 2000, {.stable_rotation = true, .seed_translation = true});
+    const Growth above = RunLattice(l, 1.03 * limit, 2000, {.stable_rotation = true, .seed_translation = true});
     std::printf("%s: translational limit %.4g s; explicit translation growth %.3g at 0.97, %.3g at 1.03\n",
                 tag.c_str(), limit, below.translation, above.translation);
     RecordProperty(tag + "_explicit_growth_at_0_97", std::to_string(below.translation));
@@ -114,7 +59,7 @@ TEST(StableTranslation, ExplicitVelocityUpdateGrowsAboveTheTranslationalLimitAnd
     EXPECT_LT(below.translation, 1.01) << tag << ": the explicit update is bounded below the limit";
     EXPECT_GT(above.translation, 10.0) << tag << ": and grows above it";
     for (double f : {1.03, 1.1, 1.5, 3.0, 10.0}) {
-      const Growth st = RunLattice(l, f * limit, 2000, true);
+      const Growth st = RunLattice(l, f * limit, 2000, {true, true, true});
       std::printf("%s at %.2f x the translational limit: stable translation growth %.4g (spin %.4g)\n", tag.c_str(),
                   f, st.translation, st.spin);
       char key[48];
@@ -130,7 +75,7 @@ TEST(StableTranslation, EffectiveMassIsTheContactStiffnessSum) {
   // every grain of the chain: S_t = 2 (k_n + k_t) (two contacts), m_eff = m + dt^2 S_t / c_t
   for (double f : {0.5, 3.0}) {
     const double dt = f * kChain.translational_limit();
-    Engine e = LatticeEngine(kChain, dt, true);
+    Engine e = LatticeEngine(kChain, dt, {true, true, true});
     const EngineState& s = e.state();
     ASSERT_EQ(s.inv_mass_eff.size(), 8u);
     const double S = kChain.stiffness_sum();
@@ -142,7 +87,7 @@ TEST(StableTranslation, EffectiveMassIsTheContactStiffnessSum) {
     }
   }
   // the explicit rotation's kernels keep no effective mass
-  EXPECT_TRUE(LatticeEngine(kChain, kChain.translational_limit(), false, false).state().inv_mass_eff.empty());
+  EXPECT_TRUE(LatticeEngine(kChain, kChain.translational_limit(), {.seed_translation = true}).state().inv_mass_eff.empty());
 }
 
 TEST(StableTranslation, ExplicitTranslationWithTheStableRotationKeepsThePhysicalMass) {
@@ -151,8 +96,8 @@ TEST(StableTranslation, ExplicitTranslationWithTheStableRotationKeepsThePhysical
   // are along y), so with the explicit translation they are those of the explicit rotation, bit for bit,
   // and the stable translation's differ
   const double dt = 0.5 * kChain.translational_limit();
-  Engine a = LatticeEngine(kChain, dt, false), b = LatticeEngine(kChain, dt, true),
-         c = LatticeEngine(kChain, dt, false, false);
+  Engine a = LatticeEngine(kChain, dt, {.stable_rotation = true, .seed_translation = true}), b = LatticeEngine(kChain, dt, {true, true, true}),
+         c = LatticeEngine(kChain, dt, {.seed_translation = true});
   ASSERT_FALSE(a.state().inv_mass_eff.empty());
   for (int k = 0; k < 200; ++k) {
     a.Step();
@@ -168,7 +113,7 @@ TEST(StableTranslation, ExplicitTranslationWithTheStableRotationKeepsThePhysical
 TEST(StableTranslation, RestartContinuesTheStableTranslationBitForBit) {
   // the restart (version 4) carries 1 / m_eff of the last force evaluation, which the first half kick uses
   const double dt = 1.5 * kChain.translational_limit();
-  Engine a = LatticeEngine(kChain, dt, true);
+  Engine a = LatticeEngine(kChain, dt, {true, true, true});
   for (int k = 0; k < 300; ++k) a.Step();
   const std::string path =
       (std::filesystem::temp_directory_path() / ("gouge_trans_" + std::to_string(::getpid()) + ".restart")).string();
@@ -193,7 +138,7 @@ TEST(StableTranslation, RestartContinuesTheStableTranslationBitForBit) {
 
 TEST(StableTranslation, RestartOfTheFormerVersionIsRefusedWithTheVersionMessage) {
   // version 3 files have no inv_mass_eff: refused as version 2 files were when version 3 came
-  Engine a = LatticeEngine(kChain, kChain.translational_limit(), true);
+  Engine a = LatticeEngine(kChain, kChain.translational_limit(), {true, true, true});
   const std::string path =
       (std::filesystem::temp_directory_path() / ("gouge_trans_v3_" + std::to_string(::getpid()) + ".restart")).string();
   RunProgress progress;
@@ -218,7 +163,7 @@ TEST(StableTranslation, RestartOfTheFormerVersionIsRefusedWithTheVersionMessage)
 
 TEST(StableTranslation, CheckReportsNoTranslationalLimitAndTheMassAdded) {
   const double dt = 3.0 * kChain.translational_limit();
-  const Scene stable = LatticeEngine(kChain, dt, true).scene();
+  const Scene stable = LatticeEngine(kChain, dt, {true, true, true}).scene();
   const std::string text = DescribeScene(stable);
   EXPECT_NE(text.find("translational contact modes: stable translation (time.translation = \"stable\"), step "
                       "limit: none"),
@@ -229,7 +174,7 @@ TEST(StableTranslation, CheckReportsNoTranslationalLimitAndTheMassAdded) {
   const StepBounds b = ComputeStepBounds(stable);
   EXPECT_TRUE(b.translation_stable);
   EXPECT_GT(b.expected_mass_ratio, 1.0);
-  const Scene explicit_translation = LatticeEngine(kChain, dt, false).scene();
+  const Scene explicit_translation = LatticeEngine(kChain, dt, {.stable_rotation = true, .seed_translation = true}).scene();
   EXPECT_FALSE(ComputeStepBounds(explicit_translation).translation_stable);
   EXPECT_EQ(DescribeScene(explicit_translation).find("stable translation"), std::string::npos);
 }
