@@ -14,16 +14,15 @@ updates on 6 packings: steady mu and rms |omega| / shear rate (means over strain
 Usage: /usr/bin/python3 bench/spin_mode.py [path/to/gouge] [--part 1|2]
 Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md).
 """
-import glob
 import os
-import re
-import subprocess
 import sys
 import tempfile
 import time
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tiny_layer  # noqa: E402
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 args = [a for a in sys.argv[1:]]
@@ -43,58 +42,14 @@ SCHEMES = ("explicit", "stable")
 
 
 def scene(seed, fraction, scheme, strain, snapshot_strain):
-    t = tiny
-    t = t.replace("seed = 12345", "seed = %d" % seed)
-    t = t.replace("rolling_resistance = true", "rolling_resistance = false")
-    t = t.replace("rolling_damping = true", "rolling_damping = false")
-    t = t.replace("rolling_friction = 0.5\n", "").replace("rolling_damping = 0.5\n", "")
-    t = t.replace("dt_rayleigh_fraction = 0.2",
-                  "dt_rayleigh_fraction = %g\nallow_unstable = true\nrotation = \"%s\"" % (fraction, scheme))
-    t = t.replace("snapshot_strain = 0.01", "snapshot_strain = %g" % snapshot_strain)
-    t = t.replace("timeseries_strain = 0.005", "timeseries_strain = 0.001")
-    t = t.replace("strain = 0.3", "strain = %g" % strain)
-    return t
+    return tiny_layer.scene(tiny, seed, fraction, strain, snapshot_strain, scheme)
 
 
 def run(tmp, text):
-    path = os.path.join(tmp, "s.toml")
-    out = os.path.join(tmp, "run")
-    open(path, "w").write(text)
-    r = subprocess.run([gouge, "run", path, "--out", out, "--force", "--quiet"], capture_output=True, text=True)
-    res = {"code": r.returncode, "stderr": r.stderr}
-    csv = os.path.join(out, "timeseries.csv")
-    if os.path.exists(csv):
-        d = np.atleast_1d(np.genfromtxt(csv, delimiter=",", names=True))
-        res["ts"] = d
-        shear = d[d["stage"] == 1]
-        res["shear_rows"] = len(shear)
-        res["drift"] = float(np.nanmax(np.abs(d["energy_residual_rel"]))) if len(d) else float("nan")
-        if len(shear):
-            start = d[d["stage"] == 0]["energy_residual_rel"][-1] if np.any(d["stage"] == 0) else 0.0
-            res["shear_drift"] = float(np.nanmax(np.abs(shear["energy_residual_rel"] - start)))
-            rate = 1.5e-3 / shear["height"][-1]
-            res["rate"] = rate
-            wmax = 0.0
-            for snap in sorted(glob.glob(os.path.join(out, "snapshots", "*.h5"))):
-                with h5py.File(snap, "r") as f:
-                    w = np.asarray(f["particles"]["w"])
-                    w = w.reshape(-1, 3) if w.shape[-1] == 3 else w.T
-                    wmax = max(wmax, float(np.nanmax(np.linalg.norm(w, axis=1))))
-            res["wmax"] = wmax / rate
-            win = shear[shear["strain"] >= 0.1]
-            if len(win):
-                res["mu"] = float(np.mean(win["mu"]))
-                res["mu_sd"] = float(np.std(win["mu"]))
-                res["wrms"] = float(np.mean(win["omega_rms"])) / rate
-    m = re.search(r"step (\d+): ([^.]*)", r.stderr)
-    res["failure"] = (m.group(2) + " at step " + m.group(1)) if (m and r.returncode != 0) else ""
-    return res
+    return tiny_layer.run(gouge, tmp, text)
 
 
-def progress(done, total, t0, what):
-    el = time.time() - t0
-    eta = el / done * (total - done) if done else 0.0
-    print("[%d/%d] %s (%.0f s, ETA %.0f s)" % (done, total, what, el, eta), flush=True)
+progress = tiny_layer.progress
 
 
 def part1(tmp):
