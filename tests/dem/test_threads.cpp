@@ -87,6 +87,18 @@ void ExpectThreadedIsBitIdentical(const Scene& scene, const EngineState& packed)
   EXPECT_GT(a.dissipation.sliding, 0.0);
 }
 
+// How many grains have an effective inertia (1 / I_eff or 1 / m_eff, from the restart) above the plain
+// one; none may have less.
+int Augmented(const std::vector<double>& inv_eff, const std::vector<double>& inv_plain) {
+  EXPECT_EQ(inv_eff.size(), inv_plain.size());
+  int augmented = 0;
+  for (std::size_t i = 0; i < std::min(inv_eff.size(), inv_plain.size()); ++i) {
+    EXPECT_LE(inv_eff[i], inv_plain[i]);
+    augmented += inv_eff[i] < inv_plain[i] ? 1 : 0;
+  }
+  return augmented;
+}
+
 TEST(Threads, ThreadedRunIsBitIdenticalToOneThread) {
   const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
   ExpectThreadedIsBitIdentical(scene, Packed(scene, "dashpot"));
@@ -103,18 +115,12 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableRotation) {
   const EngineState packed = Packed(scene, "rotation");
   ExpectThreadedIsBitIdentical(scene, packed);
   // the restart carried 1 / I_eff of the last force evaluation; grains in contact have a larger I_eff
-  ASSERT_EQ(packed.inv_inertia_eff.size(), packed.particles.inertia.size());
-  int augmented = 0;
-  for (std::size_t i = 0; i < packed.inv_inertia_eff.size(); ++i) {
-    EXPECT_LE(packed.inv_inertia_eff[i], packed.particles.inv_inertia[i]);
-    augmented += packed.inv_inertia_eff[i] < packed.particles.inv_inertia[i] ? 1 : 0;
-  }
-  EXPECT_GT(augmented, 100);
+  EXPECT_GT(Augmented(packed.inv_inertia_eff, packed.particles.inv_inertia), 100);
 }
 
 TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableTranslation) {
-  // time.translation = "stable": the per-grain translational stiffness sums (third value per slot) are
-  // summed in the one-thread order too; at 0.9 Rayleigh, above the translational estimate
+  // time.translation = "stable": the per-grain translational stiffness sums are summed in the
+  // one-thread order too; at 0.9 Rayleigh, above the translational estimate
   const std::string text = testing::Replace(TinyText(), "dt_rayleigh_fraction = 0.2",
                                             "dt_rayleigh_fraction = 0.9\nrotation = \"stable\"\n"
                                             "translation = \"stable\"");
@@ -122,13 +128,7 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableTranslation) {
   ASSERT_EQ(scene.translation_scheme, TranslationScheme::kStable);
   const EngineState packed = Packed(scene, "translation");
   ExpectThreadedIsBitIdentical(scene, packed);
-  ASSERT_EQ(packed.inv_mass_eff.size(), packed.particles.m.size());
-  int augmented = 0;
-  for (std::size_t i = 0; i < packed.inv_mass_eff.size(); ++i) {
-    EXPECT_LE(packed.inv_mass_eff[i], packed.particles.inv_m[i]);
-    augmented += packed.inv_mass_eff[i] < packed.particles.inv_m[i] ? 1 : 0;
-  }
-  EXPECT_GT(augmented, 100);
+  EXPECT_GT(Augmented(packed.inv_mass_eff, packed.particles.inv_m), 100);
 }
 
 TEST(Threads, ResortedGrainsKeepTheirIdsAndSnapshotsListThemInIdOrder) {
