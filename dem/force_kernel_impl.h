@@ -842,12 +842,13 @@ class ForceKernelImpl final : public ForceKernel {
   }
 
   // Part 2, every thread of the team. Each thread owns a contiguous block of grains (they are in cell
-  // order, so a block is a region of the layer), evaluates the rows of its block and adds each contact
-  // straight to its two grains, except to grains an earlier block also reaches (first_row below the
-  // block): those contributions wait in the thread's deferred list until every thread has finished
-  // its rows, then each owner adds them in thread order. Every grain thus sums its contacts exactly as
-  // the one-thread loop does (bit-identical for any thread count) with no per-slot arrays, and a team
-  // of one runs the one-thread loop itself. Three barriers: forces zeroed, rows done, plates done.
+  // order, so a block is a region of the layer, EngineState::team_blocks), evaluates the rows of its
+  // block and adds each contact straight to its two grains, except to grains of another block or grains
+  // an earlier block also reaches (first_row below the block): those contributions wait in the thread's
+  // deferred list until every thread has finished its rows, then each owner adds them in thread order.
+  // Every grain thus sums its contacts exactly as the one-thread loop does (bit-identical for any thread
+  // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. Two barriers
+  // inside (forces zeroed, rows done); ComputeInTeam adds the one after the plates.
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
