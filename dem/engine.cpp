@@ -251,9 +251,9 @@ void Engine::StepSerial(StepRecord* record) {
 }
 
 // The whole step in one parallel region (a region costs a fork and a join, 10-15 us on this VM, against
-// a step of about 300 us per thread at 2,500 grains). Every per-grain loop runs in contiguous static
-// blocks, the blocks of the force kernel's per-grain sums (force_kernel_impl.h): each thread kicks the
-// grains whose forces it summed and whose rows it evaluated, so a grain's data stays in one core's cache.
+// a step of about 300 us per thread at 2,500 grains). Every per-grain loop runs over the force kernel's
+// grain blocks (EngineState::team_blocks, force_kernel_impl.h): each thread kicks the grains whose
+// forces it summed and whose rows it evaluated, so a grain's data stays in one core's cache.
 // (Before, the kicks ran on one thread and the kernel in 64-row chunks: every step moved all positions,
 // velocities and forces between the cores, and 2 threads ran 1.02x one on an idle machine.) The
 // arithmetic is StepSerial's, grain by grain, so the trajectory is the same bit for bit.

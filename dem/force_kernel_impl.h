@@ -51,8 +51,12 @@ namespace gouge::dem {
 template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
  public:
-  ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name)
-      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)), loop_(ChoosePairLoop()) {}
+  /// stable_translation (time.translation = "stable", stable-rotation kernels only): also sum each
+  /// grain's translational stiffness and fill EngineState::inv_mass_eff; else neither is computed.
+  ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name,
+                  bool stable_translation = false)
+      : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)),
+        translation_(kStableRotation && stable_translation), loop_(ChoosePairLoop()) {}
 
   void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
     if (!update_history) {
@@ -246,7 +250,7 @@ class ForceKernelImpl final : public ForceKernel {
         }
         if constexpr (kStableRotation) {
           spin_[i] += out.spin_k_t * dist * dist + out.spin_k_r;
-          trans_[i] += out.trans_k;
+          if (translation_) trans_[i] += out.trans_k;
         }
         sink(plate, out.force_i);
         Note<kRecord>(rec, out, energy, true);
@@ -279,7 +283,7 @@ class ForceKernelImpl final : public ForceKernel {
     if constexpr (Law::kNeedsSpin) RollInertia(p);
     if constexpr (kStableRotation) {
       spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
-      trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
+      if (translation_) trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
     }
     if (kRecord || loop_ == PairLoop::kScalar || kStableRotation) {
       Serial<kRecord, kUpdate>(s, rec, ledger, plate_power);
@@ -349,8 +353,10 @@ class ForceKernelImpl final : public ForceKernel {
         if constexpr (kStableRotation) {
           spin_[i] += po.si;
           spin_[j] += po.sj;
-          trans_[i] += po.st;
-          trans_[j] += po.st;
+          if (translation_) {
+            trans_[i] += po.st;
+            trans_[j] += po.st;
+          }
         }
       }
       ledger += row;
@@ -458,7 +464,7 @@ class ForceKernelImpl final : public ForceKernel {
         }
         if constexpr (kStableRotation) {
           spin[g] += sk;
-          trans[g] += st;
+          if (trans != nullptr) trans[g] += st;
         }
       } else {
         // a - b and a + (-b) are the same IEEE operation, so the deferred sum keeps the bits
@@ -781,9 +787,9 @@ class ForceKernelImpl final : public ForceKernel {
     SetBlocks(s, team);
     if constexpr (kStableRotation) {
       spin_.resize(static_cast<std::size_t>(n));
-      trans_.resize(static_cast<std::size_t>(n));
+      if (translation_) trans_.resize(static_cast<std::size_t>(n));
       s.inv_inertia_eff.resize(static_cast<std::size_t>(n));
-      s.inv_mass_eff.resize(static_cast<std::size_t>(n));
+      if (translation_) s.inv_mass_eff.resize(static_cast<std::size_t>(n));
     }
   }
 
@@ -870,7 +876,7 @@ class ForceKernelImpl final : public ForceKernel {
     using Clock = std::chrono::steady_clock;  // each thread's busy time, for BalanceBlocks
     const auto t_zero = Clock::now();
     [[maybe_unused]] double* spin = spin_.data();
-    [[maybe_unused]] double* trans = trans_.data();
+    [[maybe_unused]] double* trans = translation_ ? trans_.data() : nullptr;
     // 0. own grains: forces zeroed, I + m r^2 for the rolling laws
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
@@ -878,7 +884,7 @@ class ForceKernelImpl final : public ForceKernel {
       if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
       if constexpr (kStableRotation) {
         spin[i] = 0.0;
-        trans[i] = 0.0;
+        if (trans != nullptr) trans[i] = 0.0;
       }
     }
     const auto t_zeroed = Clock::now();
@@ -931,7 +937,7 @@ class ForceKernelImpl final : public ForceKernel {
         }
         if constexpr (kStableRotation) {
           spin[g] += d.s;
-          trans[g] += d.st;
+          if (trans != nullptr) trans[g] += d.st;
         }
       }
     }
@@ -954,7 +960,7 @@ class ForceKernelImpl final : public ForceKernel {
       }
       for (int i = begin; i < end; ++i) {
         s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin[i], dt_);
-        s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans[i], dt_);
+        if (trans != nullptr) s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans[i], dt_);
       }
     } else {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
@@ -998,10 +1004,10 @@ class ForceKernelImpl final : public ForceKernel {
   void EffectiveSpinInertia(EngineState& s) const {
     const Particles& p = s.particles;
     s.inv_inertia_eff.resize(static_cast<std::size_t>(p.size()));
-    s.inv_mass_eff.resize(static_cast<std::size_t>(p.size()));
+    if (translation_) s.inv_mass_eff.resize(static_cast<std::size_t>(p.size()));
     for (int i = 0; i < p.size(); ++i) {
       s.inv_inertia_eff[i] = InverseEffectiveSpinInertia(p.inertia[i], spin_[i], dt_);
-      s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans_[i], dt_);
+      if (translation_) s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans_[i], dt_);
     }
   }
 
@@ -1016,6 +1022,7 @@ class ForceKernelImpl final : public ForceKernel {
   const PlateSurface& bottom_;
   const PlateSurface& top_;
   std::string name_;
+  bool translation_ = false;  ///< time.translation = "stable": translational stiffness sums and 1 / m_eff
   int threads_ = 1;
   // scratch of the threaded path (per thread, per row, per grain near a plate)
   mutable std::vector<DeferredList> deferred_;

@@ -34,7 +34,8 @@ std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, co
   if constexpr (Rolling::kActive) rolling = Rolling{s.material.rolling_friction, s.material.rolling_damping};
   using Law = ContactLaw<HertzNormal, Damping, Tangential, Rolling>;
   return std::make_unique<ForceKernelImpl<Law, kStableRotation>>(Law(HertzNormal{y_star}, damping, tangential, rolling),
-                                                                  s.dt, bottom, top, name);
+                                                                  s.dt, bottom, top, name,
+                                                                  s.translation_scheme == TranslationScheme::kStable);
 }
 
 #define GOUGE_KERNEL(D, T, R, DAMP, TANG, ROLL, NAME)                                          \

@@ -91,14 +91,15 @@ TEST(StableTranslation, EffectiveMassIsTheContactStiffnessSum) {
 }
 
 TEST(StableTranslation, ExplicitTranslationWithTheStableRotationKeepsThePhysicalMass) {
-  // the stable-rotation kernels fill inv_mass_eff for every scene, but only time.translation = "stable"
-  // uses it. In the chain the x velocities feel only the normal springs (the spins' tangential forces
+  // the stable-rotation kernels sum the translational stiffness and fill inv_mass_eff only for
+  // time.translation = "stable" (a term the scene does not enable is not computed). In the chain the x velocities feel only the normal springs (the spins' tangential forces
   // are along y), so with the explicit translation they are those of the explicit rotation, bit for bit,
   // and the stable translation's differ
   const double dt = 0.5 * kChain.translational_limit();
   Engine a = LatticeEngine(kChain, dt, {.stable_rotation = true, .seed_translation = true}), b = LatticeEngine(kChain, dt, {true, true, true}),
          c = LatticeEngine(kChain, dt, {.seed_translation = true});
-  ASSERT_FALSE(a.state().inv_mass_eff.empty());
+  EXPECT_TRUE(a.state().inv_mass_eff.empty());
+  ASSERT_FALSE(b.state().inv_mass_eff.empty());
   for (int k = 0; k < 200; ++k) {
     a.Step();
     b.Step();
