@@ -56,7 +56,8 @@ class ForceKernelImpl final : public ForceKernel {
   ForceKernelImpl(Law law, double dt, const PlateSurface& bottom, const PlateSurface& top, std::string name,
                   bool stable_translation = false)
       : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)),
-        translation_(kStableRotation && stable_translation), loop_(ChoosePairLoop()) {}
+        translation_(kStableRotation && stable_translation), loop_(ChoosePairLoop()),
+        two_pass_rows_(ChoosePairScan(kH)) {}
 
   void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
     if (!update_history) {
@@ -529,32 +530,63 @@ class ForceKernelImpl final : public ForceKernel {
     b.count = 0;
   }
 
-  /// The pairs of rows [begin, end): apart pairs clear their history, touching ones are gathered into
-  /// `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row, sink.Listed(slot,
-  /// touching) for every listed pair. (Tried: writing every listed pair to the next lane and keeping only
-  /// the touching ones, without a branch: 1.03x on the (0.5, 0.5) packing, 0.86x on (0.5, 0), where
-  /// most listed pairs are apart.)
+  /// Separation j - i of a listed pair (minimum image in x and z) and its squared length.
+  struct PairSeparation {
+    double dx, dy, dz, dist2;
+  };
+  static PairSeparation Separation(const double* x, const PeriodicBox& box, const double* xi, int j) {
+    PairSeparation g;
+    g.dx = PeriodicBox::MinImage(x[3 * j] - xi[0], box.lx);
+    g.dy = x[3 * j + 1] - xi[1];
+    g.dz = PeriodicBox::MinImage(x[3 * j + 2] - xi[2], box.lz);
+    g.dist2 = (g.dx * g.dx + g.dy * g.dy) + g.dz * g.dz;
+    return g;
+  }
+  /// Lane k of a pair batch: the pair's slot, names, separation and radii.
+  static void SetPairLane(ContactBatch& b, int k, int slot, int i, int j, const PairSeparation& g, double ri,
+                          double rj) {
+    b.slot[k] = slot;
+    b.i[k] = i;
+    b.j[k] = j;
+    b.dx[k] = g.dx;
+    b.dy[k] = g.dy;
+    b.dz[k] = g.dz;
+    b.dist2[k] = g.dist2;
+    b.ri[k] = ri;
+    b.rj[k] = rj;
+  }
+
+  /// The pairs of rows [begin, end): the branch scan while those rows' grains fit the core's L2 cache,
+  /// the two-pass scan beyond (ChoosePairScan); both give the same numbers, bit for bit.
   template <bool kUpdate, class Sink>
   void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
+    if (end - begin >= two_pass_rows_) {
+      RowsTwoPass<kUpdate>(p, box, offsets, partners, hist, begin, end, b, sink);
+    } else {
+      RowsBranch<kUpdate>(p, box, offsets, partners, hist, begin, end, b, sink);
+    }
+  }
+
+  /// The branch scan of rows [begin, end): apart pairs clear their history, touching ones are gathered
+  /// into `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row,
+  /// sink.Listed(slot, touching) for every listed pair.
+  template <bool kUpdate, class Sink>
+  void RowsBranch(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
+                  int begin, int end, ContactBatch& b, Sink& sink) const {
     b.count = 0;
     const double* x = p.x.data();
-    const double* v = p.v.data();
-    const double* w = p.w.data();
     const double* r = p.r.data();
     for (int i = begin; i < end; ++i) {
       sink.Row(i);
-      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
       const double ri = r[i];
       for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
         const int j = partners[slot];
-        const double dx = PeriodicBox::MinImage(x[3 * j] - xi0, box.lx);
-        const double dy = x[3 * j + 1] - xi1;
-        const double dz = PeriodicBox::MinImage(x[3 * j + 2] - xi2, box.lz);
+        const PairSeparation g = Separation(x, box, xi, j);
         const double rj = r[j];
         const double rsum = ri + rj;
-        const double dist2 = (dx * dx + dy * dy) + dz * dz;
-        const bool touching = dist2 < rsum * rsum;
+        const bool touching = g.dist2 < rsum * rsum;
         sink.Listed(slot, touching);
         if (!touching) {
           if constexpr (kH > 0) {
@@ -563,50 +595,113 @@ class ForceKernelImpl final : public ForceKernel {
           continue;
         }
         const int k = b.count++;
-        b.slot[k] = slot;
-        b.i[k] = i;
-        b.j[k] = j;
-        b.dx[k] = dx;
-        b.dy[k] = dy;
-        b.dz[k] = dz;
-        b.dist2[k] = dist2;
-        b.ri[k] = ri;
-        b.rj[k] = rj;
-        if constexpr (kNeedsVRel) {
-          b.dvx[k] = v[3 * i] - v[3 * j];
-          b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
-          b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
-        }
-        if constexpr (kNeedsVRel || Law::kNeedsSpin) {
-          b.wix[k] = w[3 * i];
-          b.wiy[k] = w[3 * i + 1];
-          b.wiz[k] = w[3 * i + 2];
-          b.wjx[k] = w[3 * j];
-          b.wjy[k] = w[3 * j + 1];
-          b.wjz[k] = w[3 * j + 2];
-        }
-        if constexpr (Law::kHasDamping) {
-          b.mi[k] = p.m[i];
-          b.mj[k] = p.m[j];
-        }
-        if constexpr (Law::kNeedsSpin) {
-          b.ii[k] = roll_inertia_[i];
-          b.ij[k] = roll_inertia_[j];
-        }
-        if constexpr (Law::kNeedsInertiaShare) b.share[k] = std::min(share_[i], share_[j]);
-        if constexpr (kH > 0) {
-          const double* h = hist + slot * kH;
-          if constexpr (Law::kHasTangential) {
-            for (int q = 0; q < 3; ++q) b.h[q][k] = h[Law::kTangentialOffset + q];
-          }
-          if constexpr (Law::kHasRolling) {
-            for (int q = 0; q < 3; ++q) b.h[3 + q][k] = h[Law::kRollingOffset + q];
-          }
-        }
+        SetPairLane(b, k, slot, i, j, g, ri, rj);
+        GatherLane(p, hist, b, k);
         if (b.count == kBatchCap) Flush<kUpdate, false>(hist, b, sink);
       }
     }
     if (b.count > 0) Flush<kUpdate, false>(hist, b, sink);
+  }
+
+  /// The two-pass scan of rows [begin, end), the same contacts in the same order as RowsBranch. The
+  /// scan writes every listed pair's slot, grains and geometry to the next free lane and advances the
+  /// lane count by `touching`, with no branch on it, and notes the apart pairs' slots; once 64 pairs
+  /// touch, the gather fetches the rest of their inputs (velocities, spins, masses, history) and the
+  /// batch is evaluated. The branch on "touching" mispredicts for a third or more of the listed pairs
+  /// and waits for the partner's position: a few cycles while the state sits in the L2 cache, but at
+  /// 10,000 grains and more each mispredict waits for a load from farther out, one after the other;
+  /// without the branch the loads of many rows are in flight at once. It costs the lanes' stores for
+  /// every apart pair, which the branch scan does not pay: bench/README.md has both measured.
+  template <bool kUpdate, class Sink>
+  void RowsTwoPass(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners,
+                   double* hist, int begin, int end, ContactBatch& b, Sink& sink) const {
+    b.count = 0;
+    const double* x = p.x.data();
+    const double* r = p.r.data();
+    int apart[kBatchCap];  // slots of apart pairs whose history is still to clear
+    int n_apart = 0;
+    for (int i = begin; i < end; ++i) {
+      sink.Row(i);
+      const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+      const double ri = r[i];
+      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+        const int j = partners[slot];
+        const PairSeparation g = Separation(x, box, xi, j);
+        const double rj = r[j];
+        const double rsum = ri + rj;
+        const bool touching = g.dist2 < rsum * rsum;
+        sink.Listed(slot, touching);
+        const int k = b.count;  // < kBatchCap: a full batch is evaluated at once below
+        SetPairLane(b, k, slot, i, j, g, ri, rj);
+        b.count = k + static_cast<int>(touching);
+        apart[n_apart] = slot;
+        n_apart += static_cast<int>(!touching);
+        if (b.count == kBatchCap) {
+          GatherInputs(p, hist, b);
+          Flush<kUpdate, false>(hist, b, sink);
+        }
+        if (n_apart == kBatchCap) ClearHistory(hist, apart, n_apart);
+      }
+    }
+    if (b.count > 0) {
+      GatherInputs(p, hist, b);
+      Flush<kUpdate, false>(hist, b, sink);
+    }
+    ClearHistory(hist, apart, n_apart);
+  }
+
+  /// The inputs of lane k of a pair batch besides its geometry (the branch scan's code, lane by lane).
+  void GatherLane(const Particles& p, const double* hist, ContactBatch& b, int k) const {
+    const int i = b.i[k], j = b.j[k];
+    const double* v = p.v.data();
+    const double* w = p.w.data();
+    if constexpr (kNeedsVRel) {
+      b.dvx[k] = v[3 * i] - v[3 * j];
+      b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
+      b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
+    }
+    if constexpr (kNeedsVRel || Law::kNeedsSpin) {
+      b.wix[k] = w[3 * i];
+      b.wiy[k] = w[3 * i + 1];
+      b.wiz[k] = w[3 * i + 2];
+      b.wjx[k] = w[3 * j];
+      b.wjy[k] = w[3 * j + 1];
+      b.wjz[k] = w[3 * j + 2];
+    }
+    if constexpr (Law::kHasDamping) {
+      b.mi[k] = p.m[i];
+      b.mj[k] = p.m[j];
+    }
+    if constexpr (Law::kNeedsSpin) {
+      b.ii[k] = roll_inertia_[i];
+      b.ij[k] = roll_inertia_[j];
+    }
+    if constexpr (Law::kNeedsInertiaShare) b.share[k] = std::min(share_[i], share_[j]);
+    if constexpr (kH > 0) {
+      const double* h = hist + b.slot[k] * kH;
+      if constexpr (Law::kHasTangential) {
+        for (int q = 0; q < 3; ++q) b.h[q][k] = h[Law::kTangentialOffset + q];
+      }
+      if constexpr (Law::kHasRolling) {
+        for (int q = 0; q < 3; ++q) b.h[3 + q][k] = h[Law::kRollingOffset + q];
+      }
+    }
+  }
+
+  /// The two-pass scan's second pass: every address is known, so the loads of all lanes can be in
+  /// flight at once.
+  void GatherInputs(const Particles& p, const double* hist, ContactBatch& b) const {
+    for (int k = 0; k < b.count; ++k) GatherLane(p, hist, b, k);
+  }
+
+  /// Apart pairs: their history starts afresh the next time they touch.
+  static void ClearHistory(double* hist, const int* slots, int& count) {
+    if constexpr (kH > 0) {
+      for (int a = 0; a < count; ++a) {
+        for (int q = 0; q < kH; ++q) hist[slots[a] * kH + q] = 0.0;
+      }
+    }
+    count = 0;
   }
 
   // ---- batched plate contacts ----
@@ -1043,6 +1138,7 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling laws only: I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
+  int two_pass_rows_ = 0;  ///< rows from which a thread's pair scan is the two-pass one (ChoosePairScan)
   // stable rotation only: rotational and translational stiffness per grain
   mutable std::vector<double> spin_, trans_;
 };

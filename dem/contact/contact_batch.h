@@ -24,6 +24,9 @@
 // forces the SSE2 copy (or the one-contact loop): tests and benchmarks compare them (ChoosePairLoop).
 #pragma once
 
+#include <unistd.h>
+
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -323,6 +326,26 @@ inline PairLoop ChoosePairLoop() {
   if (__builtin_cpu_supports("avx2")) return PairLoop::kAvx2;
 #endif
   return PairLoop::kBaseline;
+}
+
+/// The row count from which a thread's pair scan is the two-pass one (ForceKernelImpl::RowsTwoPass)
+/// instead of the branch scan: where the rows' grains no longer fit the core's L2 cache. A grain
+/// brings about 160 bytes of its own (position, velocity, spin, force, torque, radius, mass, inertia,
+/// share) and four list slots of 4 + 8 history_size bytes; the L2's size is the system's
+/// (sysconf), 1 MiB where it is not known. Measured (bench/README.md, fifth session): the two-pass
+/// scan 1.07-1.14x at 10,000 and 40,000 grains, 0.90-0.98x at 2,500, where the branch scan stays.
+/// GOUGE_PAIR_SCAN=branch or =two-pass in the environment forces one (tests and benchmarks compare them).
+inline int ChoosePairScan(int history_size) {
+  const char* scan = std::getenv("GOUGE_PAIR_SCAN");
+  if (scan != nullptr && std::strcmp(scan, "branch") == 0) return INT_MAX;
+  if (scan != nullptr && std::strcmp(scan, "two-pass") == 0) return 0;
+  long l2 = -1;
+#ifdef _SC_LEVEL2_CACHE_SIZE
+  l2 = ::sysconf(_SC_LEVEL2_CACHE_SIZE);
+#endif
+  if (l2 <= 0) l2 = 1L << 20;
+  const long per_grain = 160 + 4 * (4 + 8L * history_size);
+  return static_cast<int>(l2 / per_grain);
 }
 
 }  // namespace gouge::dem

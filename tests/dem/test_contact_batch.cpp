@@ -1,7 +1,8 @@
 // The batched pair loop (dem/contact/contact_batch.h, issue 6) gives the one-contact loop's numbers
 // bit for bit, for every registered contact law: the same sheared layer is run with the one-contact
 // loop (GOUGE_KERNEL_ISA=scalar), the batches' x86-64 baseline copy (=baseline), the copy the CPU
-// picks (AVX2 where it has it) and the batches on two threads, and the states must be equal to the
+// picks (AVX2 where it has it), its two-pass pair scan (GOUGE_PAIR_SCAN=two-pass, the scan of layers
+// larger than the L2 cache) and the batches on two threads, and the states must be equal to the
 // last bit (positions, velocities, spins, forces, torques, springs, dissipation, plate work).
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -71,14 +72,21 @@ EngineState Packed() {
 }
 
 /// Shears as the first shear stage does, `steps` steps; a recording step every 150 (the scalar law).
-EngineState Shear(const Scene& scene, const EngineState& start, const char* isa, int threads, int steps) {
-  if (isa != nullptr) {
-    ::setenv("GOUGE_KERNEL_ISA", isa, 1);
-  } else {
-    ::unsetenv("GOUGE_KERNEL_ISA");
-  }
+/// isa, scan: GOUGE_KERNEL_ISA and GOUGE_PAIR_SCAN for the engine's kernel, or null for the default.
+EngineState Shear(const Scene& scene, const EngineState& start, const char* isa, int threads, int steps,
+                  const char* scan = nullptr) {
+  auto set = [](const char* name, const char* value) {
+    if (value != nullptr) {
+      ::setenv(name, value, 1);
+    } else {
+      ::unsetenv(name);
+    }
+  };
+  set("GOUGE_KERNEL_ISA", isa);
+  set("GOUGE_PAIR_SCAN", scan);
   Engine e(scene, start);
   ::unsetenv("GOUGE_KERNEL_ISA");
+  ::unsetenv("GOUGE_PAIR_SCAN");
   e.set_threads(threads);
   const StageSpec& st = scene.stages[1];
   Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
@@ -127,6 +135,9 @@ TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
         ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400), name + ", baseline batches");
         ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400), name + ", the CPU's batches");
         ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400), name + ", batches on 2 threads");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400, "two-pass"), name + ", two-pass scan");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400, "two-pass"), name + ", two-pass scan, 2 threads");
+        ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400, "two-pass"), name + ", two-pass scan, baseline");
         // the runs did something the law notices
         EXPECT_GT(scalar.list.builds(), start.list.builds()) << name;
         EXPECT_TRUE(!tangential || scalar.dissipation.sliding > 0.0) << name;
