@@ -1,5 +1,6 @@
 #include "dem/engine.h"
 
+#include "dem/contact/contact_batch.h"
 #include "dem/threads.h"
 
 #include <algorithm>
@@ -116,26 +117,187 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-// The two halves of velocity Verlet for grain i, shared by both step paths (the same arithmetic, so
-// the same trajectory bit for bit): first half kick, drift and wrap; then gravity and the second kick.
-// kick_work (stable translation only, else null): adds 1/2 (m_eff - m) (v'^2 - v^2) of the velocity kick
-inline void VelocityKick(Particles& p, const std::vector<double>& inv_m, double half, double* kick_work, int i) {
-  if (kick_work == nullptr) {
-    p.v.col(i) += half * inv_m[i] * p.f.col(i);
-    return;
-  }
-  const double before = p.v.col(i).squaredNorm();
-  p.v.col(i) += half * inv_m[i] * p.f.col(i);
-  kick_work[i] += 0.5 * (1.0 / inv_m[i] - p.m[i]) * (p.v.col(i).squaredNorm() - before);
+// The two halves of velocity Verlet, shared by both step paths (the same arithmetic, so the same
+// trajectory bit for bit): first half kick, drift and wrap; then gravity and the second kick.
+// Per grain and component: v += (dt/2 / m) f, w += (dt/2 / I) t, x += dt v, theta += dt w, exactly
+// as the Eigen column expressions these loops replaced (half * inv_m[i] * f.col(i) is the scalar
+// half * inv_m[i] times the column; no fused multiply-add in these builds).
+// Issue 6, fifth session: the loops run on raw arrays with the branches hoisted out (kick work,
+// gravity), the wrap's usual case (no crossing) inline, and the rebuild test's displacement of each
+// grain (NeighborList::TwoLargestDisplacements) computed in the same pass, while the grain is in
+// registers: before, Particles::Wrap was a call per grain and the displacements a second pass over x.
+struct KickDriftArgs {
+  // references, not data pointers: a rebuild between the two halves re-sorts the grains (Permute
+  // swaps every array) and the kernel may resize the stable schemes' 1 / I_eff and 1 / m_eff
+  Particles& p;
+  const std::vector<double>& inv_m;
+  const std::vector<double>& inv_i;
+  double half, dt;
+  PeriodicBox box;
+  double* kick_work;   // stable translation only, else null: adds 1/2 (m_eff - m) (v'^2 - v^2) per grain
+  const Eigen::Matrix3Xd* x0;  // the list's positions at its last build, or null before the first
+};
+
+// Minimum image as PeriodicBox::MinImage, written as selects (same values).
+inline double MinImageSelect(double d, double l) {
+  const double h = 0.5 * l;
+  const double up = d - l, down = d + l;
+  return d > h ? up : (d < -h ? down : d);
 }
 
-inline void KickAndDrift(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
-                         double dt, const PeriodicBox& box, double* kick_work, int i) {
-  VelocityKick(p, inv_m, half, kick_work, i);
-  p.w.col(i) += half * inv_i[i] * p.t.col(i);
-  p.x.col(i) += dt * p.v.col(i);
-  p.theta.col(i) += dt * p.w.col(i);
-  p.Wrap(i, box);
+// The grains' raw arrays, taken at each call (see KickDriftArgs).
+struct GrainArrays {
+  double* x;
+  double* v;
+  double* w;
+  double* th;
+  double* f;
+  const double* t;
+  const double* m;
+  const double* inv_m;
+  const double* inv_i;
+};
+
+GrainArrays ArraysOf(const KickDriftArgs& a) {
+  Particles& p = a.p;
+  return {p.x.data(), p.v.data(), p.w.data(), p.theta.data(), p.f.data(), p.t.data(), p.m.data(),
+          a.inv_m.data(), a.inv_i.data()};
+}
+
+// First half kick and drift of grains [b, e) without kick work: the three components of a grain in
+// an inner loop, which GCC vectorises (SSE2 here, AVX2 in the copy below; no FMA in either, so both
+// round as the scalar code). The arrays are parameters: GCC honours __restrict__ there.
+[[gnu::always_inline]] inline void KickDriftLoop(double* __restrict__ x, double* __restrict__ v, double* __restrict__ w,
+                                                 double* __restrict__ th, const double* __restrict__ f,
+                                                 const double* __restrict__ t, const double* __restrict__ inv_m,
+                                                 const double* __restrict__ inv_i, double half, double dt, int b, int e) {
+  for (int i = b; i < e; ++i) {
+    const double km = half * inv_m[i], ki = half * inv_i[i];
+    for (int c = 0; c < 3; ++c) {
+      const double vc = v[3 * i + c] + km * f[3 * i + c];
+      v[3 * i + c] = vc;
+      x[3 * i + c] += dt * vc;
+      const double wc = w[3 * i + c] + ki * t[3 * i + c];
+      w[3 * i + c] = wc;
+      th[3 * i + c] += dt * wc;
+    }
+  }
+}
+
+// Gravity (if on) and the second half kick of grains [b, e) without kick work (vectorised as above).
+template <bool kGravity>
+[[gnu::always_inline]] inline void KickLoop(double* __restrict__ v, double* __restrict__ w, double* __restrict__ f,
+                                            const double* __restrict__ t, const double* __restrict__ m,
+                                            const double* __restrict__ inv_m, const double* __restrict__ inv_i,
+                                            double half, double g0, double g1, double g2, int b, int e) {
+  for (int i = b; i < e; ++i) {
+    const double km = half * inv_m[i], ki = half * inv_i[i];
+    if constexpr (kGravity) {  // f += m g (Eigen: the scalar m times g)
+      f[3 * i] += m[i] * g0;
+      f[3 * i + 1] += m[i] * g1;
+      f[3 * i + 2] += m[i] * g2;
+    }
+    for (int c = 0; c < 3; ++c) {
+      v[3 * i + c] += km * f[3 * i + c];
+      w[3 * i + c] += ki * t[3 * i + c];
+    }
+  }
+}
+
+[[gnu::always_inline]] inline void KickDriftBody(const GrainArrays& g, double half, double dt, int b, int e) {
+  KickDriftLoop(g.x, g.v, g.w, g.th, g.f, g.t, g.inv_m, g.inv_i, half, dt, b, e);
+}
+template <bool kGravity>
+[[gnu::always_inline]] inline void KickBody(const GrainArrays& g, double half, const double* gravity, int b, int e) {
+  KickLoop<kGravity>(g.v, g.w, g.f, g.t, g.m, g.inv_m, g.inv_i, half, gravity[0], gravity[1], gravity[2], b, e);
+}
+
+void KickDriftBaseline(const GrainArrays& g, double half, double dt, int b, int e) { KickDriftBody(g, half, dt, b, e); }
+template <bool kGravity>
+void KickBaseline(const GrainArrays& g, double half, const double* gravity, int b, int e) {
+  KickBody<kGravity>(g, half, gravity, b, e);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2")]] void KickDriftAvx2(const GrainArrays& g, double half, double dt, int b, int e) {
+  KickDriftBody(g, half, dt, b, e);
+}
+template <bool kGravity>
+[[gnu::target("avx2")]] void KickAvx2(const GrainArrays& g, double half, const double* gravity, int b, int e) {
+  KickBody<kGravity>(g, half, gravity, b, e);
+}
+#endif
+
+// The AVX2 copies where the force kernel uses its AVX2 copy (contact_batch.h, ChoosePairLoop: the CPU
+// has AVX2 and GOUGE_KERNEL_ISA does not force another).
+bool UseAvx2() {
+  static const bool avx2 = ChoosePairLoop() == PairLoop::kAvx2;
+  return avx2;
+}
+
+// The kick work variant (stable translation) on one grain, scalar: v'^2 - v^2 needs the old velocity.
+inline void KickWithWork(const GrainArrays& g, double half, double* kick_work, int i) {
+  const double km = half * g.inv_m[i];
+  double* v = g.v + 3 * i;
+  const double before = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+  for (int c = 0; c < 3; ++c) v[c] += km * g.f[3 * i + c];
+  kick_work[i] += 0.5 * (1.0 / g.inv_m[i] - g.m[i]) * (((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]) - before);
+}
+
+// First half kick, drift and wrap of grains [begin, end); offers each grain's squared displacement
+// since the last build to `moved` (as NeighborList::DisplacementSquared) when x0 is set. In blocks of
+// kBlock grains: the vectorised kick and drift of a block, then, while the block is in the L1 cache,
+// a scalar pass for the wrap and the displacement.
+template <bool kKickWork>
+void KickDriftRange(const KickDriftArgs& a, int begin, int end, TwoLargest& moved) {
+  constexpr int kBlock = 128;
+  const GrainArrays g = ArraysOf(a);
+  Particles& p = a.p;
+  const double* __restrict__ x = g.x;
+  const double* __restrict__ x0 = a.x0 != nullptr ? a.x0->data() : nullptr;
+  const double half = a.half, dt = a.dt, lx = a.box.lx, lz = a.box.lz;
+  const bool avx2 = UseAvx2();
+  TwoLargest top = moved;
+  for (int b = begin; b < end; b += kBlock) {
+    const int e = std::min(end, b + kBlock);
+    if constexpr (kKickWork) {
+      for (int i = b; i < e; ++i) {
+        KickWithWork(g, half, a.kick_work, i);
+        for (int c = 0; c < 3; ++c) {
+          g.w[3 * i + c] += (half * g.inv_i[i]) * g.t[3 * i + c];
+          g.x[3 * i + c] += dt * g.v[3 * i + c];
+          g.th[3 * i + c] += dt * g.w[3 * i + c];
+        }
+      }
+    } else {
+#if defined(__x86_64__) && defined(__GNUC__)
+      if (avx2) KickDriftAvx2(g, half, dt, b, e); else KickDriftBaseline(g, half, dt, b, e);
+#else
+      KickDriftBaseline(g, half, dt, b, e);
+#endif
+    }
+    for (int i = b; i < e; ++i) {
+      // Particles::Wrap does nothing unless the grain left [0, l) in x or z (the rare case calls it)
+      if (!(x[3 * i] >= 0.0 && x[3 * i] < lx && x[3 * i + 2] >= 0.0 && x[3 * i + 2] < lz)) p.Wrap(i, a.box);
+      if (x0 != nullptr) {
+        const double dx = MinImageSelect(x[3 * i] - x0[3 * i], lx);
+        const double dy = x[3 * i + 1] - x0[3 * i + 1];
+        const double dz = MinImageSelect(x[3 * i + 2] - x0[3 * i + 2], lz);
+        // TwoLargest::Offer on a local copy (kept in registers); its branch is almost never taken once
+        // the two largest are known, so it costs less than selects, whose result every next grain waits for
+        top.Offer((dx * dx + dy * dy) + dz * dz);
+      }
+    }
+  }
+  (void)avx2;
+  moved = top;
+}
+
+inline void KickDrift(const KickDriftArgs& a, int begin, int end, TwoLargest& moved) {
+  if (a.kick_work != nullptr) {
+    KickDriftRange<true>(a, begin, end, moved);
+  } else {
+    KickDriftRange<false>(a, begin, end, moved);
+  }
 }
 
 // The grains this thread of the team owns: the force kernel's blocks of its last evaluation
@@ -155,11 +317,28 @@ inline void OwnGrains(const std::vector<int>& blocks, int n, int& begin, int& en
   }
 }
 
-inline void Kick(Particles& p, const std::vector<double>& inv_m, const std::vector<double>& inv_i, double half,
-                 bool gravity, const Eigen::Vector3d& g, double* kick_work, int i) {
-  if (gravity) p.f.col(i) += p.m[i] * g;
-  VelocityKick(p, inv_m, half, kick_work, i);
-  p.w.col(i) += half * inv_i[i] * p.t.col(i);
+// Gravity (if on) and the second half kick of grains [begin, end).
+inline void Kick(const KickDriftArgs& a, bool gravity, const Eigen::Vector3d& g_vec, int begin, int end) {
+  const GrainArrays g = ArraysOf(a);
+  const double half = a.half;
+  const double gravity_xyz[3] = {g_vec.x(), g_vec.y(), g_vec.z()};
+  if (a.kick_work != nullptr) {
+    for (int i = begin; i < end; ++i) {
+      if (gravity) {
+        for (int c = 0; c < 3; ++c) g.f[3 * i + c] += g.m[i] * gravity_xyz[c];
+      }
+      KickWithWork(g, half, a.kick_work, i);
+      for (int c = 0; c < 3; ++c) g.w[3 * i + c] += (half * g.inv_i[i]) * g.t[3 * i + c];
+    }
+    return;
+  }
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (UseAvx2()) {
+    if (gravity) KickAvx2<true>(g, half, gravity_xyz, begin, end); else KickAvx2<false>(g, half, gravity_xyz, begin, end);
+    return;
+  }
+#endif
+  if (gravity) KickBaseline<true>(g, half, gravity_xyz, begin, end); else KickBaseline<false>(g, half, gravity_xyz, begin, end);
 }
 
 }  // namespace
@@ -225,11 +404,13 @@ void Engine::StepSerial(StepRecord* record) {
   const std::vector<double>& inv_i = SpinInverseInertia();
   const std::vector<double>& inv_m = TranslationInverseMass();
   double* kick_work = BeginKickWork();
+  const bool have_x0 = s.list.x_at_build().cols() == n;
+  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr};
   const auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i) KickAndDrift(p, inv_m, inv_i, half, dt, s.box, kick_work, i);
+  TwoLargest moved;  // squared, as NeighborList::TwoLargestDisplacements
+  KickDrift(args, 0, n, moved);
   MovePlates();
-  double first = 0.0, second = 0.0;
-  s.list.TwoLargestDisplacements(p, s.box, 1, first, second);
+  const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
   const auto t1 = Clock::now();
   if (NeedsRebuild(first, second)) {
     RebuildLists();
@@ -239,9 +420,7 @@ void Engine::StepSerial(StepRecord* record) {
   const auto t2 = Clock::now();
   kernel_->Compute(s, record);
   const auto t3 = Clock::now();
-  const bool gravity = scene_.effects.gravity;
-  const Eigen::Vector3d g = scene_.gravity;
-  for (int i = 0; i < n; ++i) Kick(p, inv_m, inv_i, half, gravity, g, kick_work, i);
+  Kick(args, scene_.effects.gravity, scene_.gravity, 0, n);
   AddGravityWork();
   EndKickWork();
   const auto t4 = Clock::now();
@@ -269,6 +448,7 @@ void Engine::StepInTeam() {
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
+  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr};
   TwoLargest moved;
   Clock::time_point t1, t2, t3;
   const auto t0 = Clock::now();
@@ -277,10 +457,7 @@ void Engine::StepInTeam() {
     TwoLargest mine;
     int begin = 0, end = n;
     OwnGrains(s.team_blocks, n, begin, end);
-    for (int i = begin; i < end; ++i) {
-      KickAndDrift(p, inv_m, inv_i, half, dt, s.box, kick_work, i);
-      if (have_x0) mine.Offer(s.list.DisplacementSquared(p, s.box, i));  // as TwoLargestDisplacements
-    }
+    KickDrift(args, begin, end, mine);
 #pragma omp master
     MovePlates();  // nothing reads the plates before the barrier below
 #pragma omp critical
@@ -305,7 +482,7 @@ void Engine::StepInTeam() {
 #pragma omp master
       t3 = Clock::now();
       OwnGrains(s.team_blocks, n, begin, end);  // the blocks of this evaluation
-      for (int i = begin; i < end; ++i) Kick(p, inv_m, inv_i, half, gravity, g, kick_work, i);
+      Kick(args, gravity, g, begin, end);
     }
   }
   ThrowIfNoGrid();

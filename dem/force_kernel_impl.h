@@ -392,15 +392,27 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  /// One thread: each contact is added to both grains as it comes, the dissipation per row (summed
-  /// over the rows afterwards, as the threaded path does).
+  /// One thread: each contact is added to both grains as it comes, the dissipation per row, each row's
+  /// sum added to the total when the next row's first contact arrives (and by Finish), as the threaded
+  /// path adds its rows' sums in row order. A row without contacts is skipped: its sum is +0 and the
+  /// total, a sum of non-negative terms that started at +0, is never -0, so adding it changes no bit.
+  /// (Before, every row zeroed a ledger in an array and a second pass summed all n of them: 3 % of
+  /// the (0.5, 0) step.)
   struct SerialSink {
     Particles& p;
-    DissipationLedger* row_ledger;
-    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
+    DissipationLedger& total;
+    DissipationLedger row{};
+    int row_i = -1;
+    void Row(int) {}
     void Listed(int, bool) {}
+    void Finish() { total += row; }
     void Contact(const ContactBatch& b, int k) {
       const int i = b.i[k], j = b.j[k];
+      if (i != row_i) {
+        total += row;
+        row = DissipationLedger{};
+        row_i = i;
+      }
       p.f(0, i) += b.fx[k];
       p.f(1, i) += b.fy[k];
       p.f(2, i) += b.fz[k];
@@ -415,7 +427,7 @@ class ForceKernelImpl final : public ForceKernel {
         p.t(1, j) += b.tjy[k];
         p.t(2, j) += b.tjz[k];
       }
-      AddDissipation(row_ledger[i], b, k);
+      AddDissipation(row, b, k);
     }
   };
 
@@ -757,12 +769,11 @@ class ForceKernelImpl final : public ForceKernel {
   void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
     Particles& p = s.particles;
     const int n = p.size();
-    if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     ContactBatch batch;
-    SerialSink sink{p, row_ledger_.data()};
+    SerialSink sink{p, ledger};  // ledger: Run's, still +0; the rows' sums in row order, then the plates'
     Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0, n,
                   batch, sink);
-    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
+    sink.Finish();
     const int n_near = static_cast<int>(s.near_plates.size());
     SizePlateScratch(n_near);
     SerialPlateSink plates{s, plate_ledger_.data(), plate_power};
