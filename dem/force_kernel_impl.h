@@ -93,6 +93,9 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
   static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
+  // I + m r^2 per grain (roll_inertia_) enters only the rolling dashpot's coefficient (through i_eff):
+  // a rolling spring without dashpot, the (0.5, 0) case, neither fills nor gathers it (issue 6)
+  static constexpr bool kNeedsRollInertia = Law::RollingPartType::kDashpot;
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -280,7 +283,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if constexpr (Law::kNeedsSpin) RollInertia(p);
+    if constexpr (kNeedsRollInertia) RollInertia(p);
     if constexpr (kStableRotation) {
       spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
       if (translation_) trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
@@ -392,27 +395,15 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  /// One thread: each contact is added to both grains as it comes, the dissipation per row, each row's
-  /// sum added to the total when the next row's first contact arrives (and by Finish), as the threaded
-  /// path adds its rows' sums in row order. A row without contacts is skipped: its sum is +0 and the
-  /// total, a sum of non-negative terms that started at +0, is never -0, so adding it changes no bit.
-  /// (Before, every row zeroed a ledger in an array and a second pass summed all n of them: 3 % of
-  /// the (0.5, 0) step.)
+  /// One thread: each contact is added to both grains as it comes, the dissipation per row (summed
+  /// over the rows afterwards, as the threaded path does).
   struct SerialSink {
     Particles& p;
-    DissipationLedger& total;
-    DissipationLedger row{};
-    int row_i = -1;
-    void Row(int) {}
+    DissipationLedger* row_ledger;
+    void Row(int i) { row_ledger[i] = DissipationLedger{}; }
     void Listed(int, bool) {}
-    void Finish() { total += row; }
     void Contact(const ContactBatch& b, int k) {
       const int i = b.i[k], j = b.j[k];
-      if (i != row_i) {
-        total += row;
-        row = DissipationLedger{};
-        row_i = i;
-      }
       p.f(0, i) += b.fx[k];
       p.f(1, i) += b.fy[k];
       p.f(2, i) += b.fz[k];
@@ -427,7 +418,7 @@ class ForceKernelImpl final : public ForceKernel {
         p.t(1, j) += b.tjy[k];
         p.t(2, j) += b.tjz[k];
       }
-      AddDissipation(row, b, k);
+      AddDissipation(row_ledger[i], b, k);
     }
   };
 
@@ -601,7 +592,7 @@ class ForceKernelImpl final : public ForceKernel {
           b.mi[k] = p.m[i];
           b.mj[k] = p.m[j];
         }
-        if constexpr (Law::kNeedsSpin) {
+        if constexpr (kNeedsRollInertia) {
           b.ii[k] = roll_inertia_[i];
           b.ij[k] = roll_inertia_[j];
         }
@@ -735,7 +726,7 @@ class ForceKernelImpl final : public ForceKernel {
           b.wjy[k] = ps.velocity.y();
           b.wjz[k] = ps.velocity.z();
           b.mi[k] = p.m[i];
-          if constexpr (Law::kNeedsSpin) b.ii[k] = roll_inertia_[i];
+          if constexpr (kNeedsRollInertia) b.ii[k] = roll_inertia_[i];
           if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
           if constexpr (kH > 0) {
             const double* h = hist + (i * kPlateSlots + slot) * kH;
@@ -769,11 +760,12 @@ class ForceKernelImpl final : public ForceKernel {
   void SerialBatched(EngineState& s, DissipationLedger& ledger, double& plate_power) const {
     Particles& p = s.particles;
     const int n = p.size();
+    if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     ContactBatch batch;
-    SerialSink sink{p, ledger};  // ledger: Run's, still +0; the rows' sums in row order, then the plates'
+    SerialSink sink{p, row_ledger_.data()};
     Rows<kUpdate>(p, s.box, s.list.offsets().data(), s.list.partners().data(), s.list.history().data(), 0, n,
                   batch, sink);
-    sink.Finish();
+    for (int i = 0; i < n; ++i) ledger += row_ledger_[i];
     const int n_near = static_cast<int>(s.near_plates.size());
     SizePlateScratch(n_near);
     SerialPlateSink plates{s, plate_ledger_.data(), plate_power};
@@ -789,7 +781,7 @@ class ForceKernelImpl final : public ForceKernel {
     s.bottom.force.setZero();
     s.top.force.setZero();
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if constexpr (Law::kNeedsSpin) roll_inertia_.resize(static_cast<std::size_t>(n));
+    if constexpr (kNeedsRollInertia) roll_inertia_.resize(static_cast<std::size_t>(n));
     // scratch, grown only (no allocation once the run has reached its size)
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(static_cast<int>(s.near_plates.size()));
@@ -892,7 +884,7 @@ class ForceKernelImpl final : public ForceKernel {
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
       p.t.col(i).setZero();
-      if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+      if constexpr (kNeedsRollInertia) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
       if constexpr (kStableRotation) {
         spin[i] = 0.0;
         if (trans != nullptr) trans[i] = 0.0;
@@ -1051,7 +1043,7 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
-  // rolling laws only: I + m r^2 per grain, this step
+  // rolling dashpot laws only (kNeedsRollInertia): I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
   // stable rotation only: rotational and translational stiffness per grain

@@ -61,7 +61,7 @@ struct ContactBatch {
   alignas(64) double wjz[kBatchCap];
   alignas(64) double mi[kBatchCap];     ///< masses (damping only)
   alignas(64) double mj[kBatchCap];
-  alignas(64) double ii[kBatchCap];     ///< I_i + m_i r_i^2 (rolling only)
+  alignas(64) double ii[kBatchCap];     ///< I_i + m_i r_i^2 (rolling dashpot only)
   alignas(64) double ij[kBatchCap];
   alignas(64) double share[kBatchCap];  ///< i_share (stable rolling dashpot only)
   alignas(64) double h[6][kBatchCap];   ///< history in, updated history out
@@ -251,7 +251,7 @@ template <class Law>
     }
     double m_eff = 0.0, i_eff = 0.0, i_share = 0.0;
     if constexpr (Law::kHasDamping) m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
-    if constexpr (Law::kNeedsSpin) i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);
+    if constexpr (Law::RollingPartType::kDashpot) i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);  // dashpot only
     if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
     LawLane<true>(law, dt, b, k, nx, ny, nz, delta, r_eff, m_eff, lever_i, lever_j, vrx, vry, vrz,
                   b.wix[k] - b.wjx[k], b.wiy[k] - b.wjy[k], b.wiz[k] - b.wjz[k], i_eff, i_share);
@@ -275,10 +275,11 @@ template <class Law>
     const double vrx = (b.dvx[k] + dist * cx) - b.wjx[k];
     const double vry = (b.dvy[k] + dist * cy) - b.wjy[k];
     const double vrz = (b.dvz[k] + dist * cz) - b.wjz[k];
-    double i_share = 0.0;
+    double i_eff = 0.0, i_share = 0.0;
+    if constexpr (Law::RollingPartType::kDashpot) i_eff = b.ii[k];  // gathered for the dashpot only
     if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
     LawLane<false>(law, dt, b, k, nx, ny, nz, b.ri[k] - dist, b.ri[k], b.mi[k], dist, 0.0, vrx, vry, vrz, wx, wy,
-                   wz, b.ii[k], i_share);
+                   wz, i_eff, i_share);
   }
 }
 
