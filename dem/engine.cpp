@@ -227,10 +227,13 @@ template <bool kGravity>
 }
 #endif
 
-// The AVX2 copies where the force kernel uses its AVX2 copy (contact_batch.h, ChoosePairLoop: the CPU
-// has AVX2 and GOUGE_KERNEL_ISA does not force another).
+// The AVX2 copies where the force kernel uses its AVX2 or AVX-512 copy (contact_batch.h,
+// ChoosePairLoop: the CPU has them and GOUGE_KERNEL_ISA does not force another).
 bool UseAvx2() {
-  static const bool avx2 = ChoosePairLoop() == PairLoop::kAvx2;
+  static const bool avx2 = [] {
+    const PairLoop loop = ChoosePairLoop();
+    return loop == PairLoop::kAvx2 || loop == PairLoop::kAvx512;
+  }();
   return avx2;
 }
 

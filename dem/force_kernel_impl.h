@@ -513,7 +513,9 @@ class ForceKernelImpl final : public ForceKernel {
   template <bool kUpdate, bool kPlate, class Sink>
   void Flush(double* hist, ContactBatch& b, Sink& sink) const {
 #if defined(__x86_64__) && defined(__GNUC__)
-    if (loop_ == PairLoop::kAvx2) {
+    if (loop_ == PairLoop::kAvx512) {
+      if constexpr (kPlate) EvaluatePlateBatchAvx512(law_, dt_, b); else EvaluateBatchAvx512(law_, dt_, b);
+    } else if (loop_ == PairLoop::kAvx2) {
       if constexpr (kPlate) EvaluatePlateBatchAvx2(law_, dt_, b); else EvaluateBatchAvx2(law_, dt_, b);
     } else {
       if constexpr (kPlate) EvaluatePlateBatchBaseline(law_, dt_, b); else EvaluateBatchBaseline(law_, dt_, b);

@@ -303,6 +303,20 @@ template <class Law>
 [[gnu::target("avx2")]] void EvaluatePlateBatchAvx2(const Law& law, double dt, ContactBatch& b) {
   EvaluatePlateBatchBody(law, dt, b);
 }
+/// The AVX-512 copy (eight lanes). AVX-512F brings FMA with it and GCC contracts a * b + c into one
+/// fused, singly rounded operation by default (C++ mode), so this copy is compiled with contraction
+/// off: every lane then performs the baseline copy's separately rounded operations (checked: no
+/// vfmadd in its code; test ContactBatch.*). Call only if the CPU has AVX-512F.
+template <class Law>
+[[gnu::target("avx512f"), gnu::optimize("fp-contract=off")]] void EvaluateBatchAvx512(const Law& law, double dt,
+                                                                                      ContactBatch& b) {
+  EvaluateBatchBody(law, dt, b);
+}
+template <class Law>
+[[gnu::target("avx512f"), gnu::optimize("fp-contract=off")]] void EvaluatePlateBatchAvx512(const Law& law, double dt,
+                                                                                           ContactBatch& b) {
+  EvaluatePlateBatchBody(law, dt, b);
+}
 #endif
 
 /// Which pair loop a kernel runs outside recording steps (chosen once, when the kernel is built).
@@ -310,17 +324,21 @@ enum class PairLoop {
   kScalar,    ///< the one-contact loop (ForceKernelImpl::Pair), as on recording steps (one thread only)
   kBaseline,  ///< batches, x86-64 baseline copy
   kAvx2,      ///< batches, AVX2 copy
+  kAvx512,    ///< batches, AVX-512 copy
 };
 
-/// The batch loop's AVX2 copy if the CPU has AVX2, else its baseline copy. GOUGE_KERNEL_ISA=baseline
-/// or GOUGE_KERNEL_ISA=scalar in the environment forces the baseline copy or the one-contact loop
-/// (tests and benchmarks compare them; all three give the same numbers).
+/// The batch loop's AVX-512 copy if the CPU has AVX-512F, else its AVX2 copy if it has AVX2, else its
+/// baseline copy. GOUGE_KERNEL_ISA=avx2, =baseline or =scalar in the environment forces the AVX2 copy
+/// (where the CPU has AVX2), the baseline copy or the one-contact loop (tests and benchmarks compare
+/// them; all give the same numbers).
 inline PairLoop ChoosePairLoop() {
   const char* isa = std::getenv("GOUGE_KERNEL_ISA");
   if (isa != nullptr && std::strcmp(isa, "scalar") == 0) return PairLoop::kScalar;
   if (isa != nullptr && std::strcmp(isa, "baseline") == 0) return PairLoop::kBaseline;
 #if defined(__x86_64__) && defined(__GNUC__)
   __builtin_cpu_init();
+  const bool avx2_only = isa != nullptr && std::strcmp(isa, "avx2") == 0;
+  if (!avx2_only && __builtin_cpu_supports("avx512f")) return PairLoop::kAvx512;
   if (__builtin_cpu_supports("avx2")) return PairLoop::kAvx2;
 #endif
   return PairLoop::kBaseline;

@@ -1,7 +1,8 @@
 // The batched pair loop (dem/contact/contact_batch.h, issue 6) gives the one-contact loop's numbers
 // bit for bit, for every registered contact law: the same sheared layer is run with the one-contact
-// loop (GOUGE_KERNEL_ISA=scalar), the batches' x86-64 baseline copy (=baseline), the copy the CPU
-// picks (AVX2 where it has it) and the batches on two threads, and the states must be equal to the
+// loop (GOUGE_KERNEL_ISA=scalar), the batches' x86-64 baseline copy (=baseline), their AVX2 copy
+// (=avx2, where the CPU has AVX2), the copy the CPU picks (AVX-512 where it has AVX-512F, compiled
+// without contraction into FMA) and the batches on two threads, and the states must be equal to the
 // last bit (positions, velocities, spins, forces, torques, springs, dissipation, plate work).
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -125,6 +126,7 @@ TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
         const std::string name = Engine(scene, start).kernel().Name();
         const EngineState scalar = Shear(scene, start, "scalar", 1, 400);
         ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400), name + ", baseline batches");
+        ExpectSame(scalar, Shear(scene, start, "avx2", 1, 400), name + ", AVX2 batches");
         ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400), name + ", the CPU's batches");
         ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400), name + ", batches on 2 threads");
         // the runs did something the law notices
