@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #ifdef _OPENMP
 #include <omp.h>
@@ -218,12 +219,79 @@ void KickBaseline(const GrainArrays& g, double half, const double* gravity, int 
   KickBody<kGravity>(g, half, gravity, b, e);
 }
 #if defined(__x86_64__) && defined(__GNUC__)
+// The AVX2 copies, four grains (twelve doubles, three vectors per array) at a time: the grains' four
+// scales half / m (and half / I, m) are spread over the three vectors by one permute each, so every
+// load and store is a whole vector (GCC's own vectorisation of the loops above spent most of its time
+// regrouping the three components). The same operations per element as the loops above; the last
+// grains of the range run those.
+using V4d = double __attribute__((vector_size(32)));
+using V4i = long long __attribute__((vector_size(32)));
+
 [[gnu::target("avx2")]] void KickDriftAvx2(const GrainArrays& g, double half, double dt, int b, int e) {
-  KickDriftBody(g, half, dt, b, e);
+  int i = b;
+  for (; i + 4 <= e; i += 4) {
+    V4d im, ii;
+    std::memcpy(&im, g.inv_m + i, sizeof(V4d));
+    std::memcpy(&ii, g.inv_i + i, sizeof(V4d));
+    const V4d km = half * im, ki = half * ii;
+    const V4d kms[3] = {__builtin_shuffle(km, V4i{0, 0, 0, 1}), __builtin_shuffle(km, V4i{1, 1, 2, 2}),
+                        __builtin_shuffle(km, V4i{2, 3, 3, 3})};
+    const V4d kis[3] = {__builtin_shuffle(ki, V4i{0, 0, 0, 1}), __builtin_shuffle(ki, V4i{1, 1, 2, 2}),
+                        __builtin_shuffle(ki, V4i{2, 3, 3, 3})};
+    for (int c = 0; c < 3; ++c) {
+      const int o = 3 * i + 4 * c;
+      V4d v, f, x, w, t, th;
+      std::memcpy(&v, g.v + o, sizeof(V4d));
+      std::memcpy(&f, g.f + o, sizeof(V4d));
+      std::memcpy(&x, g.x + o, sizeof(V4d));
+      std::memcpy(&w, g.w + o, sizeof(V4d));
+      std::memcpy(&t, g.t + o, sizeof(V4d));
+      std::memcpy(&th, g.th + o, sizeof(V4d));
+      v = v + kms[c] * f;
+      x = x + dt * v;
+      w = w + kis[c] * t;
+      th = th + dt * w;
+      std::memcpy(g.v + o, &v, sizeof(V4d));
+      std::memcpy(g.x + o, &x, sizeof(V4d));
+      std::memcpy(g.w + o, &w, sizeof(V4d));
+      std::memcpy(g.th + o, &th, sizeof(V4d));
+    }
+  }
+  KickDriftBody(g, half, dt, i, e);
 }
+
 template <bool kGravity>
 [[gnu::target("avx2")]] void KickAvx2(const GrainArrays& g, double half, const double* gravity, int b, int e) {
-  KickBody<kGravity>(g, half, gravity, b, e);
+  // gravity's components in the order they meet the three vectors of four grains
+  const V4d gs[3] = {V4d{gravity[0], gravity[1], gravity[2], gravity[0]},
+                     V4d{gravity[1], gravity[2], gravity[0], gravity[1]},
+                     V4d{gravity[2], gravity[0], gravity[1], gravity[2]}};
+  int i = b;
+  for (; i + 4 <= e; i += 4) {
+    V4d im, ii, mm;
+    std::memcpy(&im, g.inv_m + i, sizeof(V4d));
+    std::memcpy(&ii, g.inv_i + i, sizeof(V4d));
+    std::memcpy(&mm, g.m + i, sizeof(V4d));
+    const V4d km = half * im, ki = half * ii;
+    const V4i spread[3] = {V4i{0, 0, 0, 1}, V4i{1, 1, 2, 2}, V4i{2, 3, 3, 3}};
+    for (int c = 0; c < 3; ++c) {
+      const int o = 3 * i + 4 * c;
+      V4d v, f, w, t;
+      std::memcpy(&v, g.v + o, sizeof(V4d));
+      std::memcpy(&f, g.f + o, sizeof(V4d));
+      std::memcpy(&w, g.w + o, sizeof(V4d));
+      std::memcpy(&t, g.t + o, sizeof(V4d));
+      if constexpr (kGravity) {
+        f = f + __builtin_shuffle(mm, spread[c]) * gs[c];
+        std::memcpy(g.f + o, &f, sizeof(V4d));
+      }
+      v = v + __builtin_shuffle(km, spread[c]) * f;
+      w = w + __builtin_shuffle(ki, spread[c]) * t;
+      std::memcpy(g.v + o, &v, sizeof(V4d));
+      std::memcpy(g.w + o, &w, sizeof(V4d));
+    }
+  }
+  KickBody<kGravity>(g, half, gravity, i, e);
 }
 #endif
 
