@@ -94,6 +94,9 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr bool kTorque = Law::kHasTangential || Law::kHasRolling;
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
   static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
+  // I + m r^2 per grain (roll_inertia_) enters only the rolling dashpot's coefficient (through i_eff):
+  // a rolling spring without dashpot, the (0.5, 0) case, neither fills nor gathers it (issue 6)
+  static constexpr bool kNeedsRollInertia = Law::RollingPartType::kDashpot;
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
   struct PairOut {
@@ -281,7 +284,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger ledger;
     double plate_power = 0.0;
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if constexpr (Law::kNeedsSpin) RollInertia(p);
+    if constexpr (kNeedsRollInertia) RollInertia(p);
     if constexpr (kStableRotation) {
       spin_.assign(static_cast<std::size_t>(p.size()), 0.0);
       if (translation_) trans_.assign(static_cast<std::size_t>(p.size()), 0.0);
@@ -511,7 +514,9 @@ class ForceKernelImpl final : public ForceKernel {
   template <bool kUpdate, bool kPlate, class Sink>
   void Flush(double* hist, ContactBatch& b, Sink& sink) const {
 #if defined(__x86_64__) && defined(__GNUC__)
-    if (loop_ == PairLoop::kAvx2) {
+    if (loop_ == PairLoop::kAvx512) {
+      if constexpr (kPlate) EvaluatePlateBatchAvx512(law_, dt_, b); else EvaluateBatchAvx512(law_, dt_, b);
+    } else if (loop_ == PairLoop::kAvx2) {
       if constexpr (kPlate) EvaluatePlateBatchAvx2(law_, dt_, b); else EvaluateBatchAvx2(law_, dt_, b);
     } else {
       if constexpr (kPlate) EvaluatePlateBatchBaseline(law_, dt_, b); else EvaluateBatchBaseline(law_, dt_, b);
@@ -672,7 +677,7 @@ class ForceKernelImpl final : public ForceKernel {
       b.mi[k] = p.m[i];
       b.mj[k] = p.m[j];
     }
-    if constexpr (Law::kNeedsSpin) {
+    if constexpr (kNeedsRollInertia) {
       b.ii[k] = roll_inertia_[i];
       b.ij[k] = roll_inertia_[j];
     }
@@ -818,7 +823,7 @@ class ForceKernelImpl final : public ForceKernel {
           b.wjy[k] = ps.velocity.y();
           b.wjz[k] = ps.velocity.z();
           b.mi[k] = p.m[i];
-          if constexpr (Law::kNeedsSpin) b.ii[k] = roll_inertia_[i];
+          if constexpr (kNeedsRollInertia) b.ii[k] = roll_inertia_[i];
           if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
           if constexpr (kH > 0) {
             const double* h = hist + (i * kPlateSlots + slot) * kH;
@@ -873,7 +878,7 @@ class ForceKernelImpl final : public ForceKernel {
     s.bottom.force.setZero();
     s.top.force.setZero();
     if constexpr (Law::kNeedsInertiaShare) CountShares(s);
-    if constexpr (Law::kNeedsSpin) roll_inertia_.resize(static_cast<std::size_t>(n));
+    if constexpr (kNeedsRollInertia) roll_inertia_.resize(static_cast<std::size_t>(n));
     // scratch, grown only (no allocation once the run has reached its size)
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(static_cast<int>(s.near_plates.size()));
@@ -976,7 +981,7 @@ class ForceKernelImpl final : public ForceKernel {
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
       p.t.col(i).setZero();
-      if constexpr (Law::kNeedsSpin) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+      if constexpr (kNeedsRollInertia) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
       if constexpr (kStableRotation) {
         spin[i] = 0.0;
         if (trans != nullptr) trans[i] = 0.0;
@@ -1135,7 +1140,7 @@ class ForceKernelImpl final : public ForceKernel {
   // stable rolling dashpot only: touching contacts and spin-inertia share per grain
   mutable std::vector<int> contacts_;
   mutable std::vector<double> share_;
-  // rolling laws only: I + m r^2 per grain, this step
+  // rolling dashpot laws only (kNeedsRollInertia): I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
   int two_pass_rows_ = 0;  ///< rows from which a thread's pair scan is the two-pass one (ChoosePairScan)

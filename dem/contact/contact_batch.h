@@ -64,7 +64,7 @@ struct ContactBatch {
   alignas(64) double wjz[kBatchCap];
   alignas(64) double mi[kBatchCap];     ///< masses (damping only)
   alignas(64) double mj[kBatchCap];
-  alignas(64) double ii[kBatchCap];     ///< I_i + m_i r_i^2 (rolling only)
+  alignas(64) double ii[kBatchCap];     ///< I_i + m_i r_i^2 (rolling dashpot only)
   alignas(64) double ij[kBatchCap];
   alignas(64) double share[kBatchCap];  ///< i_share (stable rolling dashpot only)
   alignas(64) double h[6][kBatchCap];   ///< history in, updated history out
@@ -254,7 +254,7 @@ template <class Law>
     }
     double m_eff = 0.0, i_eff = 0.0, i_share = 0.0;
     if constexpr (Law::kHasDamping) m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
-    if constexpr (Law::kNeedsSpin) i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);
+    if constexpr (Law::RollingPartType::kDashpot) i_eff = b.ii[k] * b.ij[k] / (b.ii[k] + b.ij[k]);  // dashpot only
     if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
     LawLane<true>(law, dt, b, k, nx, ny, nz, delta, r_eff, m_eff, lever_i, lever_j, vrx, vry, vrz,
                   b.wix[k] - b.wjx[k], b.wiy[k] - b.wjy[k], b.wiz[k] - b.wjz[k], i_eff, i_share);
@@ -278,10 +278,11 @@ template <class Law>
     const double vrx = (b.dvx[k] + dist * cx) - b.wjx[k];
     const double vry = (b.dvy[k] + dist * cy) - b.wjy[k];
     const double vrz = (b.dvz[k] + dist * cz) - b.wjz[k];
-    double i_share = 0.0;
+    double i_eff = 0.0, i_share = 0.0;
+    if constexpr (Law::RollingPartType::kDashpot) i_eff = b.ii[k];  // gathered for the dashpot only
     if constexpr (Law::kNeedsInertiaShare) i_share = b.share[k];
     LawLane<false>(law, dt, b, k, nx, ny, nz, b.ri[k] - dist, b.ri[k], b.mi[k], dist, 0.0, vrx, vry, vrz, wx, wy,
-                   wz, b.ii[k], i_share);
+                   wz, i_eff, i_share);
   }
 }
 
@@ -305,6 +306,20 @@ template <class Law>
 [[gnu::target("avx2")]] void EvaluatePlateBatchAvx2(const Law& law, double dt, ContactBatch& b) {
   EvaluatePlateBatchBody(law, dt, b);
 }
+/// The AVX-512 copy (eight lanes). AVX-512F brings FMA with it and GCC contracts a * b + c into one
+/// fused, singly rounded operation by default (C++ mode), so this copy is compiled with contraction
+/// off: every lane then performs the baseline copy's separately rounded operations (checked: no
+/// vfmadd in its code; test ContactBatch.*). Call only if the CPU has AVX-512F.
+template <class Law>
+[[gnu::target("avx512f"), gnu::optimize("fp-contract=off")]] void EvaluateBatchAvx512(const Law& law, double dt,
+                                                                                      ContactBatch& b) {
+  EvaluateBatchBody(law, dt, b);
+}
+template <class Law>
+[[gnu::target("avx512f"), gnu::optimize("fp-contract=off")]] void EvaluatePlateBatchAvx512(const Law& law, double dt,
+                                                                                           ContactBatch& b) {
+  EvaluatePlateBatchBody(law, dt, b);
+}
 #endif
 
 /// Which pair loop a kernel runs outside recording steps (chosen once, when the kernel is built).
@@ -312,17 +327,21 @@ enum class PairLoop {
   kScalar,    ///< the one-contact loop (ForceKernelImpl::Pair), as on recording steps (one thread only)
   kBaseline,  ///< batches, x86-64 baseline copy
   kAvx2,      ///< batches, AVX2 copy
+  kAvx512,    ///< batches, AVX-512 copy
 };
 
-/// The batch loop's AVX2 copy if the CPU has AVX2, else its baseline copy. GOUGE_KERNEL_ISA=baseline
-/// or GOUGE_KERNEL_ISA=scalar in the environment forces the baseline copy or the one-contact loop
-/// (tests and benchmarks compare them; all three give the same numbers).
+/// The batch loop's AVX-512 copy if the CPU has AVX-512F, else its AVX2 copy if it has AVX2, else its
+/// baseline copy. GOUGE_KERNEL_ISA=avx2, =baseline or =scalar in the environment forces the AVX2 copy
+/// (where the CPU has AVX2), the baseline copy or the one-contact loop (tests and benchmarks compare
+/// them; all give the same numbers).
 inline PairLoop ChoosePairLoop() {
   const char* isa = std::getenv("GOUGE_KERNEL_ISA");
   if (isa != nullptr && std::strcmp(isa, "scalar") == 0) return PairLoop::kScalar;
   if (isa != nullptr && std::strcmp(isa, "baseline") == 0) return PairLoop::kBaseline;
 #if defined(__x86_64__) && defined(__GNUC__)
   __builtin_cpu_init();
+  const bool avx2_only = isa != nullptr && std::strcmp(isa, "avx2") == 0;
+  if (!avx2_only && __builtin_cpu_supports("avx512f")) return PairLoop::kAvx512;
   if (__builtin_cpu_supports("avx2")) return PairLoop::kAvx2;
 #endif
   return PairLoop::kBaseline;
