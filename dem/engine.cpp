@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #ifdef _OPENMP
 #include <omp.h>
@@ -218,6 +219,24 @@ template <bool kGravity>
 void KickBaseline(const GrainArrays& g, double half, const double* gravity, int b, int e) {
   KickBody<kGravity>(g, half, gravity, b, e);
 }
+// The wrap and the rebuild test's displacement of grain i after its drift (x0: the list's positions
+// at its last build, or null before the first).
+[[gnu::always_inline]] inline void WrapAndOffer(Particles& p, const PeriodicBox& box, const double* x0, int i,
+                                                TwoLargest& top) {
+  const double* x = p.x.data();
+  const double lx = box.lx, lz = box.lz;
+  // Particles::Wrap does nothing unless the grain left [0, l) in x or z (the rare case calls it)
+  if (!(x[3 * i] >= 0.0 && x[3 * i] < lx && x[3 * i + 2] >= 0.0 && x[3 * i + 2] < lz)) p.Wrap(i, box);
+  if (x0 != nullptr) {
+    const double dx = MinImageSelect(x[3 * i] - x0[3 * i], lx);
+    const double dy = x[3 * i + 1] - x0[3 * i + 1];
+    const double dz = MinImageSelect(x[3 * i + 2] - x0[3 * i + 2], lz);
+    // TwoLargest::Offer on a local copy (kept in registers); its branch is almost never taken once
+    // the two largest are known, so it costs less than selects, whose result every next grain waits for
+    top.Offer((dx * dx + dy * dy) + dz * dz);
+  }
+}
+
 #if defined(__x86_64__) && defined(__GNUC__)
 // The AVX2 copies, four grains (twelve doubles, three vectors per array) at a time: the grains' four
 // scales half / m (and half / I, m) are spread over the three vectors by one permute each, so every
@@ -293,6 +312,47 @@ template <bool kGravity>
   }
   KickBody<kGravity>(g, half, gravity, i, e);
 }
+
+// WrapAndOffer over grains [b, e), x0 set, four grains (three vectors) at a time: when none of the
+// four left the box (every x and z in [0, l), every y finite), their displacements are computed on
+// the three vectors (the y lanes' box length is infinite, so their minimum image is the difference
+// itself, as in the scalar code) and regrouped into x, y and z parts for (x^2 + y^2) + z^2; else the
+// four take the scalar code. The same operations per grain, so the same two largest.
+[[gnu::target("avx2")]] void WrapAndOfferAvx2(Particles& p, const PeriodicBox& box, const double* x0, int b, int e,
+                                              TwoLargest& top) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double lx = box.lx, lz = box.lz;
+  // lane c of vector k holds component (4 k + c) % 3 of its grain
+  const V4d len[3] = {V4d{lx, inf, lz, lx}, V4d{inf, lz, lx, inf}, V4d{lz, lx, inf, lz}};
+  const V4d lo[3] = {V4d{0.0, -inf, 0.0, 0.0}, V4d{-inf, 0.0, 0.0, -inf}, V4d{0.0, 0.0, -inf, 0.0}};
+  const double* x = p.x.data();
+  int i = b;
+  for (; i + 4 <= e; i += 4) {
+    V4d sq[3];
+    bool inside = true;
+    for (int k = 0; k < 3; ++k) {
+      V4d xv, x0v;
+      std::memcpy(&xv, x + 3 * i + 4 * k, sizeof(V4d));
+      std::memcpy(&x0v, x0 + 3 * i + 4 * k, sizeof(V4d));
+      const auto in = (xv >= lo[k]) & (xv < len[k]);
+      inside = inside && in[0] && in[1] && in[2] && in[3];
+      const V4d d = xv - x0v, h = 0.5 * len[k];
+      const V4d up = d - len[k], down = d + len[k];
+      const V4d m = d > h ? up : (d < -h ? down : d);
+      sq[k] = m * m;
+    }
+    if (!inside) {
+      for (int q = i; q < i + 4; ++q) WrapAndOffer(p, box, x0, q, top);
+      continue;
+    }
+    const V4d sx = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{0, 3, 6, 6}), sq[2], V4i{0, 1, 2, 5});
+    const V4d sy = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{1, 4, 7, 7}), sq[2], V4i{0, 1, 2, 6});
+    const V4d sz = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{2, 5, 5, 5}), sq[2], V4i{0, 1, 4, 7});
+    const V4d d2 = (sx + sy) + sz;
+    for (int q = 0; q < 4; ++q) top.Offer(d2[q]);
+  }
+  for (; i < e; ++i) WrapAndOffer(p, box, x0, i, top);
+}
 #endif
 
 // The AVX2 copies where the force kernel uses its AVX2 or AVX-512 copy (contact_batch.h,
@@ -317,15 +377,14 @@ inline void KickWithWork(const GrainArrays& g, double half, double* kick_work, i
 // First half kick, drift and wrap of grains [begin, end); offers each grain's squared displacement
 // since the last build to `moved` (as NeighborList::DisplacementSquared) when x0 is set. In blocks of
 // kBlock grains: the vectorised kick and drift of a block, then, while the block is in the L1 cache,
-// a scalar pass for the wrap and the displacement.
+// the wrap and the displacement (WrapAndOffer, four grains at a time in the AVX2 copy).
 template <bool kKickWork>
 void KickDriftRange(const KickDriftArgs& a, int begin, int end, TwoLargest& moved) {
   constexpr int kBlock = 128;
   const GrainArrays g = ArraysOf(a);
   Particles& p = a.p;
-  const double* __restrict__ x = g.x;
-  const double* __restrict__ x0 = a.x0 != nullptr ? a.x0->data() : nullptr;
-  const double half = a.half, dt = a.dt, lx = a.box.lx, lz = a.box.lz;
+  const double* x0 = a.x0 != nullptr ? a.x0->data() : nullptr;
+  const double half = a.half, dt = a.dt;
   const bool avx2 = UseAvx2();
   TwoLargest top = moved;
   for (int b = begin; b < end; b += kBlock) {
@@ -346,18 +405,13 @@ void KickDriftRange(const KickDriftArgs& a, int begin, int end, TwoLargest& move
       KickDriftBaseline(g, half, dt, b, e);
 #endif
     }
-    for (int i = b; i < e; ++i) {
-      // Particles::Wrap does nothing unless the grain left [0, l) in x or z (the rare case calls it)
-      if (!(x[3 * i] >= 0.0 && x[3 * i] < lx && x[3 * i + 2] >= 0.0 && x[3 * i + 2] < lz)) p.Wrap(i, a.box);
-      if (x0 != nullptr) {
-        const double dx = MinImageSelect(x[3 * i] - x0[3 * i], lx);
-        const double dy = x[3 * i + 1] - x0[3 * i + 1];
-        const double dz = MinImageSelect(x[3 * i + 2] - x0[3 * i + 2], lz);
-        // TwoLargest::Offer on a local copy (kept in registers); its branch is almost never taken once
-        // the two largest are known, so it costs less than selects, whose result every next grain waits for
-        top.Offer((dx * dx + dy * dy) + dz * dz);
-      }
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (avx2 && x0 != nullptr) {
+      WrapAndOfferAvx2(p, a.box, x0, b, e, top);
+      continue;
     }
+#endif
+    for (int i = b; i < e; ++i) WrapAndOffer(p, a.box, x0, i, top);
   }
   (void)avx2;
   moved = top;
