@@ -561,69 +561,37 @@ class ForceKernelImpl final : public ForceKernel {
     b.rj[k] = rj;
   }
 
-  /// The pairs of rows [begin, end): the branch scan while those rows' grains fit the core's L2 cache,
-  /// the two-pass scan beyond (ChoosePairScan); both give the same numbers, bit for bit.
+  /// The pairs of rows [begin, end): apart pairs clear their history, touching ones are gathered into
+  /// `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row, sink.Listed(slot,
+  /// touching) for every listed pair. The branch scan while those rows' grains fit the core's L2
+  /// cache, the two-pass scan beyond (ChoosePairScan); both give the same numbers, bit for bit.
   template <bool kUpdate, class Sink>
   void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
     if (end - begin >= two_pass_rows_) {
-      RowsTwoPass<kUpdate>(p, box, offsets, partners, hist, begin, end, b, sink);
+      Scan<kUpdate, true>(p, box, offsets, partners, hist, begin, end, b, sink);
     } else {
-      RowsBranch<kUpdate>(p, box, offsets, partners, hist, begin, end, b, sink);
+      Scan<kUpdate, false>(p, box, offsets, partners, hist, begin, end, b, sink);
     }
   }
 
-  /// The branch scan of rows [begin, end): apart pairs clear their history, touching ones are gathered
-  /// into `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row,
-  /// sink.Listed(slot, touching) for every listed pair.
-  template <bool kUpdate, class Sink>
-  void RowsBranch(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
-                  int begin, int end, ContactBatch& b, Sink& sink) const {
+  /// The scan of Rows. Branch scan (kTwoPass false): an apart pair clears its history at once, a
+  /// touching one fills the next lane, inputs and all. Two-pass scan: every listed pair's slot, grains
+  /// and geometry go to the next free lane and the lane count advances by `touching`, with no branch on
+  /// it; the apart pairs' slots are noted and cleared later; once 64 pairs touch, the gather fetches the
+  /// rest of their inputs (velocities, spins, masses, history) and the batch is evaluated. The branch on
+  /// "touching" mispredicts for a third or more of the listed pairs and waits for the partner's
+  /// position: a few cycles while the state sits in the L2 cache, but at 10,000 grains and more each
+  /// mispredict waits for a load from farther out, one after the other; without the branch the loads
+  /// of many rows are in flight at once. The two-pass scan pays the lanes' stores for every apart pair,
+  /// which costs more than the mispredicts within the L2 (bench/README.md, bench/pair_scan.sh).
+  template <bool kUpdate, bool kTwoPass, class Sink>
+  void Scan(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
+            int begin, int end, ContactBatch& b, Sink& sink) const {
     b.count = 0;
     const double* x = p.x.data();
     const double* r = p.r.data();
-    for (int i = begin; i < end; ++i) {
-      sink.Row(i);
-      const double xi[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-      const double ri = r[i];
-      for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
-        const int j = partners[slot];
-        const PairSeparation g = Separation(x, box, xi, j);
-        const double rj = r[j];
-        const double rsum = ri + rj;
-        const bool touching = g.dist2 < rsum * rsum;
-        sink.Listed(slot, touching);
-        if (!touching) {
-          if constexpr (kH > 0) {
-            for (int q = 0; q < kH; ++q) hist[slot * kH + q] = 0.0;  // separated: history starts afresh
-          }
-          continue;
-        }
-        const int k = b.count++;
-        SetPairLane(b, k, slot, i, j, g, ri, rj);
-        GatherLane(p, hist, b, k);
-        if (b.count == kBatchCap) Flush<kUpdate, false>(hist, b, sink);
-      }
-    }
-    if (b.count > 0) Flush<kUpdate, false>(hist, b, sink);
-  }
-
-  /// The two-pass scan of rows [begin, end), the same contacts in the same order as RowsBranch. The
-  /// scan writes every listed pair's slot, grains and geometry to the next free lane and advances the
-  /// lane count by `touching`, with no branch on it, and notes the apart pairs' slots; once 64 pairs
-  /// touch, the gather fetches the rest of their inputs (velocities, spins, masses, history) and the
-  /// batch is evaluated. The branch on "touching" mispredicts for a third or more of the listed pairs
-  /// and waits for the partner's position: a few cycles while the state sits in the L2 cache, but at
-  /// 10,000 grains and more each mispredict waits for a load from farther out, one after the other;
-  /// without the branch the loads of many rows are in flight at once. It costs the lanes' stores for
-  /// every apart pair, which the branch scan does not pay: bench/README.md has both measured.
-  template <bool kUpdate, class Sink>
-  void RowsTwoPass(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners,
-                   double* hist, int begin, int end, ContactBatch& b, Sink& sink) const {
-    b.count = 0;
-    const double* x = p.x.data();
-    const double* r = p.r.data();
-    int apart[kBatchCap];  // slots of apart pairs whose history is still to clear
+    int apart[kBatchCap];  // two-pass: slots of apart pairs whose history is still to clear
     int n_apart = 0;
     for (int i = begin; i < end; ++i) {
       sink.Row(i);
@@ -636,23 +604,34 @@ class ForceKernelImpl final : public ForceKernel {
         const double rsum = ri + rj;
         const bool touching = g.dist2 < rsum * rsum;
         sink.Listed(slot, touching);
-        const int k = b.count;  // < kBatchCap: a full batch is evaluated at once below
-        SetPairLane(b, k, slot, i, j, g, ri, rj);
-        b.count = k + static_cast<int>(touching);
-        apart[n_apart] = slot;
-        n_apart += static_cast<int>(!touching);
-        if (b.count == kBatchCap) {
-          GatherInputs(p, hist, b);
-          Flush<kUpdate, false>(hist, b, sink);
+        if constexpr (kTwoPass) {
+          const int k = b.count;  // < kBatchCap: a full batch is evaluated at once below
+          SetPairLane(b, k, slot, i, j, g, ri, rj);
+          b.count = k + static_cast<int>(touching);
+          apart[n_apart] = slot;
+          n_apart += static_cast<int>(!touching);
+          if (b.count == kBatchCap) {
+            GatherInputs(p, hist, b);
+            Flush<kUpdate, false>(hist, b, sink);
+          }
+          if (n_apart == kBatchCap) ClearHistory(hist, apart, n_apart);
+        } else {
+          if (!touching) {
+            ClearSlot(hist, slot);  // separated: history starts afresh
+            continue;
+          }
+          const int k = b.count++;
+          SetPairLane(b, k, slot, i, j, g, ri, rj);
+          GatherLane(p, hist, b, k);
+          if (b.count == kBatchCap) Flush<kUpdate, false>(hist, b, sink);
         }
-        if (n_apart == kBatchCap) ClearHistory(hist, apart, n_apart);
       }
     }
-    if (b.count > 0) {
-      GatherInputs(p, hist, b);
-      Flush<kUpdate, false>(hist, b, sink);
+    if constexpr (kTwoPass) {
+      if (b.count > 0) GatherInputs(p, hist, b);
     }
-    ClearHistory(hist, apart, n_apart);
+    if (b.count > 0) Flush<kUpdate, false>(hist, b, sink);
+    if constexpr (kTwoPass) ClearHistory(hist, apart, n_apart);
   }
 
   /// The inputs of lane k of a pair batch besides its geometry (the branch scan's code, lane by lane).
@@ -699,13 +678,14 @@ class ForceKernelImpl final : public ForceKernel {
     for (int k = 0; k < b.count; ++k) GatherLane(p, hist, b, k);
   }
 
-  /// Apart pairs: their history starts afresh the next time they touch.
-  static void ClearHistory(double* hist, const int* slots, int& count) {
+  /// An apart pair: its history starts afresh the next time it touches.
+  static void ClearSlot(double* hist, int slot) {
     if constexpr (kH > 0) {
-      for (int a = 0; a < count; ++a) {
-        for (int q = 0; q < kH; ++q) hist[slots[a] * kH + q] = 0.0;
-      }
+      for (int q = 0; q < kH; ++q) hist[slot * kH + q] = 0.0;
     }
+  }
+  static void ClearHistory(double* hist, const int* slots, int& count) {
+    for (int a = 0; a < count; ++a) ClearSlot(hist, slots[a]);
     count = 0;
   }
 
