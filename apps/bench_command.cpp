@@ -282,6 +282,7 @@ void AddBenchCommand(CLI::App& app) {
       const auto& pr = v.profile;
       const double total = pr.integrate + pr.neighbor + pr.force;
       std::printf("variant %s\n", v.label.c_str());
+      std::printf("  pair loop: %s\n", v.engine->kernel().LoopDescription().c_str());
       std::printf("  particle-steps/s %s\n", Spread(v.rates).c_str());
       std::printf("  particle-steps per CPU-second %s (all threads' CPU time; robust to a loaded machine for 1 thread)\n",
                   Spread(v.cpu_rates).c_str());

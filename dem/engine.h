@@ -97,6 +97,8 @@ class ForceKernel {
   virtual void Compute(EngineState& state, StepRecord* record, bool update_history = true) const = 0;
   virtual int HistorySize() const = 0;
   virtual std::string Name() const = 0;
+  /// The pair loop the machine got: instruction-set copy and pair scan (for benchmark reports).
+  virtual std::string LoopDescription() const = 0;
   /// OpenMP threads of the force loop; the results are bit-identical for every count.
   virtual void SetThreads(int threads) = 0;
   virtual int threads() const = 0;

@@ -30,6 +30,7 @@
 #endif
 
 #include <algorithm>
+#include <climits>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -58,6 +59,16 @@ class ForceKernelImpl final : public ForceKernel {
       : law_(law), dt_(dt), bottom_(bottom), top_(top), name_(std::move(name)),
         translation_(kStableRotation && stable_translation), loop_(ChoosePairLoop()),
         two_pass_rows_(ChoosePairScan(kH)) {}
+
+  std::string LoopDescription() const override {
+    if (kStableRotation) return "one-contact loop (the stable rotation's kernels run no batches)";
+    if (loop_ == PairLoop::kScalar) return PairLoopName(loop_);
+    std::string scan = two_pass_rows_ == 0 ? "two-pass scan"
+                       : two_pass_rows_ == INT_MAX
+                           ? "branch scan"
+                           : "branch scan, two-pass from " + std::to_string(two_pass_rows_) + " rows per thread";
+    return std::string(PairLoopName(loop_)) + ", " + scan;
+  }
 
   void Compute(EngineState& s, StepRecord* record, bool update_history) const override {
     if (!update_history) {

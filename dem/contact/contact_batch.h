@@ -347,6 +347,17 @@ inline PairLoop ChoosePairLoop() {
   return PairLoop::kBaseline;
 }
 
+/// The pair loop's name in a report: "AVX-512 batches", ..., "one-contact loop".
+inline const char* PairLoopName(PairLoop loop) {
+  switch (loop) {
+    case PairLoop::kScalar: return "one-contact loop";
+    case PairLoop::kBaseline: return "x86-64 baseline batches";
+    case PairLoop::kAvx2: return "AVX2 batches";
+    case PairLoop::kAvx512: return "AVX-512 batches";
+  }
+  return "?";
+}
+
 /// The row count from which a thread's pair scan is the two-pass one (ForceKernelImpl::RowsTwoPass)
 /// instead of the branch scan: where the rows' grains no longer fit the core's L2 cache. A grain
 /// brings about 160 bytes of its own (position, velocity, spin, force, torque, radius, mass, inertia,
