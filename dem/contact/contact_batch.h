@@ -358,7 +358,7 @@ inline const char* PairLoopName(PairLoop loop) {
   return "?";
 }
 
-/// The row count from which a thread's pair scan is the two-pass one (ForceKernelImpl::RowsTwoPass)
+/// The row count from which a thread's pair scan is the two-pass one (ForceKernelImpl::Scan, kTwoPass)
 /// instead of the branch scan: where the rows' grains no longer fit the core's L2 cache. A grain
 /// brings about 160 bytes of its own (position, velocity, spin, force, torque, radius, mass, inertia,
 /// share) and four list slots of 4 + 8 history_size bytes; the L2's size is the system's
