@@ -140,13 +140,6 @@ struct KickDriftArgs {
   const Eigen::Matrix3Xd* x0;  // the list's positions at its last build, or null before the first
 };
 
-// Minimum image as PeriodicBox::MinImage, written as selects (same values).
-inline double MinImageSelect(double d, double l) {
-  const double h = 0.5 * l;
-  const double up = d - l, down = d + l;
-  return d > h ? up : (d < -h ? down : d);
-}
-
 // The grains' raw arrays, taken at each call (see KickDriftArgs).
 struct GrainArrays {
   double* x;
@@ -228,9 +221,9 @@ void KickBaseline(const GrainArrays& g, double half, const double* gravity, int 
   // Particles::Wrap does nothing unless the grain left [0, l) in x or z (the rare case calls it)
   if (!(x[3 * i] >= 0.0 && x[3 * i] < lx && x[3 * i + 2] >= 0.0 && x[3 * i + 2] < lz)) p.Wrap(i, box);
   if (x0 != nullptr) {
-    const double dx = MinImageSelect(x[3 * i] - x0[3 * i], lx);
+    const double dx = PeriodicBox::MinImage(x[3 * i] - x0[3 * i], lx);
     const double dy = x[3 * i + 1] - x0[3 * i + 1];
-    const double dz = MinImageSelect(x[3 * i + 2] - x0[3 * i + 2], lz);
+    const double dz = PeriodicBox::MinImage(x[3 * i + 2] - x0[3 * i + 2], lz);
     // TwoLargest::Offer on a local copy (kept in registers); its branch is almost never taken once
     // the two largest are known, so it costs less than selects, whose result every next grain waits for
     top.Offer((dx * dx + dy * dy) + dz * dz);
