@@ -30,11 +30,14 @@
 #endif
 
 #include <algorithm>
+#include <atomic>
 #include <climits>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dem/contact/contact_batch.h"
@@ -83,9 +86,9 @@ class ForceKernelImpl final : public ForceKernel {
   std::string Name() const override { return name_; }
   void SetThreads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
   int threads() const override { return threads_; }
-  // Inside Engine::StepInTeam's region. The epilogue's single has no barrier of its own: it writes only
-  // the plates' forces and the ledger, which nothing reads before the region ends (the engine's kick
-  // loop, which follows, ends in a barrier).
+  // Inside Engine::StepInTeam's region. No barrier after the passes: the last thread writes the plates'
+  // forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the engine's kick
+  // loop, which follows, reads only each thread's own grains).
   void ComputeInTeam(EngineState& s) const override {
 #ifdef _OPENMP
     const int team = omp_get_num_threads();
@@ -95,9 +98,6 @@ class ForceKernelImpl final : public ForceKernel {
 #pragma omp single
     TeamPrologue(s, team);
     TeamPasses<true>(s);
-#pragma omp barrier
-#pragma omp single nowait
-    TeamEpilogue<true>(s);
   }
 
  private:
@@ -284,7 +284,6 @@ class ForceKernelImpl final : public ForceKernel {
       TeamPrologue(s, threads_);
 #pragma omp parallel num_threads(threads_)
       TeamPasses<kUpdate>(s);
-      TeamEpilogue<kUpdate>(s);
       return;
     }
     Particles& p = s.particles;
@@ -439,6 +438,16 @@ class ForceKernelImpl final : public ForceKernel {
   struct Deferred {
     int grain;
     double f[3], t[3], s, st;  // s, st: rotational and translational stiffness (stable rotation only)
+  };
+  /// A sum carried through the team in block order (TeamPasses, step 4): each thread adds its own grains'
+  /// terms to the previous block's link and stores its own, so the total is the one-thread loop's sum
+  /// bit for bit, and no thread reads another's rows (before, the first thread summed every row's
+  /// ledger and every plate contact: the lines of the other block crossed between the cores each step).
+  struct alignas(64) ChainLink {
+    DissipationLedger ledger;
+    Eigen::Vector3d bottom = Eigen::Vector3d::Zero(), top = Eigen::Vector3d::Zero();
+    double power = 0.0;
+    std::atomic<std::int64_t> stamp{-1};  ///< the pass (pass_) whose sums this link holds
   };
   /// One thread's deferred contributions, in the order they came (padded: threads push at once).
   struct alignas(64) DeferredList {
@@ -874,6 +883,8 @@ class ForceKernelImpl final : public ForceKernel {
     if (static_cast<int>(row_ledger_.size()) < n) row_ledger_.resize(static_cast<std::size_t>(n));
     SizePlateScratch(static_cast<int>(s.near_plates.size()));
     if (static_cast<int>(deferred_.size()) < threads_) deferred_.resize(static_cast<std::size_t>(threads_));
+    SizeChains(team);
+    ++pass_;
     BalanceBlocks(team, s.list.builds());
     SetBlocks(s, team);
     if constexpr (kStableRotation) {
@@ -945,11 +956,10 @@ class ForceKernelImpl final : public ForceKernel {
   // deferred list until every thread has finished its rows, then each owner adds them in thread order.
   // Every grain thus sums its contacts exactly as the one-thread loop does (bit-identical for any thread
   // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. Two barriers
-  // inside (forces zeroed, rows done); ComputeInTeam adds the one after the plates.
+  // inside (forces zeroed, rows done); the sums over all grains go from thread to thread (ChainLink).
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
-    const int n = p.size();
 #ifdef _OPENMP
     const int team = omp_get_num_threads(), t = omp_get_thread_num();
 #else
@@ -959,6 +969,7 @@ class ForceKernelImpl final : public ForceKernel {
 #pragma omp barrier
 #pragma omp single
       {
+        SizeChains(team);
         BalanceBlocks(team, s.list.builds());
         SetBlocks(s, team);
       }
@@ -972,7 +983,12 @@ class ForceKernelImpl final : public ForceKernel {
     for (int i = begin; i < end; ++i) {
       p.f.col(i).setZero();
       p.t.col(i).setZero();
-      if constexpr (kNeedsRollInertia) roll_inertia_[i] = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+      if constexpr (kNeedsRollInertia) {
+        // stored only when it changed (after a re-sort): a store would take the line from the other
+        // cores, which read it as a partner's, every step although the value stays the same
+        const double inertia = p.inertia[i] + p.m[i] * p.r[i] * p.r[i];
+        if (roll_inertia_[i] != inertia) roll_inertia_[i] = inertia;
+      }
       if constexpr (kStableRotation) {
         spin[i] = 0.0;
         if (trans != nullptr) trans[i] = 0.0;
@@ -1057,37 +1073,70 @@ class ForceKernelImpl final : public ForceKernel {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
       PlateRows<kUpdate>(s, q_begin, q_end, batch, plates);
     }
-    // 4. the first thread (it has no deferred contributions to add) sums the rows' dissipation in order
-    if (t == 0) {
-      DissipationLedger rows;
-      for (int i = 0; i < n; ++i) rows += row_ledger[i];
-      rows_ledger_ = rows;
+    // 4. the sums over all grains, in grain order as the one-thread loop adds them, carried from block
+    // to block (ChainLink): the rows' dissipation, then the plate contacts' forces, power and dissipation
+    const std::int64_t pass = pass_;
+    ChainLink& rows_link = chain_[static_cast<std::size_t>(t)];
+    rows_link.ledger = t == 0 ? DissipationLedger{} : Await(chain_[static_cast<std::size_t>(t) - 1], pass).ledger;
+    for (int i = begin; i < end; ++i) rows_link.ledger += row_ledger[i];
+    rows_link.stamp.store(pass, std::memory_order_release);
+    ChainLink& plate_link = chain_[static_cast<std::size_t>(team + t)];
+    {
+      const ChainLink& before = Await(chain_[static_cast<std::size_t>(t == 0 ? team - 1 : team + t - 1)], pass);
+      plate_link.ledger = before.ledger;
+      plate_link.bottom = t == 0 ? Eigen::Vector3d::Zero() : before.bottom;
+      plate_link.top = t == 0 ? Eigen::Vector3d::Zero() : before.top;
+      plate_link.power = t == 0 ? 0.0 : before.power;
     }
+    for (int q = q_begin; q < q_end; ++q) {
+      for (int c = 0; c < plate_count_[q]; ++c) {
+        const bool bottom = plate_id_[q * kPlateSlots + c] == 0;
+        const Eigen::Vector3d f = plate_f_.col(q * kPlateSlots + c);
+        (bottom ? plate_link.bottom : plate_link.top) -= f;
+        plate_link.power += f.dot(bottom ? s.bottom.velocity : s.top.velocity);
+      }
+      plate_link.ledger += plate_ledger_[q];
+    }
+    plate_link.stamp.store(pass, std::memory_order_release);
+    if (t == team - 1) TeamEpilogue<kUpdate>(s, plate_link);
     if (t < static_cast<int>(busy_.size())) {
       busy_[t].seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows) +
                                                        (Clock::now() - t_after)).count();
     }
   }
 
-  // Part 3, one thread, after a barrier: plate forces summed in grain order, as the one-thread loop does.
+  // Part 3, the last thread once it closed the chains: the plates' forces (zeroed by the prologue, so
+  // the chain's sums from zero are the one-thread loop's), their work and the step's dissipation.
   template <bool kUpdate>
-  void TeamEpilogue(EngineState& s) const {
-    const int n_near = static_cast<int>(s.near_plates.size());
-    DissipationLedger ledger = rows_ledger_;
-    double plate_power = 0.0;
-    for (int q = 0; q < n_near; ++q) {
-      for (int c = 0; c < plate_count_[q]; ++c) {
-        PlateState& ps = plate_id_[q * kPlateSlots + c] == 0 ? s.bottom : s.top;
-        const Eigen::Vector3d f = plate_f_.col(q * kPlateSlots + c);
-        ps.force -= f;
-        plate_power += f.dot(ps.velocity);
-      }
-      ledger += plate_ledger_[q];
-    }
+  void TeamEpilogue(EngineState& s, const ChainLink& sums) const {
+    s.bottom.force = sums.bottom;
+    s.top.force = sums.top;
     if constexpr (kUpdate) {
-      s.plate_work += plate_power * dt_;
-      s.dissipation += ledger;
+      s.plate_work += sums.power * dt_;
+      s.dissipation += sums.ledger;
     }
+  }
+
+  /// The previous block's link of this pass, once its thread has stored it (a spin on its stamp that
+  /// yields the core after a while: on a loaded machine the thread waited for may need it).
+  static const ChainLink& Await(const ChainLink& link, std::int64_t pass) {
+    for (int spin = 0; link.stamp.load(std::memory_order_acquire) != pass; ++spin) {
+      if (spin < 2000) {
+#if defined(__x86_64__) && defined(__GNUC__)
+        __builtin_ia32_pause();
+#endif
+      } else {
+        std::this_thread::yield();
+      }
+    }
+    return link;
+  }
+
+  /// Two links per thread (rows, plates), kept between passes (their stamps tell the passes apart).
+  void SizeChains(int team) const {
+    if (chain_size_ >= 2 * team) return;
+    chain_size_ = 2 * team;
+    chain_ = std::make_unique<ChainLink[]>(static_cast<std::size_t>(chain_size_));
   }
 
   // stable rotation: 1 / I_eff per grain from this evaluation's stiffness sums (spin_inertia.h), and
@@ -1123,7 +1172,9 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<BusyTime> busy_;           // each thread's busy time since the last rebalance
   mutable std::int64_t balanced_at_build_ = -1;  // the list build the cuts were last moved at
   mutable std::vector<double> cut_, speed_scratch_;  // block cuts, fractions of the slots (BalanceBlocks)
-  mutable DissipationLedger rows_ledger_;
+  mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
+  mutable int chain_size_ = 0;
+  mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
   mutable Eigen::Matrix3Xd plate_f_;
   mutable std::vector<DissipationLedger> row_ledger_, plate_ledger_;
   mutable std::vector<int> plate_count_;
