@@ -559,11 +559,11 @@ class ForceKernelImpl final : public ForceKernel {
   struct PairSeparation {
     double dx, dy, dz, dist2;
   };
-  static PairSeparation Separation(const double* x, const PeriodicBox& box, const double* xi, int j) {
+  static PairSeparation Separation(const double* xj, const PeriodicBox& box, const double* xi) {
     PairSeparation g;
-    g.dx = PeriodicBox::MinImage(x[3 * j] - xi[0], box.lx);
-    g.dy = x[3 * j + 1] - xi[1];
-    g.dz = PeriodicBox::MinImage(x[3 * j + 2] - xi[2], box.lz);
+    g.dx = PeriodicBox::MinImage(xj[0] - xi[0], box.lx);
+    g.dy = xj[1] - xi[1];
+    g.dz = PeriodicBox::MinImage(xj[2] - xi[2], box.lz);
     g.dist2 = (g.dx * g.dx + g.dy * g.dy) + g.dz * g.dz;
     return g;
   }
@@ -585,13 +585,16 @@ class ForceKernelImpl final : public ForceKernel {
   /// `b` and reach sink.Contact in list order; sink.Row(i) at the start of each row, sink.Listed(slot,
   /// touching) for every listed pair. The branch scan while those rows' grains fit the core's L2
   /// cache, the two-pass scan beyond (ChoosePairScan); both give the same numbers, bit for bit.
-  template <bool kUpdate, class Sink>
+  /// kGhosts (threads, a block before the last): the position, velocity and spin of a partner beyond the
+  /// block are read from its ghost copy (ghost_, SetGhosts, FillGhosts), not from the arrays its owner
+  /// writes every step; same values, so the same bits.
+  template <bool kUpdate, bool kGhosts = false, class Sink>
   void Rows(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
     if (end - begin >= two_pass_rows_) {
-      Scan<kUpdate, true>(p, box, offsets, partners, hist, begin, end, b, sink);
+      Scan<kUpdate, true, kGhosts>(p, box, offsets, partners, hist, begin, end, b, sink);
     } else {
-      Scan<kUpdate, false>(p, box, offsets, partners, hist, begin, end, b, sink);
+      Scan<kUpdate, false, kGhosts>(p, box, offsets, partners, hist, begin, end, b, sink);
     }
   }
 
@@ -605,7 +608,7 @@ class ForceKernelImpl final : public ForceKernel {
   /// mispredict waits for a load from farther out, one after the other; without the branch the loads
   /// of many rows are in flight at once. The two-pass scan pays the lanes' stores for every apart pair,
   /// which costs more than the mispredicts within the L2 (bench/README.md, bench/pair_scan.sh).
-  template <bool kUpdate, bool kTwoPass, class Sink>
+  template <bool kUpdate, bool kTwoPass, bool kGhosts, class Sink>
   void Scan(const Particles& p, const PeriodicBox& box, const int* offsets, const int* partners, double* hist,
             int begin, int end, ContactBatch& b, Sink& sink) const {
     b.count = 0;
@@ -619,7 +622,7 @@ class ForceKernelImpl final : public ForceKernel {
       const double ri = r[i];
       for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
         const int j = partners[slot];
-        const PairSeparation g = Separation(x, box, xi, j);
+        const PairSeparation g = Separation(PartnerData<kGhosts>(x, j, end, 0), box, xi);
         const double rj = r[j];
         const double rsum = ri + rj;
         const bool touching = g.dist2 < rsum * rsum;
@@ -631,7 +634,7 @@ class ForceKernelImpl final : public ForceKernel {
           apart[n_apart] = slot;
           n_apart += static_cast<int>(!touching);
           if (b.count == kBatchCap) {
-            GatherInputs(p, hist, b);
+            GatherInputs<kGhosts>(p, hist, b, end);
             Flush<kUpdate, false>(hist, b, sink);
           }
           if (n_apart == kBatchCap) ClearHistory(hist, apart, n_apart);
@@ -642,35 +645,48 @@ class ForceKernelImpl final : public ForceKernel {
           }
           const int k = b.count++;
           SetPairLane(b, k, slot, i, j, g, ri, rj);
-          GatherLane(p, hist, b, k);
+          GatherLane<kGhosts>(p, hist, b, k, end);
           if (b.count == kBatchCap) Flush<kUpdate, false>(hist, b, sink);
         }
       }
     }
     if constexpr (kTwoPass) {
-      if (b.count > 0) GatherInputs(p, hist, b);
+      if (b.count > 0) GatherInputs<kGhosts>(p, hist, b, end);
     }
     if (b.count > 0) Flush<kUpdate, false>(hist, b, sink);
     if constexpr (kTwoPass) ClearHistory(hist, apart, n_apart);
   }
 
+  /// Partner j's position (part 0), velocity (1) or spin (2): from grain arrays, or from its ghost copy
+  /// if kGhosts and j lies beyond the block (rows [.., end)).
+  template <bool kGhosts>
+  const double* PartnerData(const double* array, int j, int end, int part) const {
+    if constexpr (kGhosts) {
+      if (j >= end) return ghost_.data() + kGhostStride * ghost_of_[j] + 3 * part;
+    }
+    return array + 3 * j;
+  }
+
   /// The inputs of lane k of a pair batch besides its geometry (the branch scan's code, lane by lane).
-  void GatherLane(const Particles& p, const double* hist, ContactBatch& b, int k) const {
+  template <bool kGhosts>
+  void GatherLane(const Particles& p, const double* hist, ContactBatch& b, int k, int end) const {
     const int i = b.i[k], j = b.j[k];
     const double* v = p.v.data();
     const double* w = p.w.data();
     if constexpr (kNeedsVRel) {
-      b.dvx[k] = v[3 * i] - v[3 * j];
-      b.dvy[k] = v[3 * i + 1] - v[3 * j + 1];
-      b.dvz[k] = v[3 * i + 2] - v[3 * j + 2];
+      const double* vj = PartnerData<kGhosts>(v, j, end, 1);
+      b.dvx[k] = v[3 * i] - vj[0];
+      b.dvy[k] = v[3 * i + 1] - vj[1];
+      b.dvz[k] = v[3 * i + 2] - vj[2];
     }
     if constexpr (kNeedsVRel || Law::kNeedsSpin) {
+      const double* wj = PartnerData<kGhosts>(w, j, end, 2);
       b.wix[k] = w[3 * i];
       b.wiy[k] = w[3 * i + 1];
       b.wiz[k] = w[3 * i + 2];
-      b.wjx[k] = w[3 * j];
-      b.wjy[k] = w[3 * j + 1];
-      b.wjz[k] = w[3 * j + 2];
+      b.wjx[k] = wj[0];
+      b.wjy[k] = wj[1];
+      b.wjz[k] = wj[2];
     }
     if constexpr (Law::kHasDamping) {
       b.mi[k] = p.m[i];
@@ -694,8 +710,9 @@ class ForceKernelImpl final : public ForceKernel {
 
   /// The two-pass scan's second pass: every address is known, so the loads of all lanes can be in
   /// flight at once.
-  void GatherInputs(const Particles& p, const double* hist, ContactBatch& b) const {
-    for (int k = 0; k < b.count; ++k) GatherLane(p, hist, b, k);
+  template <bool kGhosts>
+  void GatherInputs(const Particles& p, const double* hist, ContactBatch& b, int end) const {
+    for (int k = 0; k < b.count; ++k) GatherLane<kGhosts>(p, hist, b, k, end);
   }
 
   /// An apart pair: its history starts afresh the next time it touches.
@@ -887,6 +904,7 @@ class ForceKernelImpl final : public ForceKernel {
     ++pass_;
     BalanceBlocks(team, s.list.builds());
     SetBlocks(s, team);
+    if constexpr (!kStableRotation) SetGhosts(s);
     if constexpr (kStableRotation) {
       spin_.resize(static_cast<std::size_t>(n));
       if (translation_) trans_.resize(static_cast<std::size_t>(n));
@@ -907,6 +925,66 @@ class ForceKernelImpl final : public ForceKernel {
       s.team_blocks[k] = static_cast<int>(std::lower_bound(offsets, offsets + n, target) - offsets);
     }
     s.team_blocks[team] = n;
+  }
+
+  /// The grains that rows of an earlier block list as partners, each with a ghost copy of its position,
+  /// velocity and spin (ghost_): its owner writes the copy once per evaluation (FillGhosts) and the
+  /// earlier blocks read it instead of the owner's arrays. Those arrays are written every step (kicks,
+  /// drift), so each partner read across blocks took their lines from the other core, three or more
+  /// scattered lines per grain; the copies are packed, in their owner's order then the order the earlier
+  /// rows first reach them, so the reads stream. Found anew whenever the list or the blocks changed.
+  void SetGhosts(const EngineState& s) const {
+    const int n = s.particles.size();
+    if (ghost_build_ == s.list.builds() && ghost_blocks_ == s.team_blocks && static_cast<int>(ghost_of_.size()) == n)
+      return;
+    ghost_build_ = s.list.builds();
+    ghost_blocks_ = s.team_blocks;
+    const int* offsets = s.list.offsets().data();
+    const int* partners = s.list.partners().data();
+    const int team = static_cast<int>(s.team_blocks.size()) - 1;
+    ghost_of_.assign(static_cast<std::size_t>(n), -1);
+    ghost_grain_.clear();
+    for (int t = 0; t + 1 < team; ++t) {  // first reach, block by block
+      const int end = s.team_blocks[t + 1];
+      for (int i = s.team_blocks[t]; i < end; ++i) {
+        for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+          const int j = partners[slot];
+          if (j >= end && ghost_of_[j] < 0) {
+            ghost_of_[j] = 0;
+            ghost_grain_.push_back(j);
+          }
+        }
+      }
+    }
+    // grouped by owner, first reach kept within each (a stable sort on the owner block)
+    auto owner = [&](int g) {
+      return static_cast<int>(std::upper_bound(s.team_blocks.begin(), s.team_blocks.end(), g) - s.team_blocks.begin()) - 1;
+    };
+    std::stable_sort(ghost_grain_.begin(), ghost_grain_.end(), [&](int a, int b) { return owner(a) < owner(b); });
+    ghost_begin_.assign(static_cast<std::size_t>(team) + 1, 0);
+    for (int k = 0; k < static_cast<int>(ghost_grain_.size()); ++k) {
+      ghost_of_[ghost_grain_[k]] = k;
+      ++ghost_begin_[owner(ghost_grain_[k]) + 1];
+    }
+    for (int t = 0; t < team; ++t) ghost_begin_[t + 1] += ghost_begin_[t];
+    ghost_.resize(ghost_grain_.size() * kGhostStride);
+  }
+
+  /// The ghost copies of block t's grains, from this step's positions, velocities and spins.
+  void FillGhosts(const Particles& p, int t) const {
+    if (t + 1 >= static_cast<int>(ghost_begin_.size())) return;
+    const double* x = p.x.data();
+    const double* v = p.v.data();
+    const double* w = p.w.data();
+    for (int k = ghost_begin_[t]; k < ghost_begin_[t + 1]; ++k) {
+      const int g = ghost_grain_[k];
+      double* c = ghost_.data() + kGhostStride * k;
+      for (int q = 0; q < 3; ++q) {
+        c[q] = x[3 * g + q];
+        c[3 + q] = v[3 * g + q];
+        c[6 + q] = w[3 * g + q];
+      }
+    }
   }
 
   /// At each neighbour rebuild, moves the block cuts so that each thread's share of the slots follows
@@ -972,6 +1050,7 @@ class ForceKernelImpl final : public ForceKernel {
         SizeChains(team);
         BalanceBlocks(team, s.list.builds());
         SetBlocks(s, team);
+        if constexpr (!kStableRotation) SetGhosts(s);
       }
     }
     const int begin = s.team_blocks[t], end = s.team_blocks[t + 1];
@@ -994,6 +1073,7 @@ class ForceKernelImpl final : public ForceKernel {
         if (trans != nullptr) trans[i] = 0.0;
       }
     }
+    if constexpr (!kStableRotation) FillGhosts(p, t);
     const auto t_zeroed = Clock::now();
 #pragma omp barrier
     const auto t_rows = Clock::now();
@@ -1024,7 +1104,11 @@ class ForceKernelImpl final : public ForceKernel {
       }
     } else {
       TeamSink sink{to, row_ledger};
-      Rows<kUpdate>(p, box, offsets, partners, hist, begin, end, batch, sink);
+      if (t + 1 < team) {
+        Rows<kUpdate, true>(p, box, offsets, partners, hist, begin, end, batch, sink);
+      } else {
+        Rows<kUpdate>(p, box, offsets, partners, hist, begin, end, batch, sink);
+      }
     }
     const auto t_rows_done = Clock::now();
 #pragma omp barrier
@@ -1172,6 +1256,12 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<BusyTime> busy_;           // each thread's busy time since the last rebalance
   mutable std::int64_t balanced_at_build_ = -1;  // the list build the cuts were last moved at
   mutable std::vector<double> cut_, speed_scratch_;  // block cuts, fractions of the slots (BalanceBlocks)
+  // ghost copies for the threaded passes (SetGhosts): per grain its copy's index or -1; the copied
+  // grains, grouped by owner block (ghost_begin_); position, velocity, spin per copy; what they were set for
+  static constexpr int kGhostStride = 9;
+  mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
+  mutable std::vector<double> ghost_;
+  mutable std::int64_t ghost_build_ = -1;
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
   mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
