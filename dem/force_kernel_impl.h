@@ -987,6 +987,14 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
+  /// Block t's rows read the ghost copies of later blocks' grains: all of them asked for at the start.
+  void PrefetchGhosts(int t) const {
+    if (t + 2 > static_cast<int>(ghost_begin_.size()) - 1) return;  // the last block reads none
+    const char* at = reinterpret_cast<const char*>(ghost_.data() + kGhostStride * ghost_begin_[t + 1]);
+    const char* stop = reinterpret_cast<const char*>(ghost_.data() + ghost_.size());
+    for (; at < stop; at += 64) __builtin_prefetch(at, 0, 3);
+  }
+
   /// At each neighbour rebuild, moves the block cuts so that each thread's share of the slots follows
   /// its speed since the last one (share / busy time), half way. Equal shares of the slots left the
   /// second of two threads 1.2x the work of the first (it adds most deferred contributions), equal
@@ -1077,7 +1085,9 @@ class ForceKernelImpl final : public ForceKernel {
     const auto t_zeroed = Clock::now();
 #pragma omp barrier
     const auto t_rows = Clock::now();
-    // 1. own rows
+    // 1. own rows (the ghost copies they will read asked for at once: their loads overlap, instead of
+    // each waiting for the other core in turn as the rows reach them)
+    if constexpr (!kStableRotation) PrefetchGhosts(t);
     const PeriodicBox box = s.box;
     const int* offsets = s.list.offsets().data();
     const int* partners = s.list.partners().data();
@@ -1111,6 +1121,15 @@ class ForceKernelImpl final : public ForceKernel {
       }
     }
     const auto t_rows_done = Clock::now();
+    // the rows' dissipation summed in grain order, carried from block to block (ChainLink), before the
+    // barrier: the first block's link is ready when the next thread needs it
+    const std::int64_t pass = pass_;
+    {
+      ChainLink& rows_link = chain_[static_cast<std::size_t>(t)];
+      rows_link.ledger = t == 0 ? DissipationLedger{} : Await(chain_[static_cast<std::size_t>(t) - 1], pass).ledger;
+      for (int i = begin; i < end; ++i) rows_link.ledger += row_ledger[i];
+      rows_link.stamp.store(pass, std::memory_order_release);
+    }
 #pragma omp barrier
     const auto t_after = Clock::now();
     // 2. the deferred contributions to own grains, thread by thread in order (the first block has none)
@@ -1157,13 +1176,8 @@ class ForceKernelImpl final : public ForceKernel {
       SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
       PlateRows<kUpdate>(s, q_begin, q_end, batch, plates);
     }
-    // 4. the sums over all grains, in grain order as the one-thread loop adds them, carried from block
-    // to block (ChainLink): the rows' dissipation, then the plate contacts' forces, power and dissipation
-    const std::int64_t pass = pass_;
-    ChainLink& rows_link = chain_[static_cast<std::size_t>(t)];
-    rows_link.ledger = t == 0 ? DissipationLedger{} : Await(chain_[static_cast<std::size_t>(t) - 1], pass).ledger;
-    for (int i = begin; i < end; ++i) rows_link.ledger += row_ledger[i];
-    rows_link.stamp.store(pass, std::memory_order_release);
+    // 4. the plate contacts' forces, power and dissipation summed in grain order after all rows'
+    // dissipation, as the one-thread loop adds them, carried from block to block (ChainLink)
     ChainLink& plate_link = chain_[static_cast<std::size_t>(team + t)];
     {
       const ChainLink& before = Await(chain_[static_cast<std::size_t>(t == 0 ? team - 1 : team + t - 1)], pass);
