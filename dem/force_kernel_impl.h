@@ -38,6 +38,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "dem/contact/contact_batch.h"
@@ -434,11 +435,15 @@ class ForceKernelImpl final : public ForceKernel {
   };
 
   /// A contribution the threaded passes add to a grain only once the grain's earlier contributors are
-  /// done (TeamPasses): force, torque and (stable rotation) rotational stiffness.
-  struct Deferred {
+  /// done (TeamPasses): force, torque and (stable rotation) rotational and translational stiffness.
+  struct DeferredForce {
     int grain;
-    double f[3], t[3], s, st;  // s, st: rotational and translational stiffness (stable rotation only)
+    double f[3], t[3];
   };
+  struct DeferredStiff : DeferredForce {
+    double s, st;
+  };
+  using Deferred = std::conditional_t<kStableRotation, DeferredStiff, DeferredForce>;
   /// A sum carried through the team in block order (TeamPasses, step 4): each thread adds its own grains'
   /// terms to the previous block's link and stores its own, so the total is the one-thread loop's sum
   /// bit for bit, and no thread reads another's rows (before, the first thread summed every row's
@@ -460,6 +465,10 @@ class ForceKernelImpl final : public ForceKernel {
   /// way a grain receives its contributions in the one-thread loop's order, so every thread count gives
   /// its bits; and no thread writes another's grains during the pass (no cache line of forces is
   /// shared between two cores).
+  /// A grain beyond the block whose first row is in the block (the block reaches it first: no earlier
+  /// thread adds to it) gets its contributions summed in its ghost's accumulator (ghost_sum_), which
+  /// its owner adds first: the one-thread sum's first terms, in their order, in one record per grain
+  /// instead of one deferred item per contact.
   struct TeamTarget {
     Particles& p;
     double* spin;   // stable rotation only
@@ -467,6 +476,8 @@ class ForceKernelImpl final : public ForceKernel {
     const int* first_row;
     int begin, end;
     std::vector<Deferred>& later;
+    const int* ghost_of;  // ghosts' accumulators (null: every contribution beyond the block is deferred)
+    double* ghost_sum;
     /// sign +1: f as it is; -1: f taken from the grain (the partner's side of a pair)
     template <int kSign>
     void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk,
@@ -490,9 +501,26 @@ class ForceKernelImpl final : public ForceKernel {
           spin[g] += sk;
           if (trans != nullptr) trans[g] += st;
         }
-      } else {
+      } else if (!kStableRotation && ghost_sum != nullptr && first_row[g] >= begin) {
+        // the grain's force starts at +0, and so does its accumulator: the same operations in order
+        double* a = ghost_sum + kGhostSumStride * ghost_of[g];
+        if constexpr (kSign > 0) {
+          a[0] += fx;
+          a[1] += fy;
+          a[2] += fz;
+        } else {
+          a[0] -= fx;
+          a[1] -= fy;
+          a[2] -= fz;
+        }
+        a[3] += tx;
+        a[4] += ty;
+        a[5] += tz;
+      } else if constexpr (kStableRotation) {
         // a - b and a + (-b) are the same IEEE operation, so the deferred sum keeps the bits
-        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}, sk, st});
+        later.push_back(Deferred{{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}}, sk, st});
+      } else {
+        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}});
       }
     }
   };
@@ -968,6 +996,7 @@ class ForceKernelImpl final : public ForceKernel {
     }
     for (int t = 0; t < team; ++t) ghost_begin_[t + 1] += ghost_begin_[t];
     ghost_.resize(ghost_grain_.size() * kGhostStride);
+    ghost_sum_.assign(ghost_grain_.size() * kGhostSumStride, 0.0);
   }
 
   /// The ghost copies of block t's grains, from this step's positions, velocities and spins.
@@ -976,6 +1005,10 @@ class ForceKernelImpl final : public ForceKernel {
     const double* x = p.x.data();
     const double* v = p.v.data();
     const double* w = p.w.data();
+    // the readers hold these lines: ask for all of them at once, so that their invalidations overlap
+    const char* at = reinterpret_cast<const char*>(ghost_.data() + kGhostStride * ghost_begin_[t]);
+    const char* stop = reinterpret_cast<const char*>(ghost_.data() + kGhostStride * ghost_begin_[t + 1]);
+    for (; at < stop; at += 64) __builtin_prefetch(at, 1, 3);
     for (int k = ghost_begin_[t]; k < ghost_begin_[t + 1]; ++k) {
       const int g = ghost_grain_[k];
       double* c = ghost_.data() + kGhostStride * k;
@@ -984,6 +1017,24 @@ class ForceKernelImpl final : public ForceKernel {
         c[3 + q] = v[3 * g + q];
         c[6 + q] = w[3 * g + q];
       }
+    }
+  }
+
+  /// Owner t adds the first reacher's sums to its ghosts' grains (whose force is still +0 here: all their
+  /// own block's contributions are deferred) and zeroes the sums for the next pass.
+  void AddGhostSums(Particles& p, int t) const {
+    if (t + 1 >= static_cast<int>(ghost_begin_.size())) return;
+    double* sums = ghost_sum_.data();
+    const int k_begin = ghost_begin_[t], k_end = ghost_begin_[t + 1];
+    for (int k = k_begin; k < k_end; k += 8) __builtin_prefetch(sums + kGhostSumStride * k, 1, 3);  // 48-byte records
+    for (int k = k_begin; k < k_end; ++k) {
+      const int g = ghost_grain_[k];
+      double* a = sums + kGhostSumStride * k;
+      for (int c = 0; c < 3; ++c) {
+        p.f(c, g) += a[c];
+        if constexpr (kTorque) p.t(c, g) += a[3 + c];
+      }
+      for (int c = 0; c < kGhostSumStride; ++c) a[c] = 0.0;
     }
   }
 
@@ -1095,7 +1146,8 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger* row_ledger = row_ledger_.data();
     std::vector<Deferred>& later = deferred_[static_cast<std::size_t>(t)].items;
     later.clear();
-    TeamTarget to{p, spin, trans, s.list.first_row().data(), begin, end, later};
+    TeamTarget to{p, spin, trans, s.list.first_row().data(), begin, end, later,
+                  kStableRotation ? nullptr : ghost_of_.data(), kStableRotation ? nullptr : ghost_sum_.data()};
     ContactBatch batch;
     if constexpr (kStableRotation) {
       // the one-contact loop, with the stiffness
@@ -1132,7 +1184,9 @@ class ForceKernelImpl final : public ForceKernel {
     }
 #pragma omp barrier
     const auto t_after = Clock::now();
-    // 2. the deferred contributions to own grains, thread by thread in order (the first block has none)
+    // 2. the contributions of earlier blocks to own grains: first the sums of the block that reaches each
+    // first (then zeroed for the next pass), then the deferred ones, thread by thread in order
+    if constexpr (!kStableRotation) AddGhostSums(p, t);
     for (int u = 0; u <= t && t > 0; ++u) {
       for (const Deferred& d : deferred_[static_cast<std::size_t>(u)].items) {
         const int g = d.grain;
@@ -1272,9 +1326,10 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<double> cut_, speed_scratch_;  // block cuts, fractions of the slots (BalanceBlocks)
   // ghost copies for the threaded passes (SetGhosts): per grain its copy's index or -1; the copied
   // grains, grouped by owner block (ghost_begin_); position, velocity, spin per copy; what they were set for
-  static constexpr int kGhostStride = 9;
+  // and the first reacher's sums of force and torque per ghost (TeamTarget)
+  static constexpr int kGhostStride = 9, kGhostSumStride = 6;
   mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
-  mutable std::vector<double> ghost_;
+  mutable std::vector<double> ghost_, ghost_sum_;
   mutable std::int64_t ghost_build_ = -1;
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
