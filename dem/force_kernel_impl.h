@@ -1053,7 +1053,11 @@ class ForceKernelImpl final : public ForceKernel {
   /// sit in the lower block's rows); and a core of a shared machine can be slower than the other. Only
   /// at rebuilds: a grain that changes owner moves its data to the other core's cache, which a
   /// re-sort does anyway (moving the cuts at every step cost more than the imbalance it removed).
-  /// Any cut gives the same bits (TeamPasses), so the balance changes only the time.
+  /// Any cut gives the same bits (TeamPasses), so the balance changes only the time. The busy time is
+  /// the work before the rows barrier (zeroing, ghost copies, rows): the owners' additions after it
+  /// wait for every block's rows anyway, so equal rows times make the shortest step (with the work
+  /// after the barrier counted too, the last block, which adds most, got fewer rows and waited for the
+  /// first at the barrier: 2 threads, 33 us of a 165 us step).
   void BalanceBlocks(int team, std::int64_t builds) const {
     if (static_cast<int>(cut_.size()) != team + 1 || static_cast<int>(busy_.size()) < team) {
       cut_.resize(static_cast<std::size_t>(team) + 1);
@@ -1183,7 +1187,6 @@ class ForceKernelImpl final : public ForceKernel {
       rows_link.stamp.store(pass, std::memory_order_release);
     }
 #pragma omp barrier
-    const auto t_after = Clock::now();
     // 2. the contributions of earlier blocks to own grains: first the sums of the block that reaches each
     // first (then zeroed for the next pass), then the deferred ones, thread by thread in order
     if constexpr (!kStableRotation) AddGhostSums(p, t);
@@ -1252,8 +1255,7 @@ class ForceKernelImpl final : public ForceKernel {
     plate_link.stamp.store(pass, std::memory_order_release);
     if (t == team - 1) TeamEpilogue<kUpdate>(s, plate_link);
     if (t < static_cast<int>(busy_.size())) {
-      busy_[t].seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows) +
-                                                       (Clock::now() - t_after)).count();
+      busy_[t].seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows)).count();
     }
   }
 
