@@ -1038,12 +1038,16 @@ class ForceKernelImpl final : public ForceKernel {
     }
   }
 
-  /// Block t's rows read the ghost copies of later blocks' grains: all of them asked for at the start.
+  /// Block t's rows read the ghost copies of later blocks' grains and add to their sums (which the
+  /// owners zeroed after reading them): all of those lines asked for at the start.
   void PrefetchGhosts(int t) const {
     if (t + 2 > static_cast<int>(ghost_begin_.size()) - 1) return;  // the last block reads none
     const char* at = reinterpret_cast<const char*>(ghost_.data() + kGhostStride * ghost_begin_[t + 1]);
     const char* stop = reinterpret_cast<const char*>(ghost_.data() + ghost_.size());
     for (; at < stop; at += 64) __builtin_prefetch(at, 0, 3);
+    at = reinterpret_cast<const char*>(ghost_sum_.data() + kGhostSumStride * ghost_begin_[t + 1]);
+    stop = reinterpret_cast<const char*>(ghost_sum_.data() + ghost_sum_.size());
+    for (; at < stop; at += 64) __builtin_prefetch(at, 1, 3);
   }
 
   /// At each neighbour rebuild, moves the block cuts so that each thread's share of the slots follows
