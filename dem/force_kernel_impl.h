@@ -812,16 +812,23 @@ class ForceKernelImpl final : public ForceKernel {
     }
   };
 
-  /// The plate contacts of near grains q in [q_begin, q_end): PlateGrain's slot bookkeeping, the law in
-  /// batches. Plate lanes: i holds q, j the plate (0 bottom, 1 top), slot the history slot.
-  template <bool kUpdate, class Sink>
-  void PlateRows(EngineState& s, int q_begin, int q_end, ContactBatch& b, Sink& sink) const {
+  /// Every near grain (PlateRows' default choice).
+  struct AllNearGrains {
+    bool operator()(int) const { return true; }
+  };
+
+  /// The plate contacts of near grains q in [q_begin, q_end) whose grain `take` accepts: PlateGrain's
+  /// slot bookkeeping, the law in batches. Plate lanes: i holds q, j the plate (0 bottom, 1 top), slot
+  /// the history slot.
+  template <bool kUpdate, class Sink, class Take = AllNearGrains>
+  void PlateRows(EngineState& s, int q_begin, int q_end, ContactBatch& b, Sink& sink, Take take = {}) const {
     Particles& p = s.particles;
     auto& slots = s.plate_slots;
     double* hist = slots.history.data();
     b.count = 0;
     for (int q = q_begin; q < q_end; ++q) {
       const int i = s.near_plates[q];
+      if (!take(i)) continue;
       sink.Grain(q);
       bool touched[kPlateSlots] = {false, false, false, false};
       const double ri = p.r[i];
@@ -1180,6 +1187,16 @@ class ForceKernelImpl final : public ForceKernel {
         Rows<kUpdate>(p, box, offsets, partners, hist, begin, end, batch, sink);
       }
     }
+    // plate contacts of own grains that no earlier block reaches: their pair contributions are all in,
+    // so the plates' come next, before the barrier (the rest after it, step 3)
+    const std::vector<int>& near = s.near_plates;
+    const int q_begin = static_cast<int>(std::lower_bound(near.begin(), near.end(), begin) - near.begin());
+    const int q_end = static_cast<int>(std::lower_bound(near.begin(), near.end(), end) - near.begin());
+    const int* first_row = s.list.first_row().data();
+    SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
+    if constexpr (!kStableRotation) {
+      PlateRows<kUpdate>(s, q_begin, q_end, batch, plates, [&](int g) { return first_row[g] >= begin; });
+    }
     const auto t_rows_done = Clock::now();
     // the rows' dissipation summed in grain order, carried from block to block (ChainLink), before the
     // barrier: the first block's link is ready when the next thread needs it
@@ -1212,11 +1229,8 @@ class ForceKernelImpl final : public ForceKernel {
         }
       }
     }
-    // 3. plate contacts of own grains (near_plates is in grain order), each grain on its own; the plates'
-    // sums follow in grain order in the epilogue
-    const std::vector<int>& near = s.near_plates;
-    const int q_begin = static_cast<int>(std::lower_bound(near.begin(), near.end(), begin) - near.begin());
-    const int q_end = static_cast<int>(std::lower_bound(near.begin(), near.end(), end) - near.begin());
+    // 3. plate contacts of own grains (near_plates is in grain order), each grain on its own, those of
+    // grains an earlier block reaches now; the plates' sums follow in grain order (step 4)
     if constexpr (kStableRotation) {
       for (int q = q_begin; q < q_end; ++q) {
         int count = 0;
@@ -1234,8 +1248,7 @@ class ForceKernelImpl final : public ForceKernel {
         if (trans != nullptr) s.inv_mass_eff[i] = InverseEffectiveMass(p.m[i], trans[i], dt_);
       }
     } else {
-      SlotPlateSink plates{s, plate_count_.data(), plate_id_.data(), plate_f_.data(), plate_ledger_.data()};
-      PlateRows<kUpdate>(s, q_begin, q_end, batch, plates);
+      PlateRows<kUpdate>(s, q_begin, q_end, batch, plates, [&](int g) { return first_row[g] < begin; });
     }
     // 4. the plate contacts' forces, power and dissipation summed in grain order after all rows'
     // dissipation, as the one-thread loop adds them, carried from block to block (ChainLink)
