@@ -298,6 +298,9 @@ void AddBenchCommand(CLI::App& app) {
                   100 * pr.force / total, 100 * pr.neighbor / total, static_cast<long long>(pr.builds),
                   pr.builds > 0 ? static_cast<double>(pr.steps) / pr.builds : 0.0, 100 * pr.integrate / total,
                   1e9 * total / (static_cast<double>(pr.steps) * scene.count));
+      if (const std::string team = v.engine->kernel().TeamProfile(); !team.empty()) {
+        std::printf("  threaded force passes, us per step: %s\n", team.c_str());
+      }
       if (&v != &ref) {
         std::vector<double> ratio;
         for (std::size_t r = 0; r < v.rates.size(); ++r) ratio.push_back(v.rates[r] / ref.rates[r]);

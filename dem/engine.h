@@ -102,6 +102,9 @@ class ForceKernel {
   /// OpenMP threads of the force loop; the results are bit-identical for every count.
   virtual void SetThreads(int threads) = 0;
   virtual int threads() const = 0;
+  /// Threads > 1: microseconds per threaded evaluation each thread spent in each phase of the passes
+  /// (force_kernel_impl.h TeamPasses), "" if none ran (for benchmark reports).
+  virtual std::string TeamProfile() const = 0;
   /// Compute(state, nullptr) for threads() > 1, called by every thread of an enclosing parallel region
   /// of threads() threads (Engine::Step's): work-sharing loops only, no region of its own.
   virtual void ComputeInTeam(EngineState& state) const = 0;

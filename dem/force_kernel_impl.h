@@ -34,6 +34,7 @@
 #include <climits>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -87,6 +88,20 @@ class ForceKernelImpl final : public ForceKernel {
   std::string Name() const override { return name_; }
   void SetThreads(int threads) override { threads_ = threads < 1 ? 1 : threads; }
   int threads() const override { return threads_; }
+  std::string TeamProfile() const override {
+    std::string out;
+    for (std::size_t t = 0; t < busy_.size(); ++t) {
+      const BusyTime& b = busy_[t];
+      if (b.passes == 0) continue;
+      char line[200];
+      const double us = 1e6 / static_cast<double>(b.passes);
+      std::snprintf(line, sizeof line, "%sthread %zu: zero+copies %.1f, wait %.1f, rows %.1f, wait %.1f, additions %.1f",
+                    out.empty() ? "" : "; ", t, us * b.phase[0], us * b.phase[1], us * b.phase[2], us * b.phase[3],
+                    us * b.phase[4]);
+      out += line;
+    }
+    return out;
+  }
   // Inside Engine::StepInTeam's region. No barrier after the passes: the last thread writes the plates'
   // forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the engine's kick
   // loop, which follows, reads only each thread's own grains).
@@ -1208,6 +1223,7 @@ class ForceKernelImpl final : public ForceKernel {
       rows_link.stamp.store(pass, std::memory_order_release);
     }
 #pragma omp barrier
+    const auto t_after = Clock::now();
     // 2. the contributions of earlier blocks to own grains: first the sums of the block that reaches each
     // first (then zeroed for the next pass), then the deferred ones, thread by thread in order
     if constexpr (!kStableRotation) AddGhostSums(p, t);
@@ -1272,7 +1288,11 @@ class ForceKernelImpl final : public ForceKernel {
     plate_link.stamp.store(pass, std::memory_order_release);
     if (t == team - 1) TeamEpilogue<kUpdate>(s, plate_link);
     if (t < static_cast<int>(busy_.size())) {
-      busy_[t].seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows)).count();
+      BusyTime& b = busy_[t];
+      b.seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows)).count();
+      const Clock::time_point marks[6] = {t_zero, t_zeroed, t_rows, t_rows_done, t_after, Clock::now()};
+      for (int k = 0; k < 5; ++k) b.phase[k] += std::chrono::duration<double>(marks[k + 1] - marks[k]).count();
+      ++b.passes;
     }
   }
 
@@ -1338,7 +1358,10 @@ class ForceKernelImpl final : public ForceKernel {
   // scratch of the threaded path (per thread, per row, per grain near a plate)
   mutable std::vector<DeferredList> deferred_;
   struct alignas(64) BusyTime {
-    double seconds = 0.0;
+    double seconds = 0.0;  ///< work before the rows barrier since the last rebalance
+    /// since the team was formed (TeamProfile): zeroing and ghost copies, wait, rows, wait, additions
+    double phase[5] = {};
+    std::int64_t passes = 0;
   };
   mutable std::vector<BusyTime> busy_;           // each thread's busy time since the last rebalance
   mutable std::int64_t balanced_at_build_ = -1;  // the list build the cuts were last moved at
