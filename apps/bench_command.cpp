@@ -16,6 +16,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -98,8 +99,31 @@ void AddBenchCommand(CLI::App& app) {
   static std::vector<std::string> law_scenes;
   cmd->add_option("scene", scene_path, "scene file (TOML)")->required();
   cmd->add_option("--steps", steps, "shear steps to time per window")->check(CLI::Range(1LL, 1000000000LL));
+  // each count an integer 1-256 (a count of 0 or a typo ran one thread without a word before)
+  const CLI::Validator thread_list(
+      [](std::string& text) -> std::string {
+        std::stringstream in(text);
+        std::string item;
+        int items = 0;
+        while (std::getline(in, item, ',')) {
+          std::size_t used = 0;
+          int count = 0;
+          try {
+            count = std::stoi(item, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (item.empty() || used != item.size() || count < 1 || count > 256) {
+            return "each thread count must be an integer from 1 to 256, got '" + item + "'";
+          }
+          ++items;
+        }
+        return items > 0 ? "" : "needs at least one thread count";
+      },
+      "INT[,INT...]");
   cmd->add_option("--threads", threads_text,
-                  "OpenMP threads, or a comma list of counts timed side by side (default: OMP_NUM_THREADS or 1)");
+                  "OpenMP threads, or a comma list of counts timed side by side (default: OMP_NUM_THREADS or 1)")
+      ->check(thread_list);
   cmd->add_option("--repeat", repeat, "rounds of windows (variants alternate within a round)")
       ->check(CLI::Range(1, 1000));
   cmd->add_flag("--forced-rolling", forced_rolling,
@@ -126,7 +150,7 @@ void AddBenchCommand(CLI::App& app) {
       std::stringstream in(threads_text);
       std::string item;
       while (std::getline(in, item, ',')) {
-        if (!item.empty()) thread_counts.push_back(std::max(1, std::stoi(item)));
+        thread_counts.push_back(std::stoi(item));  // checked by the option's validator
       }
       if (thread_counts.empty()) thread_counts.push_back(dem::DefaultThreads());
     }

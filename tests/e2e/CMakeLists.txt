@@ -14,3 +14,8 @@ add_test(NAME accuracy_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/accuracy_work)
 set_tests_properties(accuracy_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
+# `gouge bench throughput`: the tiny scene on 1 and 2 threads, bit-identical, the report's lines.
+add_test(NAME throughput_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/throughput_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/throughput_work)
+set_tests_properties(throughput_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 300)
