@@ -21,8 +21,8 @@ capacity() {
   for ((c = 0; c < t; c++)); do bash -c "$spin" & done; wait; t2=$(date +%s.%N)
   python3 -c "import sys; one, all_ = $t1 - $t0, $t2 - $t1; print(f'cores available: {$t * one / all_:.2f} of $t (one busy loop {one:.2f} s, $t at once {all_:.2f} s)')"
 }
-# And how long a cache line takes between the two cores: the threaded step exchanges the grains on its
-# blocks' edges and meets at four barriers per step, so its speed-up falls as this grows.
+# And how long a cache line takes between the two cores: the threaded step exchanges the ghost copies of the grains on its
+# blocks' edges and meets at five synchronisations per step, so its speed-up falls as this grows.
 latency() {
   if g++ -O2 -pthread "$here/core_latency.cpp" -o /tmp/gouge_core_latency 2>/dev/null; then /tmp/gouge_core_latency; fi
 }
