@@ -10,7 +10,11 @@
 // in thread order. Every grain then receives its contributions in the one-thread loop's order, so the
 // forces, torques and therefore the trajectory are bit-identical for every thread count (TeamPasses).
 // Dissipation is summed per row (per grain for plate contacts) and the partial sums are added in grain
-// order, again the same for every thread count. Recording steps (rare) run the one-thread loop. The
+// order, again the same for every thread count, carried from block to block (ChainLink). What one core
+// writes each step and another reads costs a trip between the cores per cache line (400-500 ns on this
+// project's VM): partners beyond a block are read from packed ghost copies their owner writes once per
+// evaluation, and a block's contributions to grains it reaches first are summed per ghost, not queued per
+// contact (SetGhosts, TeamTarget; issue 6, bench/README.md sixth session). Recording steps (rare) run the one-thread loop. The
 // threaded evaluation is split in three parts (TeamPrologue, TeamPasses, TeamEpilogue) so that
 // Engine::StepInTeam can run it inside the step's one parallel region (ComputeInTeam), with the
 // per-grain loops in the same contiguous blocks as the engine's kicks.
