@@ -14,9 +14,9 @@
 // writes each step and another reads costs a trip between the cores per cache line (400-500 ns on this
 // project's VM): partners beyond a block are read from packed ghost copies their owner writes once per
 // evaluation, and a block's contributions to grains it reaches first are summed per ghost, not queued per
-// contact (SetGhosts, TeamTarget; issue 6, bench/README.md sixth session). Recording steps (rare) run the one-thread loop. The
-// threaded evaluation is split in three parts (TeamPrologue, TeamPasses, TeamEpilogue) so that
-// Engine::StepInTeam can run it inside the step's one parallel region (ComputeInTeam), with the
+// contact (SetGhosts, TeamTarget; issue 6, bench/README.md sixth session). Recording steps (rare)
+// run the one-thread loop. The threaded evaluation is split in three parts (TeamPrologue, TeamPasses,
+// TeamEpilogue) so that Engine::StepInTeam can run it inside the step's one parallel region (ComputeInTeam), with the
 // per-grain loops in the same contiguous blocks as the engine's kicks.
 //
 // Batches (issue 6, dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
@@ -99,8 +99,8 @@ class ForceKernelImpl final : public ForceKernel {
       if (b.passes == 0) continue;
       char line[200];
       const double us = 1e6 / static_cast<double>(b.passes);
-      std::snprintf(line, sizeof line, "%sthread %zu: zero+copies %.1f, wait %.1f, rows %.1f, wait %.1f, additions %.1f",
-                    out.empty() ? "" : "; ", t, us * b.phase[0], us * b.phase[1], us * b.phase[2], us * b.phase[3],
+      std::snprintf(line, sizeof line,
+                    "%sthread %zu: zero+copies %.1f, wait %.1f, rows %.1f, wait %.1f, additions %.1f", out.empty() ? "" : "; ", t, us * b.phase[0], us * b.phase[1], us * b.phase[2], us * b.phase[3],
                     us * b.phase[4]);
       out += line;
     }
@@ -1012,7 +1012,8 @@ class ForceKernelImpl final : public ForceKernel {
     }
     // grouped by owner, first reach kept within each (a stable sort on the owner block)
     auto owner = [&](int g) {
-      return static_cast<int>(std::upper_bound(s.team_blocks.begin(), s.team_blocks.end(), g) - s.team_blocks.begin()) - 1;
+      const auto& cuts = s.team_blocks;
+      return static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), g) - cuts.begin()) - 1;
     };
     std::stable_sort(ghost_grain_.begin(), ghost_grain_.end(), [&](int a, int b) { return owner(a) < owner(b); });
     ghost_begin_.assign(static_cast<std::size_t>(team) + 1, 0);
