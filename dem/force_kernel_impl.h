@@ -100,8 +100,9 @@ class ForceKernelImpl final : public ForceKernel {
       char line[200];
       const double us = 1e6 / static_cast<double>(b.passes);
       std::snprintf(line, sizeof line,
-                    "%sthread %zu: zero+copies %.1f, wait %.1f, rows %.1f, wait %.1f, additions %.1f", out.empty() ? "" : "; ", t, us * b.phase[0], us * b.phase[1], us * b.phase[2], us * b.phase[3],
-                    us * b.phase[4]);
+                    "%sthread %zu: zero+copies %.1f, wait %.1f, rows %.1f, wait %.1f, additions %.1f",
+                    out.empty() ? "" : "; ", t, us * b.phase[0], us * b.phase[1], us * b.phase[2],
+                    us * b.phase[3], us * b.phase[4]);
       out += line;
     }
     return out;
