@@ -5,7 +5,8 @@
 # each round, the ratio gouge / LIGGGHTS per round with its median and spread, and the contacts per grain.
 # Usage: bench/compare_liggghts.sh MUR ETAR [ROUNDS] [STEPS] [WORKDIR]
 #   MUR ETAR: 0.5 0.5 or 0.5 0 (the scenes bench/scenes/paper_mur${MUR}_etar${ETAR}.toml)
-# Needs: build-speed/apps/gouge (or GOUGE=...), the Debian package liggghts.
+# Needs: build-speed/apps/gouge (or GOUGE=...), the Debian package liggghts, installed with
+#   apt-get install --no-install-recommends liggghts (its recommends pull ParaView, which removes libvtk9-dev).
 set -euo pipefail
 mur=${1:?mu_r} etar=${2:?eta_r} rounds=${3:-3} steps=${4:-10000}
 here=$(cd "$(dirname "$0")" && pwd)
