@@ -266,6 +266,8 @@ void AddBenchCommand(CLI::App& app) {
         v.profile.force += d.force;
         v.profile.steps += d.steps;
         v.profile.builds += d.builds;
+        v.profile.cell_test += d.cell_test;
+        v.profile.cell_tests += d.cell_tests;
       }
       rss_rounds.push_back(ProcStatus("VmRSS:"));
     }
@@ -324,6 +326,12 @@ void AddBenchCommand(CLI::App& app) {
                   1e9 * total / (static_cast<double>(pr.steps) * scene.count));
       if (const std::string team = v.engine->kernel().TeamProfile(); !team.empty()) {
         std::printf("  threaded force passes, us per step: %s\n", team.c_str());
+      }
+      if (pr.cell_tests > 0) {
+        std::printf("  cell-local rebuild test ran in %lld steps (%.0f %% of them), %.1f us each = %.2f %% of the "
+                    "mean step\n",
+                    static_cast<long long>(pr.cell_tests), 100.0 * static_cast<double>(pr.cell_tests) / pr.steps,
+                    1e6 * pr.cell_test / pr.cell_tests, 100.0 * (pr.cell_test / pr.cell_tests) / (total / pr.steps));
       }
       if (&v != &ref) {
         std::vector<double> ratio;

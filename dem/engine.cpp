@@ -461,15 +461,29 @@ inline void Kick(const KickDriftArgs& a, bool gravity, const Eigen::Vector3d& g_
 
 }  // namespace
 
-bool Engine::NeedsRebuild(double first, double second) const {
+Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
   // The list holds every pair closer than r_i + r_j + skin and every grain within skin of a plate's
   // tips. A missing pair can touch only once the two grains approached by more than the skin, i.e.
   // after first + second > skin (the two largest displacements); a grain missing from the plate list
   // only after its displacement plus the top plate's exceeds the skin. (Before issue 6 the test was
   // 2 x first + plate > skin; with the two largest the rebuild waits while a lone rattler moves.)
+  // Sixth session: when first + second fails, the two fastest grains may be far apart (with 40,000
+  // grains they almost always are: the global test rebuilt every ~38 steps against ~100 at 2,500), so
+  // the cell-local test (NeighborList::CloseGrainsMayHaveMet) decides, each step until it too fails.
   const double plate_moved = std::abs(state_.top.base_y - state_.top_base_at_build);
   const double reach = (1.0 - 1e-9) * scene_.skin;  // margin for the round-off of the displacements
-  return first + second > reach || first + plate_moved > reach;
+  if (first + plate_moved > reach) return Verdict::kRebuild;
+  if (first + second <= reach) return Verdict::kKeep;
+  return local_rebuild_test_ ? Verdict::kAskCells : Verdict::kRebuild;
+}
+
+bool Engine::CellsSayRebuild(double first, double second) {
+  const auto t0 = Clock::now();
+  const double reach = (1.0 - 1e-9) * scene_.skin;
+  const bool rebuild = state_.list.CloseGrainsMayHaveMet(state_.particles, state_.box, reach, first, second);
+  profile_.cell_test += Seconds(t0, Clock::now());
+  ++profile_.cell_tests;
+  return rebuild;
 }
 
 const std::vector<double>& Engine::SpinInverseInertia() const {
@@ -530,7 +544,8 @@ void Engine::StepSerial(StepRecord* record) {
   MovePlates();
   const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
   const auto t1 = Clock::now();
-  if (NeedsRebuild(first, second)) {
+  const Verdict verdict = NeedsRebuild(first, second);
+  if (verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && CellsSayRebuild(first, second))) {
     RebuildLists();
     ThrowIfNoGrid();
     ++profile_.builds;
@@ -586,7 +601,13 @@ void Engine::StepInTeam() {
 #pragma omp barrier
     // every thread reaches the same answer from the same shared values (no single, no extra barrier)
     const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
-    const bool rebuild = NeedsRebuild(first, second);
+    const Verdict verdict = NeedsRebuild(first, second);
+    if (verdict == Verdict::kAskCells) {
+      // every thread has the same verdict, so all meet this single; its barrier publishes the answer
+#pragma omp single
+      cells_verdict_ = CellsSayRebuild(first, second);
+    }
+    const bool rebuild = verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && cells_verdict_);
 #pragma omp master
     {
       t1 = Clock::now();

@@ -137,8 +137,11 @@ struct StepProfile {
   double force = 0.0;      ///< the force kernel (pairs and plates)
   std::int64_t steps = 0;
   std::int64_t builds = 0;
+  double cell_test = 0.0;        ///< the cell-local rebuild test (part of integrate or neighbor above)
+  std::int64_t cell_tests = 0;   ///< steps in which it ran (the global test had failed)
   StepProfile operator-(const StepProfile& o) const {
-    return {integrate - o.integrate, neighbor - o.neighbor, force - o.force, steps - o.steps, builds - o.builds};
+    return {integrate - o.integrate, neighbor - o.neighbor, force - o.force, steps - o.steps, builds - o.builds,
+            cell_test - o.cell_test, cell_tests - o.cell_tests};
   }
 };
 
@@ -172,6 +175,11 @@ class Engine {
   /// summation order, not the physics; ids keep the original numbering and MakeSnapshot restores it.
   void set_reorder(bool on) { reorder_ = on; }
   bool reorder() const { return reorder_; }
+  /// The cell-local rebuild test after the global one (default on; NeedsRebuild). Off: the list is
+  /// rebuilt as soon as the two largest displacements anywhere sum to the skin (the test before the
+  /// sixth session; tests and benchmarks compare the two).
+  void set_local_rebuild_test(bool on) { local_rebuild_test_ = on; }
+  bool local_rebuild_test() const { return local_rebuild_test_; }
 
   /// Layer height: distance between the plates' mean surfaces, m.
   double LayerHeight() const;
@@ -189,7 +197,10 @@ class Engine {
   /// Step's two paths: one thread (or a recording step), and one parallel region for the whole step.
   void StepSerial(StepRecord* record);
   void StepInTeam();
-  bool NeedsRebuild(double first, double second) const;  ///< from the two largest displacements since the build
+  /// What the two largest displacements since the build (and the top plate's) say about the list.
+  enum class Verdict { kKeep, kRebuild, kAskCells };
+  Verdict NeedsRebuild(double first, double second) const;
+  bool CellsSayRebuild(double first, double second);  ///< the cell-local test (one thread), timed
   void MovePlates();                                     ///< the plates' drift of the step
   void AddGravityWork();                                 ///< gravity's work of the step into the ledger
   void ThrowIfNoGrid() const;                            ///< after RebuildLists, outside any parallel region
@@ -204,6 +215,8 @@ class Engine {
   EngineState state_;
   int threads_ = 1;
   bool reorder_ = true;
+  bool local_rebuild_test_ = true;
+  bool cells_verdict_ = false;  // StepInTeam: CellsSayRebuild's answer, shared by the team
   StepProfile profile_;
   // scratch of the re-sort (kept: no allocation per rebuild)
   std::vector<int> order_;

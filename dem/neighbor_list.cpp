@@ -45,7 +45,8 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
     old_partners_.swap(partners_);
     old_history_.swap(history_);
     offsets_.assign(n + 1, 0);
-    grid_ok_ = BinGrains(p, box);
+    grid_ok_ = BinGrains(p.x, p.r, box);
+    cells_current_ = grid_ok_;
     team_rows_.resize(static_cast<std::size_t>(TeamSize()));
   }
   if (!grid_ok_) return;  // the caller throws, outside any parallel region (Engine::RebuildLists)
@@ -84,15 +85,17 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   }
 }
 
-bool NeighborList::BinGrains(const Particles& p, const PeriodicBox& box) {
-  const int n = p.size();
+// Grain i's cell from x (the positions of the build: p.x in Build, x_at_build_ in CloseGrainsMayHaveMet,
+// which are the same numbers, so both find the same grid and cells).
+bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double>& r, const PeriodicBox& box) {
+  const int n = static_cast<int>(x.cols());
   double r_max = 0.0, y_lo = 0.0, y_hi = 0.0;
   if (n > 0) {
-    y_lo = y_hi = p.x(1, 0);
+    y_lo = y_hi = x(1, 0);
     for (int i = 0; i < n; ++i) {
-      r_max = std::max(r_max, p.r[i]);
-      y_lo = std::min(y_lo, p.x(1, i));
-      y_hi = std::max(y_hi, p.x(1, i));
+      r_max = std::max(r_max, r[i]);
+      y_lo = std::min(y_lo, x(1, i));
+      y_hi = std::max(y_hi, x(1, i));
     }
   }
   Grid& g = grid_;
@@ -109,9 +112,9 @@ bool NeighborList::BinGrains(const Particles& p, const PeriodicBox& box) {
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
   for (int i = 0; i < n; ++i) {
-    const int cx = std::min(g.ncx - 1, static_cast<int>(p.x(0, i) / g.csx));
-    const int cy = std::min(g.ncy - 1, static_cast<int>((p.x(1, i) - y_lo) / g.cutoff));
-    const int cz = std::min(g.ncz - 1, static_cast<int>(p.x(2, i) / g.csz));
+    const int cx = std::min(g.ncx - 1, static_cast<int>(x(0, i) / g.csx));
+    const int cy = std::min(g.ncy - 1, static_cast<int>((x(1, i) - y_lo) / g.cutoff));
+    const int cz = std::min(g.ncz - 1, static_cast<int>(x(2, i) / g.csz));
     cell_of_[i] = (cy * g.ncz + cz) * g.ncx + cx;
     ++cell_start_[cell_of_[i] + 1];
   }
@@ -312,6 +315,99 @@ bool NeighborList::NeedsRebuild(const Particles& p, const PeriodicBox& box) cons
   return MaxDisplacement(p, box) > 0.5 * skin_;
 }
 
+// The cell-local rebuild test. Why it is safe:
+// - The list holds every pair closer than r_i + r_j + skin at the build. A pair (i, j) not listed was
+//   at least r_i + r_j + skin apart (centre to centre, minimum image); it touches now only if its
+//   distance fell below r_i + r_j, i.e. the two approached by more than the skin, and the approach is
+//   at most |u_i| + |u_j| (u: displacement since the build, minimum image). So the list is complete
+//   while |u_i| + |u_j| < skin for every pair that can have come within contact range.
+// - Cells: grain i's cell is the one of its position at the build, whatever it did since (so a grain
+//   that left its cell is still binned where it was). The grid's cells are at least c_min =
+//   min(csx, csz, cutoff) >= cutoff = 2 r_max + skin wide along every axis. Two grains whose cells are
+//   k >= 1 apart along some axis (along x and z the periodic distance min(|dc|, n - |dc|), n >= 3) had
+//   a gap of at least (k - 1) c_min between them along that axis at the build, hence a centre distance
+//   of at least (k - 1) c_min. Touching needs a centre distance below r_i + r_j <= 2 r_max, so an
+//   approach of more than (k - 1) c_min - 2 r_max, which for k >= 3 is >= 2 c_min - 2 r_max =
+//   2 r_max + 2 skin (with c_min = cutoff) > skin.
+// - Hence: pairs at most 2 cells apart along every axis (a 5 x 5 x 5 block of cells, fewer where the
+//   periodic grid has at most 5 columns or the layer ends in y) need |u_i| + |u_j| < skin; pairs
+//   farther apart need |u_i| + |u_j| < 2 c_min - 2 r_max, which first + second (the two largest of all)
+//   bounds. Only grains with |u_i| >= reach - first can be in a failing pair (its partner moved at
+//   most first), so only their cells are binned: per cell the two largest (for pairs within the cell),
+//   and each such cell against the others of its block.
+// - reach is the skin less 1e-9 of it (Engine::NeedsRebuild), and the far bound gets the same margin:
+//   it covers the round-off of the displacements and of the binning (x / csx), both ~1e-16 relative.
+bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& box, double reach, double first,
+                                         double second) {
+  const int n = p.size();
+  if (x_at_build_.cols() != n || first >= reach) return true;  // one grain alone moved the skin
+  if (!cells_current_) {
+    grid_ok_ = BinGrains(x_at_build_, p.r, box);
+    cells_current_ = grid_ok_;
+  }
+  if (!grid_ok_) return true;
+  const Grid& g = grid_;
+  const double c_min = std::min({g.csx, g.csz, g.cutoff});
+  const double two_r_max = g.cutoff - skin_;
+  if (first + second >= (1.0 - 1e-9) * (2.0 * c_min - two_r_max)) return true;
+  const auto ncell = static_cast<std::size_t>(g.ncx) * static_cast<std::size_t>(g.ncy) * static_cast<std::size_t>(g.ncz);
+  if (cell_first_.size() != ncell) {
+    cell_first_.assign(ncell, 0.0);
+    cell_second_.assign(ncell, 0.0);
+  }
+  // grains that can be in a failing pair: |u| >= reach - first (> 0), with a margin for the sqrt
+  const double least = (reach - first) * (1.0 - 1e-9);
+  const double least2 = least * least;
+  hot_cells_.clear();
+  for (int i = 0; i < n; ++i) {
+    const double d2 = DisplacementSquared(p, box, i);
+    if (d2 < least2) continue;
+    const double d = std::sqrt(d2);
+    const auto c = static_cast<std::size_t>(cell_of_[i]);
+    if (cell_first_[c] == 0.0) hot_cells_.push_back(cell_of_[i]);
+    if (d > cell_first_[c]) {
+      cell_second_[c] = cell_first_[c];
+      cell_first_[c] = d;
+    } else if (d > cell_second_[c]) {
+      cell_second_[c] = d;
+    }
+  }
+  // the distinct columns within 2 cells of column c of a periodic row of m >= 3 columns
+  auto columns = [](int c, int m, int* out) {
+    if (m <= 5) {
+      for (int k = 0; k < m; ++k) out[k] = k;
+      return m;
+    }
+    for (int k = 0; k < 5; ++k) out[k] = (c + k - 2 + m) % m;
+    return 5;
+  };
+  bool met = false;
+  for (std::size_t h = 0; h < hot_cells_.size() && !met; ++h) {
+    const int a = hot_cells_[h];
+    const double da = cell_first_[static_cast<std::size_t>(a)];
+    if (da + cell_second_[static_cast<std::size_t>(a)] >= reach) {
+      met = true;
+      break;
+    }
+    const int cx = a % g.ncx, cz = (a / g.ncx) % g.ncz, cy = a / (g.ncx * g.ncz);
+    int xs[5], zs[5];
+    const int nx = columns(cx, g.ncx, xs), nz = columns(cz, g.ncz, zs);
+    for (int yy = std::max(0, cy - 2); yy <= std::min(g.ncy - 1, cy + 2) && !met; ++yy) {
+      for (int kz = 0; kz < nz && !met; ++kz) {
+        for (int kx = 0; kx < nx; ++kx) {
+          const int b = (yy * g.ncz + zs[kz]) * g.ncx + xs[kx];
+          if (b != a && da + cell_first_[static_cast<std::size_t>(b)] >= reach) {
+            met = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  for (int c : hot_cells_) cell_first_[static_cast<std::size_t>(c)] = cell_second_[static_cast<std::size_t>(c)] = 0.0;
+  return met;
+}
+
 void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                            int history_size, double skin, const Eigen::Matrix3Xd& x_at_build,
                            std::int64_t builds) {
@@ -322,6 +418,7 @@ void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, 
   skin_ = skin;
   x_at_build_ = x_at_build;
   builds_ = builds;
+  cells_current_ = false;  // CloseGrainsMayHaveMet bins x_at_build_ again
   FindFirstRows(std::max(0, static_cast<int>(offsets_.size()) - 1));
 }
 

@@ -5,6 +5,11 @@
 // Each grain's first row (the lowest row that lists it, or its own) tells the threaded force loop which
 // thread adds to a grain first, so that every grain sums its contacts in the one-thread order
 // (force_kernel_impl.h, TeamPasses).
+// Rebuild test (issue 6, sixth session): the list is complete while no two grains that could have come
+// within contact range have together moved the skin since the build. Engine::NeedsRebuild asks the
+// cheap global form first (the two largest displacements anywhere) and only when that fails the
+// cell-local form (CloseGrainsMayHaveMet: the displacements binned by each grain's cell at the build),
+// because with 40,000 grains the two fastest rattlers of the whole layer are almost always far apart.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,6 +56,15 @@ class NeighborList {
   /// approached by at most first + second, so the list is complete while first + second < skin.
   void TwoLargestDisplacements(const Particles& p, const PeriodicBox& box, int threads, double& first,
                                double& second) const;
+  /// The cell-local rebuild test, for when the global one failed (first + second >= reach, the two
+  /// largest displacements since the build, m): true if two grains that may be missing from the list
+  /// can have come into contact, i.e. two grains whose cells at the build are at most 2 cells apart
+  /// (periodic in x and z) have displacements summing to >= reach (the skin less a round-off margin),
+  /// or first + second reaches the approach that grains 3 or more cells apart need (the proof is at
+  /// the definition). Depends only on the positions, the positions at the build, the radii, the box and
+  /// the skin, so a resumed run and every thread count decide alike. One thread at a time (it uses the
+  /// list's scratch); after Restore it bins x_at_build() again, to the cells the build had.
+  bool CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& box, double reach, double first, double second);
   /// Squared displacement of grain i since the last build, m^2; the list must have been built for p
   /// (x_at_build().cols() == p.size()).
   double DisplacementSquared(const Particles& p, const PeriodicBox& box, int i) const {
@@ -97,7 +111,7 @@ class NeighborList {
   std::vector<int> first_row_;
   void FindFirstRows(int n);
   // parts of Build
-  bool BinGrains(const Particles& p, const PeriodicBox& box);
+  bool BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double>& r, const PeriodicBox& box);
   void FindRow(const Particles& p, const PeriodicBox& box, int i, std::vector<int>& row) const;
   void CarryRow(int i, const int* old_of_new);
   struct Grid {
@@ -106,6 +120,11 @@ class NeighborList {
   };
   Grid grid_;
   bool grid_ok_ = true, carry_ = false;
+  // cell_of_ holds each grain's cell at the last build (x_at_build_), for CloseGrainsMayHaveMet; false
+  // after Restore until that test bins x_at_build_ again
+  bool cells_current_ = false;
+  std::vector<double> cell_first_, cell_second_;  // the two largest displacements per cell (0: none offered)
+  std::vector<int> hot_cells_;                    // cells with an entry in cell_first_
   std::vector<std::vector<int>> team_rows_;  // each thread's rows during a build
   // scratch kept between builds to avoid reallocation
   std::vector<int> cell_start_, cell_of_, sorted_, fill_;

@@ -20,3 +20,4 @@ gouge_add_test(test_dem_threads SOURCES test_threads.cpp LIBS gouge_dem LABELS p
 gouge_add_test(test_dem_contact_batch SOURCES test_contact_batch.cpp LIBS gouge_dem LABELS physics)
 gouge_add_test(test_dem_hard_cases SOURCES test_hard_cases.cpp LIBS gouge_dem LABELS stability physics)
 gouge_add_test(test_dem_watchdog SOURCES test_watchdog.cpp LIBS gouge_dem LABELS stability e2e)
+gouge_add_test(test_dem_local_rebuild SOURCES test_local_rebuild.cpp LIBS gouge_dem LABELS unit physics)
