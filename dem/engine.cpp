@@ -138,6 +138,7 @@ struct KickDriftArgs {
   PeriodicBox box;
   double* kick_work;   // stable translation only, else null: adds 1/2 (m_eff - m) (v'^2 - v^2) per grain
   const Eigen::Matrix3Xd* x0;  // the list's positions at its last build, or null before the first
+  double* moved2;              // with x0: each grain's squared displacement since the build is stored here
 };
 
 // The grains' raw arrays, taken at each call (see KickDriftArgs).
@@ -214,8 +215,8 @@ void KickBaseline(const GrainArrays& g, double half, const double* gravity, int 
 }
 // The wrap and the rebuild test's displacement of grain i after its drift (x0: the list's positions
 // at its last build, or null before the first).
-[[gnu::always_inline]] inline void WrapAndOffer(Particles& p, const PeriodicBox& box, const double* x0, int i,
-                                                TwoLargest& top) {
+[[gnu::always_inline]] inline void WrapAndOffer(Particles& p, const PeriodicBox& box, const double* x0, double* moved2,
+                                                int i, TwoLargest& top) {
   const double* x = p.x.data();
   const double lx = box.lx, lz = box.lz;
   // Particles::Wrap does nothing unless the grain left [0, l) in x or z (the rare case calls it)
@@ -226,7 +227,9 @@ void KickBaseline(const GrainArrays& g, double half, const double* gravity, int 
     const double dz = PeriodicBox::MinImage(x[3 * i + 2] - x0[3 * i + 2], lz);
     // TwoLargest::Offer on a local copy (kept in registers); its branch is almost never taken once
     // the two largest are known, so it costs less than selects, whose result every next grain waits for
-    top.Offer((dx * dx + dy * dy) + dz * dz);
+    const double d2 = (dx * dx + dy * dy) + dz * dz;
+    moved2[i] = d2;  // for the cell-local rebuild test (Engine::CellsSayRebuild)
+    top.Offer(d2);
   }
 }
 
@@ -311,8 +314,8 @@ template <bool kGravity>
 // the three vectors (the y lanes' box length is infinite, so their minimum image is the difference
 // itself, as in the scalar code) and regrouped into x, y and z parts for (x^2 + y^2) + z^2; else the
 // four take the scalar code. The same operations per grain, so the same two largest.
-[[gnu::target("avx2")]] void WrapAndOfferAvx2(Particles& p, const PeriodicBox& box, const double* x0, int b, int e,
-                                              TwoLargest& top) {
+[[gnu::target("avx2")]] void WrapAndOfferAvx2(Particles& p, const PeriodicBox& box, const double* x0, double* moved2,
+                                              int b, int e, TwoLargest& top) {
   const double inf = std::numeric_limits<double>::infinity();
   const double lx = box.lx, lz = box.lz;
   // lane c of vector k holds component (4 k + c) % 3 of its grain
@@ -335,16 +338,17 @@ template <bool kGravity>
       sq[k] = m * m;
     }
     if (!inside) {
-      for (int q = i; q < i + 4; ++q) WrapAndOffer(p, box, x0, q, top);
+      for (int q = i; q < i + 4; ++q) WrapAndOffer(p, box, x0, moved2, q, top);
       continue;
     }
     const V4d sx = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{0, 3, 6, 6}), sq[2], V4i{0, 1, 2, 5});
     const V4d sy = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{1, 4, 7, 7}), sq[2], V4i{0, 1, 2, 6});
     const V4d sz = __builtin_shuffle(__builtin_shuffle(sq[0], sq[1], V4i{2, 5, 5, 5}), sq[2], V4i{0, 1, 4, 7});
     const V4d d2 = (sx + sy) + sz;
+    std::memcpy(moved2 + i, &d2, sizeof(V4d));
     for (int q = 0; q < 4; ++q) top.Offer(d2[q]);
   }
-  for (; i < e; ++i) WrapAndOffer(p, box, x0, i, top);
+  for (; i < e; ++i) WrapAndOffer(p, box, x0, moved2, i, top);
 }
 #endif
 
@@ -400,11 +404,11 @@ void KickDriftRange(const KickDriftArgs& a, int begin, int end, TwoLargest& move
     }
 #if defined(__x86_64__) && defined(__GNUC__)
     if (avx2 && x0 != nullptr) {
-      WrapAndOfferAvx2(p, a.box, x0, b, e, top);
+      WrapAndOfferAvx2(p, a.box, x0, a.moved2, b, e, top);
       continue;
     }
 #endif
-    for (int i = b; i < e; ++i) WrapAndOffer(p, a.box, x0, i, top);
+    for (int i = b; i < e; ++i) WrapAndOffer(p, a.box, x0, a.moved2, i, top);
   }
   (void)avx2;
   moved = top;
@@ -480,7 +484,8 @@ Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
 bool Engine::CellsSayRebuild(double first, double second) {
   const auto t0 = Clock::now();
   const double reach = (1.0 - 1e-9) * scene_.skin;
-  const bool rebuild = state_.list.CloseGrainsMayHaveMet(state_.particles, state_.box, reach, first, second);
+  const bool rebuild = state_.list.CloseGrainsMayHaveMet(state_.particles, state_.box, reach, first, second,
+                                                         moved2_.data());
   profile_.cell_test += Seconds(t0, Clock::now());
   ++profile_.cell_tests;
   return rebuild;
@@ -537,7 +542,9 @@ void Engine::StepSerial(StepRecord* record) {
   const std::vector<double>& inv_m = TranslationInverseMass();
   double* kick_work = BeginKickWork();
   const bool have_x0 = s.list.x_at_build().cols() == n;
-  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr};
+  if (have_x0) moved2_.resize(static_cast<std::size_t>(n));
+  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr,
+                           moved2_.data()};
   const auto t0 = Clock::now();
   TwoLargest moved;  // squared, as NeighborList::TwoLargestDisplacements
   KickDrift(args, 0, n, moved);
@@ -581,7 +588,9 @@ void Engine::StepInTeam() {
   const bool gravity = scene_.effects.gravity;
   const Eigen::Vector3d g = scene_.gravity;
   const bool have_x0 = s.list.x_at_build().cols() == n;
-  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr};
+  if (have_x0) moved2_.resize(static_cast<std::size_t>(n));
+  const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr,
+                           moved2_.data()};
   TwoLargest moved;
   Clock::time_point t1, t2, t3;
   const auto t0 = Clock::now();

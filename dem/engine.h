@@ -226,6 +226,9 @@ class Engine {
   PlateContactSlots slots_scratch_;
   // stable translation: each grain's share of the step's mass-scaling work (summed in index order)
   std::vector<double> kick_work_;
+  // each grain's squared displacement since the build, written by the step's kick-drift pass (every
+  // thread its own grains) and read by the cell-local rebuild test of the same step
+  std::vector<double> moved2_;
 };
 
 }  // namespace gouge::dem

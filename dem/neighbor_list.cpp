@@ -317,28 +317,34 @@ bool NeighborList::NeedsRebuild(const Particles& p, const PeriodicBox& box) cons
 
 // The cell-local rebuild test. Why it is safe:
 // - The list holds every pair closer than r_i + r_j + skin at the build. A pair (i, j) not listed was
-//   at least r_i + r_j + skin apart (centre to centre, minimum image); it touches now only if its
-//   distance fell below r_i + r_j, i.e. the two approached by more than the skin, and the approach is
-//   at most |u_i| + |u_j| (u: displacement since the build, minimum image). So the list is complete
-//   while |u_i| + |u_j| < skin for every pair that can have come within contact range.
+//   D_ij >= r_i + r_j + skin apart (centre to centre, minimum image), a gap g_ij = D_ij - r_i - r_j >=
+//   skin; it touches now only if its distance fell below r_i + r_j, i.e. the two approached by more
+//   than g_ij, and the approach is at most |u_i| + |u_j| (u: displacement since the build, minimum
+//   image). So the list is complete while |u_i| + |u_j| < g_ij for every unlisted pair.
 // - Cells: grain i's cell is the one of its position at the build, whatever it did since (so a grain
 //   that left its cell is still binned where it was). The grid's cells are at least c_min =
 //   min(csx, csz, cutoff) >= cutoff = 2 r_max + skin wide along every axis. Two grains whose cells are
 //   k >= 1 apart along some axis (along x and z the periodic distance min(|dc|, n - |dc|), n >= 3) had
-//   a gap of at least (k - 1) c_min between them along that axis at the build, hence a centre distance
-//   of at least (k - 1) c_min. Touching needs a centre distance below r_i + r_j <= 2 r_max, so an
-//   approach of more than (k - 1) c_min - 2 r_max, which for k >= 3 is >= 2 c_min - 2 r_max =
-//   2 r_max + 2 skin (with c_min = cutoff) > skin.
-// - Hence: pairs at most 2 cells apart along every axis (a 5 x 5 x 5 block of cells, fewer where the
-//   periodic grid has at most 5 columns or the layer ends in y) need |u_i| + |u_j| < skin; pairs
-//   farther apart need |u_i| + |u_j| < 2 c_min - 2 r_max, which first + second (the two largest of all)
-//   bounds. Only grains with |u_i| >= reach - first can be in a failing pair (its partner moved at
-//   most first), so only their cells are binned: per cell the two largest (for pairs within the cell),
-//   and each such cell against the others of its block.
-// - reach is the skin less 1e-9 of it (Engine::NeedsRebuild), and the far bound gets the same margin:
-//   it covers the round-off of the displacements and of the binning (x / csx), both ~1e-16 relative.
+//   a gap of at least (k - 1) c_min between them along that axis at the build, hence D_ij >=
+//   (k - 1) c_min and g_ij >= (k - 1) c_min - 2 r_max, which for k >= 3 is >= 2 c_min - 2 r_max =
+//   2 r_max + 2 skin (with c_min = cutoff) > skin. (k = 2 gives only g_ij >= c_min - 2 r_max, which
+//   is the skin when c_min = cutoff: pairs 2 cells apart must be watched like neighbours.)
+// - Hence pairs 3 or more cells apart along some axis are safe while first + second (the two largest
+//   displacements of all) < 2 c_min - 2 r_max. The others lie in 5 x 5 x 5 blocks of cells (fewer
+//   where the periodic grid has at most 5 columns, or where the layer ends in y). A pair can fail only
+//   if |u_i| + |u_j| >= g_ij >= skin, so only grains with |u_i| >= skin - first can be in it (its
+//   partner moved at most first): only those are binned, each cell keeping its two largest |u|. Two
+//   cells A, B of one block (or A with itself) whose largest (two largest) sum below the skin hold no
+//   failing pair; those that do not are looked at grain by grain, against each unlisted pair's g_ij.
+//   A failing pair of cells has one cell with a largest |u| >= skin / 2: only those scan their block.
+// - Margins: reach is the skin less 1e-9 of it (Engine::NeedsRebuild); the cells' filter takes 1e-9
+//   of reach off again, the far bound and each pair's gap 1e-9: they cover the round-off of the
+//   displacements, of the distances and of the binning (x / csx), all ~1e-16 relative.
+// - The grain-by-grain looks are capped (64 + n / 256 pairs of cells): past that the answer is rebuild.
+//   The cells are visited in the order of the grains' indices, so the answer does not depend on how
+//   the caller got the displacements (moved2 or DisplacementSquared) or on the thread count.
 bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& box, double reach, double first,
-                                         double second) {
+                                         double second, const double* moved2) {
   const int n = p.size();
   if (x_at_build_.cols() != n || first >= reach) return true;  // one grain alone moved the skin
   if (!cells_current_) {
@@ -355,12 +361,15 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
     cell_first_.assign(ncell, 0.0);
     cell_second_.assign(ncell, 0.0);
   }
-  // grains that can be in a failing pair: |u| >= reach - first (> 0), with a margin for the sqrt
-  const double least = (reach - first) * (1.0 - 1e-9);
+  // an unlisted pair was at least the skin apart (its gap, up to the round-off of the build's distance,
+  // ~1e-16 relative) and fails at (1 - 1e-9) gap: every failing pair passes this filter
+  const double filter = (1.0 - 1e-9) * reach;
+  // grains that can be in a failing pair: |u| >= filter - first (> 0), with a margin for the sqrt
+  const double least = (filter - first) * (1.0 - 1e-9);
   const double least2 = least * least;
   hot_cells_.clear();
   for (int i = 0; i < n; ++i) {
-    const double d2 = DisplacementSquared(p, box, i);
+    const double d2 = moved2 != nullptr ? moved2[i] : DisplacementSquared(p, box, i);
     if (d2 < least2) continue;
     const double d = std::sqrt(d2);
     const auto c = static_cast<std::size_t>(cell_of_[i]);
@@ -381,14 +390,42 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
     for (int k = 0; k < 5; ++k) out[k] = (c + k - 2 + m) % m;
     return 5;
   };
+  // A pair of cells that fails (or a cell with itself) is looked at grain by grain: it has met only if
+  // some pair of its grains is not listed and has displacements summing to its gap at the build. The
+  // looks are capped by a count (deterministic): past it, rebuild.
+  int looks = 0;
+  const int max_looks = 64 + n / 256;
+  auto grains_may_have_met = [&](int a, int b) {  // a <= b
+    if (++looks > max_looks) return true;
+    for (int s = cell_start_[a]; s < cell_start_[a + 1]; ++s) {
+      const int i = sorted_[s];
+      const double di = std::sqrt(moved2 != nullptr ? moved2[i] : DisplacementSquared(p, box, i));
+      if (di < least) continue;
+      for (int t = a == b ? s + 1 : cell_start_[b]; t < cell_start_[b + 1]; ++t) {
+        const int j = sorted_[t];
+        const double dj = std::sqrt(moved2 != nullptr ? moved2[j] : DisplacementSquared(p, box, j));
+        if (di + dj < filter) continue;
+        const int lo = std::min(i, j), hi = std::max(i, j);
+        if (std::binary_search(partners_.begin() + offsets_[lo], partners_.begin() + offsets_[lo + 1], hi)) continue;
+        const double dx = PeriodicBox::MinImage(x_at_build_(0, j) - x_at_build_(0, i), box.lx);
+        const double dy = x_at_build_(1, j) - x_at_build_(1, i);
+        const double dz = PeriodicBox::MinImage(x_at_build_(2, j) - x_at_build_(2, i), box.lz);
+        const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.r[i] - p.r[j];
+        if (di + dj >= (1.0 - 1e-9) * gap) return true;
+      }
+    }
+    return false;
+  };
+  // A failing pair of cells has one cell at >= filter / 2: only those cells look at their block.
   bool met = false;
   for (std::size_t h = 0; h < hot_cells_.size() && !met; ++h) {
     const int a = hot_cells_[h];
     const double da = cell_first_[static_cast<std::size_t>(a)];
-    if (da + cell_second_[static_cast<std::size_t>(a)] >= reach) {
+    if (da + cell_second_[static_cast<std::size_t>(a)] >= filter && grains_may_have_met(a, a)) {
       met = true;
       break;
     }
+    if (da < 0.5 * filter) continue;
     const int cx = a % g.ncx, cz = (a / g.ncx) % g.ncz, cy = a / (g.ncx * g.ncz);
     int xs[5], zs[5];
     const int nx = columns(cx, g.ncx, xs), nz = columns(cz, g.ncz, zs);
@@ -396,7 +433,11 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
       for (int kz = 0; kz < nz && !met; ++kz) {
         for (int kx = 0; kx < nx; ++kx) {
           const int b = (yy * g.ncz + zs[kz]) * g.ncx + xs[kx];
-          if (b != a && da + cell_first_[static_cast<std::size_t>(b)] >= reach) {
+          if (b == a) continue;
+          const double db = cell_first_[static_cast<std::size_t>(b)];
+          // a pair of cells both at >= filter / 2 is seen from both: look at it from the lower one
+          if (db >= 0.5 * filter && b < a) continue;
+          if (da + db >= filter && grains_may_have_met(std::min(a, b), std::max(a, b))) {
             met = true;
             break;
           }

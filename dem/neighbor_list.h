@@ -64,7 +64,9 @@ class NeighborList {
   /// the definition). Depends only on the positions, the positions at the build, the radii, the box and
   /// the skin, so a resumed run and every thread count decide alike. One thread at a time (it uses the
   /// list's scratch); after Restore it bins x_at_build() again, to the cells the build had.
-  bool CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& box, double reach, double first, double second);
+  /// moved2: the squared displacements DisplacementSquared gives, if the caller has them (else null).
+  bool CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& box, double reach, double first, double second,
+                             const double* moved2 = nullptr);
   /// Squared displacement of grain i since the last build, m^2; the list must have been built for p
   /// (x_at_build().cols() == p.size()).
   double DisplacementSquared(const Particles& p, const PeriodicBox& box, int i) const {

@@ -95,15 +95,29 @@ TEST(LocalRebuild, FarApartFastGrainsDoNotAskForARebuild) {
   // the list is indeed complete
   const auto listed = Listed(l);
   for (const auto& pair : CloserThan(p, kBox, 0.0)) EXPECT_TRUE(listed.count(pair)) << pair.first << " " << pair.second;
-  // a third grain, one cell from grain 0, moving 0.45 skin: 0.6 + 0.45 > skin within reach: rebuild
-  p.x.col(2) = Eigen::Vector3d(0.5e-3 + 2.4e-4, 1e-3, 0.3e-3);
+  // a third grain in the next cell, 1.5 skin from grain 0 (not listed), moving 0.45 skin: 0.6 + 0.45 >
+  // skin, so the pair of cells fails, but the two grains' gap is 1.5 skin: no rebuild
+  p.x.col(0) = Eigen::Vector3d(0.5e-3, 1e-3, 0.3e-3);
+  p.x.col(1) = Eigen::Vector3d(2.9e-3, 1e-3, 1.5e-3);
+  p.x.col(2) = Eigen::Vector3d(0.5e-3 + 2e-4 + 1.5 * kSkin, 1e-3, 0.3e-3);
+  p.x.col(3) = Eigen::Vector3d(0.5e-3 - 2e-4 - 0.5 * kSkin, 1e-3, 0.3e-3);  // listed with grain 0
   l.Build(p, kBox, kSkin, 0);
+  ASSERT_FALSE(Listed(l).count({0, 2}));
+  ASSERT_TRUE(Listed(l).count({0, 3}));
   p.x(0, 0) += 0.6 * kSkin;
   p.x(0, 1) -= 0.6 * kSkin;
   p.x(1, 2) += 0.45 * kSkin;
   TwoLargestSum(l, p, first, second);
+  EXPECT_FALSE(l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second));
+  // a listed neighbour moving 0.9 skin: no rebuild either (0.6 + 0.9 > skin, but the pair is listed)
+  p.x(2, 3) += 0.9 * kSkin;
+  TwoLargestSum(l, p, first, second);
+  EXPECT_FALSE(l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second));
+  // grain 2 at 0.95 skin: 0.6 + 0.95 > its gap of 1.5 skin: rebuild
+  p.x(1, 2) += 0.5 * kSkin;
+  TwoLargestSum(l, p, first, second);
   EXPECT_TRUE(l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second));
-  // at 0.35 skin the pair (0, 2) is safe again
+  // back at 0.85 skin it is safe again
   p.x(1, 2) -= 0.1 * kSkin;
   TwoLargestSum(l, p, first, second);
   EXPECT_FALSE(l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second));
@@ -114,8 +128,8 @@ TEST(LocalRebuild, FarApartFastGrainsDoNotAskForARebuild) {
 }
 
 // Grains 0 and 1 placed at x0 and x1 (same y and z), just beyond the list's reach, approach head-on in
-// steps of skin / 200 each: the test must say rebuild before they touch, and while it does not the
-// list must hold every touching pair.
+// steps of skin / 200 each: the test must say rebuild by the step at which their displacements sum to
+// their gap, and so before they touch.
 void ExpectApproachIsCaught(double x0, double x1, int cells_apart) {
   Particles p = Gas(kBox, 1e-3, 200);
   p.x.col(0) = Eigen::Vector3d(x0, 1e-3, 1.2e-3);
@@ -128,6 +142,7 @@ void ExpectApproachIsCaught(double x0, double x1, int cells_apart) {
   l.Build(p, kBox, kSkin, 0);
   ASSERT_FALSE(Listed(l).count({0, 1}));
   const double toward = PeriodicBox::MinImage(x1 - x0, kBox.lx) > 0 ? 1.0 : -1.0;
+  const double gap = std::abs(PeriodicBox::MinImage(x1 - x0, kBox.lx)) - 2e-4;
   bool asked = false;
   for (int k = 1; k <= 200 && !asked; ++k) {
     p.x(0, 0) = x0 + toward * k * kSkin / 200;
@@ -136,8 +151,8 @@ void ExpectApproachIsCaught(double x0, double x1, int cells_apart) {
     double first = 0.0, second = 0.0;
     TwoLargestSum(l, p, first, second);
     asked = l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second);
-    if (!asked && (CloserThan(p, kBox, 0.0).count({0, 1}) || k >= 100)) {
-      // touching while unlisted, or moved the skin together (k = 100) without a rebuild
+    if (!asked && (CloserThan(p, kBox, 0.0).count({0, 1}) || 2 * k * kSkin / 200 >= gap)) {
+      // touching while unlisted, or together moved the gap without a rebuild
       ADD_FAILURE() << "no rebuild asked at step " << k << " of the approach";
       return;
     }
