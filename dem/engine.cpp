@@ -608,7 +608,8 @@ void Engine::StepInTeam() {
       moved.Offer(mine.second);
     }
 #pragma omp barrier
-    // every thread reaches the same answer from the same shared values (no single, no extra barrier)
+    // every thread reaches the same global verdict from the same shared values (no single, no extra
+    // barrier); the cell-local test, in the steps that ask it, runs on one thread (a single)
     const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
     const Verdict verdict = NeedsRebuild(first, second);
     if (verdict == Verdict::kAskCells) {

@@ -100,6 +100,9 @@ TEST(Collision, LoadedTangentialSpringSurvivesRebuildsAndThePeriodicBoundary) {
   auto run = [&](const Eigen::Vector3d& u, int* crossings, std::int64_t* builds) {
     Engine e = MakeEngine(s, {Eigen::Vector3d(x0, 5e-3, 5e-3), Eigen::Vector3d(x0, 5e-3 + 2 * kR - overlap, 5e-3)},
                           {u, u}, kR, 0.0, 0.05);
+    // the global rebuild test, which rebuilds as the pair crosses the box: the cell-local one sees a
+    // lone listed pair that nothing can meet and rebuilds only once a grain moved the skin
+    e.set_local_rebuild_test(false);
     auto& st = e.state();
     EXPECT_EQ(st.list.partners().size(), 1u);
     st.list.history()[0] = 1e-9;  // xi along x, below the Coulomb cap

@@ -89,6 +89,9 @@ EngineState Shear(const Scene& scene, const EngineState& start, const char* isa,
   ::unsetenv("GOUGE_KERNEL_ISA");
   ::unsetenv("GOUGE_PAIR_SCAN");
   e.set_threads(threads);
+  // the global rebuild test: the 400 steps must cross rebuilds (the history carried over them), which
+  // the cell-local test would space out past the window
+  e.set_local_rebuild_test(false);
   const StageSpec& st = scene.stages[1];
   Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
   servo.set_target(st.normal_stress * scene.lx * scene.lz);
