@@ -89,7 +89,7 @@ EngineState Shear(const Scene& scene, const EngineState& start, const char* isa,
   ::unsetenv("GOUGE_KERNEL_ISA");
   ::unsetenv("GOUGE_PAIR_SCAN");
   e.set_threads(threads);
-  // the global rebuild test: the 400 steps must cross rebuilds (the history carried over them), which
+  // the global rebuild test: the steps must cross rebuilds (the history carried over them), which
   // the cell-local test would space out past the window
   e.set_local_rebuild_test(false);
   const StageSpec& st = scene.stages[1];
@@ -124,6 +124,9 @@ void ExpectSame(const EngineState& a, const EngineState& b, const std::string& w
 }
 
 TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
+  // with friction and rolling the first rebuild of the shear comes after 400-600 steps (the tiny
+  // layer packed with the cell-local rebuild test, sheared with the global one)
+  constexpr int kSteps = 800;
   const EngineState packed = Packed();
   ASSERT_EQ(packed.list.history_size(), 6);
   int laws = 0;
@@ -135,14 +138,14 @@ TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
         EngineState start = packed;
         WidenHistory(start, 6, (tangential ? 3 : 0) + (rolling > 0 ? 3 : 0));
         const std::string name = Engine(scene, start).kernel().Name();
-        const EngineState scalar = Shear(scene, start, "scalar", 1, 400);
-        ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400), name + ", baseline batches");
-        ExpectSame(scalar, Shear(scene, start, "avx2", 1, 400), name + ", AVX2 batches");
-        ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400), name + ", the CPU's batches");
-        ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400), name + ", batches on 2 threads");
-        ExpectSame(scalar, Shear(scene, start, nullptr, 1, 400, "two-pass"), name + ", two-pass scan");
-        ExpectSame(scalar, Shear(scene, start, nullptr, 2, 400, "two-pass"), name + ", two-pass scan, 2 threads");
-        ExpectSame(scalar, Shear(scene, start, "baseline", 1, 400, "two-pass"), name + ", two-pass scan, baseline");
+        const EngineState scalar = Shear(scene, start, "scalar", 1, kSteps);
+        ExpectSame(scalar, Shear(scene, start, "baseline", 1, kSteps), name + ", baseline batches");
+        ExpectSame(scalar, Shear(scene, start, "avx2", 1, kSteps), name + ", AVX2 batches");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 1, kSteps), name + ", the CPU's batches");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 2, kSteps), name + ", batches on 2 threads");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 1, kSteps, "two-pass"), name + ", two-pass scan");
+        ExpectSame(scalar, Shear(scene, start, nullptr, 2, kSteps, "two-pass"), name + ", two-pass scan, 2 threads");
+        ExpectSame(scalar, Shear(scene, start, "baseline", 1, kSteps, "two-pass"), name + ", two-pass scan, baseline");
         // the runs did something the law notices
         EXPECT_GT(scalar.list.builds(), start.list.builds()) << name;
         EXPECT_TRUE(!tangential || scalar.dissipation.sliding > 0.0) << name;

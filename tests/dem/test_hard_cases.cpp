@@ -533,9 +533,27 @@ TEST(HardCases, DensityScaledToInertialNumber1e3At100MPa) {
   const double h = solid / (probe.lx * probe.lz * 0.6);  // packed height at solid fraction 0.6
   const double rate = c.velocity / h;
   c.density = c.pressure * std::pow(1e-3 / (rate * probe.d50()), 2);
-  const Figures f = RunCase(c);
   RecordProperty("density", std::to_string(c.density));
-  ExpectStable(f);
+  // Seven packings. The spin and drift bounds hold on each; the servo's mean error over this short
+  // shear is a property of the packing (with the same code it ranged 0.03-0.145 over these seeds, and
+  // a change of summation order alone, such as another rebuild schedule, moves one packing from 0.03
+  // to 0.18), so it is asserted on the median, with a looser bound on each.
+  std::vector<double> servo;
+  for (unsigned seed : {2024u, 7u, 31u, 99u, 123u, 555u, 1000u}) {
+    HardCase d = c;
+    d.seed = seed;
+    const Figures f = RunCase(d);
+    Report(f);
+    EXPECT_TRUE(f.finite) << "seed " << seed;
+    EXPECT_TRUE(!f.explicit_unstable || f.check_warns) << "seed " << seed;
+    EXPECT_LT(f.rms_omega_ratio, kRmsOmegaBound) << "seed " << seed;
+    EXPECT_LT(f.network_omega_ratio, kNetworkOmegaBound) << "seed " << seed;
+    EXPECT_LT(f.drift, kDriftBound) << "seed " << seed;
+    EXPECT_LT(f.servo_error, 2.0 * kServoBound) << "seed " << seed;
+    servo.push_back(f.servo_error);
+  }
+  std::nth_element(servo.begin(), servo.begin() + 3, servo.end());
+  EXPECT_LT(servo[3], kServoBound) << "median servo error over the seven packings";
 }
 
 TEST(HardCases, InsertedWithFivePercentOverlapRelaxes) {
