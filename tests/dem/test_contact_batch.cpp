@@ -6,24 +6,19 @@
 // blocks larger than the L2 cache) and the batches on two threads, and the states must be equal to the
 // last bit (positions, velocities, spins, forces, torques, springs, dissipation, plate work).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
-#include "dem/restart.h"
-#include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/servo.h"
+#include "packed_fixture.h"
 #include "scene_fixture.h"
 
 namespace gouge::dem {
 namespace {
-
-namespace fs = std::filesystem;
 
 std::string TinyText() {
   std::ifstream in(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
@@ -55,21 +50,9 @@ std::string SceneText(bool damping, bool tangential, int rolling) {
   return t;
 }
 
-/// The tiny scene (spring + explicit dashpot, history of 6) compacted into a temporary folder.
+/// The tiny scene (spring + explicit dashpot, history of 6), compacted.
 EngineState Packed() {
-  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
-  const fs::path dir = fs::temp_directory_path() / ("gouge_test_contact_batch_" + std::to_string(::getpid()));
-  RunOptions o;
-  o.out_dir = dir.string();
-  o.force = true;
-  o.progress = false;
-  o.last_stage = 0;
-  RunScene(scene, o);
-  EngineState s;
-  RunProgress progress;
-  ReadRestart((dir / "restart" / "stage_0.restart").string(), HashText(ResolvedSceneToml(scene)), s, progress);
-  fs::remove_all(dir);
-  return s;
+  return testing::PackedByRun(ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml"), "contact_batch");
 }
 
 /// Shears as the first shear stage does, `steps` steps; a recording step every 150 (the scalar law).

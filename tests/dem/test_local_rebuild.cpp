@@ -5,13 +5,11 @@
 //  - a sheared layer (data/scenes/tiny.toml) never has a touching pair missing from the list, against
 //    a brute-force all-pairs search after every step, and rebuilds less often than with the global test.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -21,16 +19,13 @@
 
 #include "dem/insertion.h"
 #include "dem/neighbor_list.h"
-#include "dem/restart.h"
-#include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/servo.h"
+#include "tests/dem/packed_fixture.h"
 #include "tests/dem/scene_fixture.h"
 
 namespace gouge::dem {
 namespace {
-
-namespace fs = std::filesystem;
 
 // Pairs whose centres are closer than r_i + r_j + extra (minimum image), by brute force.
 std::set<std::pair<int, int>> CloserThan(const Particles& p, const PeriodicBox& box, double extra) {
@@ -213,20 +208,7 @@ TEST(LocalRebuild, ARestoredListDecidesAsTheBuiltOne) {
 // The tiny layer, twice as long in x (800 grains, 9 cell columns: the 5 x 5 x 5 blocks of the local test
 // do not cover the whole grid), compacted once (as test_threads.cpp), then sheared at ten times the
 // scene's speed.
-EngineState PackedTiny(const Scene& scene) {
-  const fs::path dir = fs::temp_directory_path() / ("gouge_test_local_rebuild_" + std::to_string(::getpid()));
-  RunOptions o;
-  o.out_dir = dir.string();
-  o.force = true;
-  o.progress = false;
-  o.last_stage = 0;
-  RunScene(scene, o);
-  EngineState s;
-  RunProgress progress;
-  ReadRestart((dir / "restart" / "stage_0.restart").string(), HashText(ResolvedSceneToml(scene)), s, progress);
-  fs::remove_all(dir);
-  return s;
-}
+EngineState PackedTiny(const Scene& scene) { return testing::PackedByRun(scene, "local_rebuild"); }
 
 void ShearStep(Engine& e, Servo& servo) {
   EngineState& s = e.state();

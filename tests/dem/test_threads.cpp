@@ -4,40 +4,22 @@
 //  - a scene without rolling resistance gives the trajectory of the rolling kernel forced on with
 //    mu_r = 0 ("only the effects a scene calls for": the none part is the zero of the real one).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
 
-#include "dem/restart.h"
-#include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/servo.h"
+#include "packed_fixture.h"
 #include "scene_fixture.h"
 
 namespace gouge::dem {
 namespace {
 
-namespace fs = std::filesystem;
-
-/// The tiny scene (400 grains), compacted once per scene text into a temporary folder.
-EngineState Packed(const Scene& scene, const std::string& tag) {
-  const fs::path dir = fs::temp_directory_path() / ("gouge_test_threads_" + tag + "_" + std::to_string(::getpid()));
-  RunOptions o;
-  o.out_dir = dir.string();
-  o.force = true;
-  o.progress = false;
-  o.last_stage = 0;
-  RunScene(scene, o);
-  EngineState s;
-  RunProgress progress;
-  ReadRestart((dir / "restart" / "stage_0.restart").string(), HashText(ResolvedSceneToml(scene)), s, progress);
-  fs::remove_all(dir);
-  return s;
-}
+/// The tiny scene (400 grains), compacted once per scene text.
+EngineState Packed(const Scene& scene, const std::string& tag) { return testing::PackedByRun(scene, "threads_" + tag); }
 
 /// Shears `e` for `steps` steps as the first shear stage does; every `record_every` steps a recording step.
 void Shear(Engine& e, int steps, int record_every) {
