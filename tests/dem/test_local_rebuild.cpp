@@ -22,33 +22,11 @@
 #include "dem/scene.h"
 #include "dem/servo.h"
 #include "tests/dem/packed_fixture.h"
+#include "tests/dem/pair_sets.h"
 #include "tests/dem/scene_fixture.h"
 
 namespace gouge::dem {
 namespace {
-
-// Pairs whose centres are closer than r_i + r_j + extra (minimum image), by brute force.
-std::set<std::pair<int, int>> CloserThan(const Particles& p, const PeriodicBox& box, double extra) {
-  std::set<std::pair<int, int>> out;
-  for (int i = 0; i < p.size(); ++i) {
-    for (int j = i + 1; j < p.size(); ++j) {
-      const double dx = PeriodicBox::MinImage(p.x(0, j) - p.x(0, i), box.lx);
-      const double dy = p.x(1, j) - p.x(1, i);
-      const double dz = PeriodicBox::MinImage(p.x(2, j) - p.x(2, i), box.lz);
-      const double reach = p.r[i] + p.r[j] + extra;
-      if (dx * dx + dy * dy + dz * dz < reach * reach) out.insert({i, j});
-    }
-  }
-  return out;
-}
-
-std::set<std::pair<int, int>> Listed(const NeighborList& l) {
-  std::set<std::pair<int, int>> out;
-  for (int i = 0; i + 1 < static_cast<int>(l.offsets().size()); ++i) {
-    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) out.insert({i, l.partners()[s]});
-  }
-  return out;
-}
 
 // A loose random gas of grains of radius 1e-4 (cells of 2e-4 + skin), away from the two test grains.
 Particles Gas(const PeriodicBox& box, double height, int n) {
@@ -88,8 +66,10 @@ TEST(LocalRebuild, FarApartFastGrainsDoNotAskForARebuild) {
   EXPECT_GT(TwoLargestSum(l, p, first, second), kSkin);
   EXPECT_FALSE(l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second));
   // the list is indeed complete
-  const auto listed = Listed(l);
-  for (const auto& pair : CloserThan(p, kBox, 0.0)) EXPECT_TRUE(listed.count(pair)) << pair.first << " " << pair.second;
+  const auto listed = testing::ListedPairs(l);
+  for (const auto& pair : testing::PairsCloserThan(p, kBox, 0.0)) {
+    EXPECT_TRUE(listed.count(pair)) << pair.first << " " << pair.second;
+  }
   // a third grain in the next cell, 1.5 skin from grain 0 (not listed), moving 0.45 skin: 0.6 + 0.45 >
   // skin, so the pair of cells fails, but the two grains' gap is 1.5 skin: no rebuild
   p.x.col(0) = Eigen::Vector3d(0.5e-3, 1e-3, 0.3e-3);
@@ -97,8 +77,8 @@ TEST(LocalRebuild, FarApartFastGrainsDoNotAskForARebuild) {
   p.x.col(2) = Eigen::Vector3d(0.5e-3 + 2e-4 + 1.5 * kSkin, 1e-3, 0.3e-3);
   p.x.col(3) = Eigen::Vector3d(0.5e-3 - 2e-4 - 0.5 * kSkin, 1e-3, 0.3e-3);  // listed with grain 0
   l.Build(p, kBox, kSkin, 0);
-  ASSERT_FALSE(Listed(l).count({0, 2}));
-  ASSERT_TRUE(Listed(l).count({0, 3}));
+  ASSERT_FALSE(testing::ListedPairs(l).count({0, 2}));
+  ASSERT_TRUE(testing::ListedPairs(l).count({0, 3}));
   p.x(0, 0) += 0.6 * kSkin;
   p.x(0, 1) -= 0.6 * kSkin;
   p.x(1, 2) += 0.45 * kSkin;
@@ -135,7 +115,7 @@ void ExpectApproachIsCaught(double x0, double x1, int cells_apart) {
   ASSERT_EQ(apart, cells_apart) << "cells " << c0 << " and " << c1;
   NeighborList l;
   l.Build(p, kBox, kSkin, 0);
-  ASSERT_FALSE(Listed(l).count({0, 1}));
+  ASSERT_FALSE(testing::ListedPairs(l).count({0, 1}));
   const double toward = PeriodicBox::MinImage(x1 - x0, kBox.lx) > 0 ? 1.0 : -1.0;
   const double gap = std::abs(PeriodicBox::MinImage(x1 - x0, kBox.lx)) - 2e-4;
   bool asked = false;
@@ -146,7 +126,7 @@ void ExpectApproachIsCaught(double x0, double x1, int cells_apart) {
     double first = 0.0, second = 0.0;
     TwoLargestSum(l, p, first, second);
     asked = l.CloseGrainsMayHaveMet(p, kBox, kReach, first, second);
-    if (!asked && (CloserThan(p, kBox, 0.0).count({0, 1}) || 2 * k * kSkin / 200 >= gap)) {
+    if (!asked && (testing::PairsCloserThan(p, kBox, 0.0).count({0, 1}) || 2 * k * kSkin / 200 >= gap)) {
       // touching while unlisted, or together moved the gap without a rebuild
       ADD_FAILURE() << "no rebuild asked at step " << k << " of the approach";
       return;

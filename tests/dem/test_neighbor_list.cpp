@@ -11,32 +11,11 @@
 
 #include "dem/insertion.h"
 #include "dem/neighbor_list.h"
+#include "tests/dem/pair_sets.h"
 #include "tests/dem/scene_fixture.h"
 
 namespace gouge::dem {
 namespace {
-
-std::set<std::pair<int, int>> BruteForce(const Particles& p, const PeriodicBox& box, double skin) {
-  std::set<std::pair<int, int>> out;
-  for (int i = 0; i < p.size(); ++i) {
-    for (int j = i + 1; j < p.size(); ++j) {
-      const double dx = PeriodicBox::MinImage(p.x(0, j) - p.x(0, i), box.lx);
-      const double dy = p.x(1, j) - p.x(1, i);
-      const double dz = PeriodicBox::MinImage(p.x(2, j) - p.x(2, i), box.lz);
-      const double reach = p.r[i] + p.r[j] + skin;
-      if (dx * dx + dy * dy + dz * dz < reach * reach) out.insert({i, j});
-    }
-  }
-  return out;
-}
-
-std::set<std::pair<int, int>> Listed(const NeighborList& l) {
-  std::set<std::pair<int, int>> out;
-  for (int i = 0; i + 1 < static_cast<int>(l.offsets().size()); ++i) {
-    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) out.insert({i, l.partners()[s]});
-  }
-  return out;
-}
 
 Particles RandomGrains(int n, const PeriodicBox& box, double height, std::uint64_t seed) {
   Random rng(seed);
@@ -54,8 +33,8 @@ TEST(NeighborList, MatchesBruteForceIncludingPeriodicImages) {
   const Particles p = RandomGrains(800, box, 2e-3, 11);
   NeighborList l;
   l.Build(p, box, 3e-5, 0);
-  const auto expected = BruteForce(p, box, 3e-5);
-  EXPECT_EQ(Listed(l), expected);
+  const auto expected = testing::PairsCloserThan(p, box, 3e-5);
+  EXPECT_EQ(testing::ListedPairs(l), expected);
   // periodic pairs exist in this set, so the minimum image was exercised
   int wrapped = 0;
   for (auto [i, j] : expected) wrapped += std::abs(p.x(0, j) - p.x(0, i)) > 0.5 * box.lx ? 1 : 0;
@@ -160,7 +139,7 @@ TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   };
   EXPECT_EQ(l.partners().size(), pairs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
-  EXPECT_EQ(Listed(l), BruteForce(p, box, 3e-5));
+  EXPECT_EQ(testing::ListedPairs(l), testing::PairsCloserThan(p, box, 3e-5));
   // a rebuild without a re-sort carries it over unchanged
   l.Build(p, box, 3e-5, hs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
@@ -206,7 +185,7 @@ TEST(NeighborList, BuildByATeamOfThreadsGivesTheOneThreadListSlotForSlot) {
     EXPECT_EQ(t.history(), one.history()) << threads << " threads";
     EXPECT_EQ(t.first_row(), one.first_row()) << threads << " threads";
   }
-  EXPECT_EQ(Listed(one), BruteForce(p, box, 3e-5));
+  EXPECT_EQ(testing::ListedPairs(one), testing::PairsCloserThan(p, box, 3e-5));
 }
 
 TEST(NeighborList, ListStaysCompleteWhileTheTwoLargestDisplacementsSumBelowTheSkin) {
@@ -239,10 +218,10 @@ TEST(NeighborList, ListStaysCompleteWhileTheTwoLargestDisplacementsSumBelowTheSk
   EXPECT_EQ(second, t_second);
   EXPECT_LT(first, l.MaxDisplacement(p, box) + 1e-18);
   // every touching pair is in the list
-  const auto listed = Listed(l);
-  EXPECT_TRUE(BruteForce(p, box, 0.0).count({0, 1}));  // the pair at the edge now touches
+  const auto listed = testing::ListedPairs(l);
+  EXPECT_TRUE(testing::PairsCloserThan(p, box, 0.0).count({0, 1}));  // the pair at the edge now touches
   int touching = 0;
-  for (auto [i, j] : BruteForce(p, box, 0.0)) {
+  for (auto [i, j] : testing::PairsCloserThan(p, box, 0.0)) {
     EXPECT_TRUE(listed.count({i, j})) << i << " " << j;
     ++touching;
   }
