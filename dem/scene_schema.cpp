@@ -98,7 +98,8 @@ constexpr KeyDecl kSceneKeys[] = {
      "(flagged, not stopped; a non-finite state always stops)"},
 
     {"neighbor.skin", K::kDouble, "m", 0, kInf, kOpen, kOpen, "", "",
-     "Verlet skin; default 0.25 r_min (lists are rebuilt when a grain moved half of it)"},
+     "Verlet skin; default 0.25 r_min (the list is rebuilt once two grains that may meet, or a grain and "
+     "the top plate, have together moved it since the last build)"},
 
     {"output.timeseries_strain", K::kDouble, "", 0, 1, kOpen, kClosed, "", "",
      "time-series spacing in shear stages, in shear strain"},
