@@ -475,7 +475,7 @@ Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
   // grains they almost always are: the global test rebuilt every ~38 steps against ~100 at 2,500), so
   // the cell-local test (NeighborList::CloseGrainsMayHaveMet) decides, each step until it too fails.
   const double plate_moved = std::abs(state_.top.base_y - state_.top_base_at_build);
-  const double reach = (1.0 - 1e-9) * scene_.skin;  // margin for the round-off of the displacements
+  const double reach = RebuildReach();
   if (first + plate_moved > reach) return Verdict::kRebuild;
   if (first + second <= reach) return Verdict::kKeep;
   return local_rebuild_test_ ? Verdict::kAskCells : Verdict::kRebuild;
@@ -483,8 +483,7 @@ Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
 
 bool Engine::CellsSayRebuild(double first, double second) {
   const auto t0 = Clock::now();
-  const double reach = (1.0 - 1e-9) * scene_.skin;
-  const bool rebuild = state_.list.CloseGrainsMayHaveMet(state_.particles, state_.box, reach, first, second,
+  const bool rebuild = state_.list.CloseGrainsMayHaveMet(state_.particles, state_.box, RebuildReach(), first, second,
                                                          moved2_.data());
   profile_.cell_test += Seconds(t0, Clock::now());
   ++profile_.cell_tests;

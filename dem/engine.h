@@ -201,6 +201,8 @@ class Engine {
   enum class Verdict { kKeep, kRebuild, kAskCells };
   Verdict NeedsRebuild(double first, double second) const;
   bool CellsSayRebuild(double first, double second);  ///< the cell-local test (one thread), timed
+  /// The approach that may close a gap of one skin: the skin less a margin for the displacements' round-off.
+  double RebuildReach() const { return (1.0 - 1e-9) * scene_.skin; }
   void MovePlates();                                     ///< the plates' drift of the step
   void AddGravityWork();                                 ///< gravity's work of the step into the ledger
   void ThrowIfNoGrid() const;                            ///< after RebuildLists, outside any parallel region

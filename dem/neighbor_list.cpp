@@ -367,9 +367,10 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
   // grains that can be in a failing pair: |u| >= filter - first (> 0), with a margin for the sqrt
   const double least = (filter - first) * (1.0 - 1e-9);
   const double least2 = least * least;
+  auto moved_squared = [&](int i) { return moved2 != nullptr ? moved2[i] : DisplacementSquared(p, box, i); };
   hot_cells_.clear();
   for (int i = 0; i < n; ++i) {
-    const double d2 = moved2 != nullptr ? moved2[i] : DisplacementSquared(p, box, i);
+    const double d2 = moved_squared(i);
     if (d2 < least2) continue;
     const double d = std::sqrt(d2);
     const auto c = static_cast<std::size_t>(cell_of_[i]);
@@ -399,11 +400,11 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
     if (++looks > max_looks) return true;
     for (int s = cell_start_[a]; s < cell_start_[a + 1]; ++s) {
       const int i = sorted_[s];
-      const double di = std::sqrt(moved2 != nullptr ? moved2[i] : DisplacementSquared(p, box, i));
+      const double di = std::sqrt(moved_squared(i));
       if (di < least) continue;
       for (int t = a == b ? s + 1 : cell_start_[b]; t < cell_start_[b + 1]; ++t) {
         const int j = sorted_[t];
-        const double dj = std::sqrt(moved2 != nullptr ? moved2[j] : DisplacementSquared(p, box, j));
+        const double dj = std::sqrt(moved_squared(j));
         if (di + dj < filter) continue;
         const int lo = std::min(i, j), hi = std::max(i, j);
         if (std::binary_search(partners_.begin() + offsets_[lo], partners_.begin() + offsets_[lo + 1], hi)) continue;
