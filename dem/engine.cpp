@@ -29,7 +29,7 @@ Engine::Engine(const Scene& scene, Particles grains, double bottom_base_y, doubl
   state_.box = PeriodicBox{scene.lx, scene.lz};
   state_.bottom.base_y = bottom_base_y;
   state_.top.base_y = top_base_y;
-  state_.plate_slots.Resize(state_.particles.size(), kernel_->HistorySize());
+  state_.plate_slots.Resize(0, kernel_->HistorySize());  // the near grains are found by the first build
   Initialise();
 }
 
@@ -79,7 +79,6 @@ void Engine::RebuildLists() {
       for (int k = 0; k < static_cast<int>(order_.size()) && identity; ++k) identity = order_[k] == k;
       if (!identity) {
         s.particles.Permute(order_, particles_scratch_);
-        s.plate_slots.Permute(order_, slots_scratch_);
         resort_ = &order_;
       }
     }
@@ -89,16 +88,24 @@ void Engine::RebuildLists() {
   {
     const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
     const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
-    s.near_plates.clear();
+    // the near grains of the last build by their index before the re-sort, and their plate slots
     const Particles& p = s.particles;
+    near_scratch_.swap(s.near_plates);
+    std::swap(slots_scratch_, s.plate_slots);
+    near_rank_.assign(static_cast<std::size_t>(p.size()), -1);
+    for (int q = 0; q < static_cast<int>(near_scratch_.size()); ++q) near_rank_[near_scratch_[q]] = q;
+    s.near_plates.clear();
     for (int i = 0; i < p.size(); ++i) {
-      const bool near = p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach;
-      if (near) {
-        s.near_plates.push_back(i);
-      } else {
-        // cannot touch a plate before the next rebuild: forget any plate contact it had
-        for (int k = 0; k < PlateContactSlots::kSlots; ++k) s.plate_slots.key[i * PlateContactSlots::kSlots + k] = -1;
-      }
+      if (p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach) s.near_plates.push_back(i);
+    }
+    // a grain near at both builds keeps its plate contacts; one that was not starts with none (a grain
+    // that cannot touch a plate before the next rebuild forgets any plate contact it had)
+    const int h = kernel_->HistorySize();
+    s.plate_slots.Resize(static_cast<int>(s.near_plates.size()), h);
+    for (int q = 0; q < static_cast<int>(s.near_plates.size()); ++q) {
+      const int i = s.near_plates[q];
+      const int before = near_rank_[resort_ != nullptr ? (*resort_)[i] : i];
+      if (before >= 0) s.plate_slots.Take(slots_scratch_, before, q, h);
     }
     s.top_base_at_build = s.top.base_y;
   }

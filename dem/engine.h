@@ -19,30 +19,25 @@
 
 namespace gouge::dem {
 
-/// Contacts of one grain with the plates, kept in a few slots per grain keyed by (plate, feature).
+/// Contacts of grains with the plates, kept in a few slots per grain keyed by (plate, feature): the keys
+/// and history of the grains that may touch a plate (EngineState::near_plates), kSlots per near grain in near_plates' order. (Until the eighth session they were stored for every
+/// grain: at 40,000 grains 7.7 MB of history of which a tenth was used, one TLB and cache miss per
+/// near grain per step; ReadRestart converts restart files of that layout.)
 struct PlateContactSlots {
   static constexpr int kSlots = 4;
-  std::vector<std::int32_t> key;  ///< n * kSlots; -1 empty, else plate * 65536 + feature
-  std::vector<double> history;    ///< n * kSlots * history_size
-  void Resize(int n, int history_size) {
-    key.assign(static_cast<std::size_t>(n) * kSlots, -1);
-    history.assign(static_cast<std::size_t>(n) * kSlots * history_size, 0.0);
+  std::vector<std::int32_t> key;  ///< near * kSlots; -1 empty, else plate * 65536 + feature
+  std::vector<double> history;    ///< near * kSlots * history_size
+  void Resize(int near, int history_size) {
+    key.assign(static_cast<std::size_t>(near) * kSlots, -1);
+    history.assign(static_cast<std::size_t>(near) * kSlots * history_size, 0.0);
   }
-  /// Follows Particles::Permute: the slots of the grain at index order[k] move to index k
-  /// (`scratch` receives the old arrays, so that repeated re-sorts do not allocate).
-  void Permute(const std::vector<int>& order, PlateContactSlots& scratch) {
-    const std::size_t n = order.size();
-    if (n == 0 || key.size() != n * kSlots) return;
-    const std::size_t h = history.size() / (n * kSlots);
-    scratch.key.resize(key.size());
-    scratch.history.resize(history.size());
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto from = static_cast<std::size_t>(order[k]);
-      for (std::size_t c = 0; c < kSlots; ++c) scratch.key[k * kSlots + c] = key[from * kSlots + c];
-      for (std::size_t c = 0; c < kSlots * h; ++c) scratch.history[k * kSlots * h + c] = history[from * kSlots * h + c];
+  /// Near grain `to` takes the slots of near grain `from` of `old` (same history size).
+  void Take(const PlateContactSlots& old, int from, int to, int history_size) {
+    const auto h = static_cast<std::size_t>(history_size);
+    for (std::size_t c = 0; c < kSlots; ++c) {
+      key[to * kSlots + c] = old.key[from * kSlots + c];
+      for (std::size_t k = 0; k < h; ++k) history[(to * kSlots + c) * h + k] = old.history[(from * kSlots + c) * h + k];
     }
-    key.swap(scratch.key);
-    history.swap(scratch.history);
   }
 };
 
@@ -225,7 +220,9 @@ class Engine {
   std::vector<std::uint64_t> order_keys_;
   const std::vector<int>* resort_ = nullptr;  // &order_ if the last rebuild re-sorted the grains
   Particles particles_scratch_;
-  PlateContactSlots slots_scratch_;
+  PlateContactSlots slots_scratch_;      // the plate slots of the last build (RebuildLists)
+  std::vector<int> near_scratch_;         // near_plates of the last build
+  std::vector<int> near_rank_;            // per grain before the re-sort: its rank in near_scratch_, or -1
   // stable translation: each grain's share of the step's mass-scaling work (summed in index order)
   std::vector<double> kick_work_;
   // each grain's squared displacement since the build, written by the step's kick-drift pass (every

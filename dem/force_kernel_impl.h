@@ -230,12 +230,13 @@ class ForceKernelImpl final : public ForceKernel {
     return true;
   }
 
-  /// The plate contacts of grain i: adds to its force and torque, calls sink(plate, force_i) for each
-  /// contact in order, adds the dissipation to `ledger`.
+  /// The plate contacts of near grain q (grain near_plates[q]): adds to its force and torque, calls
+  /// sink(plate, force_i) for each contact in order, adds the dissipation to `ledger`.
   template <bool kRecord, bool kUpdate, class Sink>
-  void PlateGrain(EngineState& s, int i, DissipationLedger& ledger, StepRecord* rec, Sink&& sink) const {
+  void PlateGrain(EngineState& s, int q, DissipationLedger& ledger, StepRecord* rec, Sink&& sink) const {
     Particles& p = s.particles;
     auto& slots = s.plate_slots;
+    const int i = s.near_plates[q];
     bool touched[kPlateSlots] = {false, false, false, false};
     const double ri = p.r[i];
     const Eigen::Vector3d xi = p.x.col(i);
@@ -254,16 +255,16 @@ class ForceKernelImpl final : public ForceKernel {
         const std::int32_t key = plate * 65536 + feature;
         int slot = -1, free_slot = -1;
         for (int k = 0; k < kPlateSlots; ++k) {
-          const std::int32_t sk = slots.key[i * kPlateSlots + k];
+          const std::int32_t sk = slots.key[q * kPlateSlots + k];
           if (sk == key) slot = k;
           if (sk < 0 && free_slot < 0 && !touched[k]) free_slot = k;
         }
         if (slot < 0) {
           slot = free_slot;
           if (slot < 0) return;  // more than kSlots simultaneous plate contacts: geometrically impossible
-          slots.key[i * kPlateSlots + slot] = key;
+          slots.key[q * kPlateSlots + slot] = key;
           if constexpr (kH > 0) {
-            for (int k = 0; k < kH; ++k) slots.history[(i * kPlateSlots + slot) * kH + k] = 0.0;
+            for (int k = 0; k < kH; ++k) slots.history[(q * kPlateSlots + slot) * kH + k] = 0.0;
           }
         }
         touched[slot] = true;
@@ -278,7 +279,7 @@ class ForceKernelImpl final : public ForceKernel {
           g.i_eff = p.inertia[i] + p.m[i] * ri * ri;
         }
         if constexpr (Law::kNeedsInertiaShare) g.i_share = share_[i];
-        double* h = slots.history.data() + (i * kPlateSlots + slot) * kH;
+        double* h = slots.history.data() + (q * kPlateSlots + slot) * kH;
         const double energy = EvaluateOn<kRecord, kUpdate>(g, h, out, ledger);
         p.f.col(i) += out.force_i;
         if constexpr (kTorque) {
@@ -295,7 +296,7 @@ class ForceKernelImpl final : public ForceKernel {
       });
     }
     for (int k = 0; k < kPlateSlots; ++k) {
-      if (!touched[k]) slots.key[i * kPlateSlots + k] = -1;  // separated
+      if (!touched[k]) slots.key[q * kPlateSlots + k] = -1;  // separated
     }
   }
 
@@ -401,9 +402,9 @@ class ForceKernelImpl final : public ForceKernel {
 
   template <bool kRecord, bool kUpdate>
   void SerialPlates(EngineState& s, StepRecord* rec, DissipationLedger& ledger, double& plate_power) const {
-    for (int i : s.near_plates) {
+    for (int q = 0; q < static_cast<int>(s.near_plates.size()); ++q) {
       DissipationLedger grain;
-      PlateGrain<kRecord, kUpdate>(s, i, grain, rec, [&](int plate, const Eigen::Vector3d& f) {
+      PlateGrain<kRecord, kUpdate>(s, q, grain, rec, [&](int plate, const Eigen::Vector3d& f) {
         PlateState& ps = plate == 0 ? s.bottom : s.top;
         ps.force -= f;
         plate_power += f.dot(ps.velocity);
@@ -863,21 +864,21 @@ class ForceKernelImpl final : public ForceKernel {
           const std::int32_t key = plate * 65536 + feature;
           int slot = -1, free_slot = -1;
           for (int k = 0; k < kPlateSlots; ++k) {
-            const std::int32_t sk = slots.key[i * kPlateSlots + k];
+            const std::int32_t sk = slots.key[q * kPlateSlots + k];
             if (sk == key) slot = k;
             if (sk < 0 && free_slot < 0 && !touched[k]) free_slot = k;
           }
           if (slot < 0) {
             slot = free_slot;
             if (slot < 0) return;  // more than kSlots simultaneous plate contacts: geometrically impossible
-            slots.key[i * kPlateSlots + slot] = key;
+            slots.key[q * kPlateSlots + slot] = key;
             if constexpr (kH > 0) {
-              for (int k = 0; k < kH; ++k) hist[(i * kPlateSlots + slot) * kH + k] = 0.0;
+              for (int k = 0; k < kH; ++k) hist[(q * kPlateSlots + slot) * kH + k] = 0.0;
             }
           }
           touched[slot] = true;
           const int k = b.count++;
-          b.slot[k] = i * kPlateSlots + slot;
+          b.slot[k] = q * kPlateSlots + slot;
           b.i[k] = q;
           b.j[k] = plate;
           b.dx[k] = nrm.x();
@@ -898,7 +899,7 @@ class ForceKernelImpl final : public ForceKernel {
           if constexpr (kNeedsRollInertia) b.ii[k] = roll_inertia_[i];
           if constexpr (Law::kNeedsInertiaShare) b.share[k] = share_[i];
           if constexpr (kH > 0) {
-            const double* h = hist + (i * kPlateSlots + slot) * kH;
+            const double* h = hist + (q * kPlateSlots + slot) * kH;
             if constexpr (Law::kHasTangential) {
               for (int c = 0; c < 3; ++c) b.h[c][k] = h[Law::kTangentialOffset + c];
             }
@@ -910,7 +911,7 @@ class ForceKernelImpl final : public ForceKernel {
         });
       }
       for (int k = 0; k < kPlateSlots; ++k) {
-        if (!touched[k]) slots.key[i * kPlateSlots + k] = -1;  // separated
+        if (!touched[k]) slots.key[q * kPlateSlots + k] = -1;  // separated
       }
     }
     if (b.count > 0) Flush<kUpdate, true>(hist, b, sink);
@@ -1257,7 +1258,7 @@ class ForceKernelImpl final : public ForceKernel {
       for (int q = q_begin; q < q_end; ++q) {
         int count = 0;
         DissipationLedger grain;
-        PlateGrain<false, kUpdate>(s, near[q], grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
+        PlateGrain<false, kUpdate>(s, q, grain, nullptr, [&](int plate, const Eigen::Vector3d& f) {
           plate_id_[q * kPlateSlots + count] = static_cast<std::int8_t>(plate);
           plate_f_.col(q * kPlateSlots + count) = f;
           ++count;

@@ -123,6 +123,25 @@ void Header(Reader& r, const std::string& path, std::int64_t& step, RunProgress&
   Progress(r, progress);
 }
 
+// The plate slots are stored per near grain (PlateContactSlots); files written before the eighth
+// session hold them for every grain and are converted here (the same contacts, the same numbers).
+void PlateSlotsOfNearGrains(Reader& r, int n, const std::vector<int>& near, PlateContactSlots& slots) {
+  constexpr std::size_t k = PlateContactSlots::kSlots;
+  const std::size_t stored = slots.key.size() / k;
+  if (slots.key.size() % k != 0 || (stored > 0 && slots.history.size() % (stored * k) != 0)) {
+    r.Fail("plate contact slots of inconsistent sizes");
+  }
+  if (stored == near.size()) return;
+  if (stored != static_cast<std::size_t>(n)) r.Fail("plate contact slots for neither every grain nor the near ones");
+  for (int i : near) {
+    if (i < 0 || i >= n) r.Fail("near-plate grain index out of range");
+  }
+  const int h = stored > 0 ? static_cast<int>(slots.history.size() / (stored * k)) : 0;
+  PlateContactSlots per_grain = std::move(slots);
+  slots.Resize(static_cast<int>(near.size()), h);
+  for (int q = 0; q < static_cast<int>(near.size()); ++q) slots.Take(per_grain, near[q], q, h);
+}
+
 }  // namespace
 
 std::uint64_t HashText(const std::string& text) {
@@ -227,6 +246,7 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Vec(s.near_plates);
   r.Vec(s.plate_slots.key);
   r.Vec(s.plate_slots.history);
+  PlateSlotsOfNearGrains(r, p.size(), s.near_plates, s.plate_slots);
   r.Pod(s.top_base_at_build);
   r.Pod(s.step);
   r.Pod(s.time);

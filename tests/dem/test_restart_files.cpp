@@ -96,6 +96,50 @@ TEST(Restart, ProgressAndStateRoundTrip) {
   fs::remove_all(dir);
 }
 
+// Restart files written before the eighth session store the plate slots for every grain; they are read
+// into the slots of the near grains (PlateContactSlots), and slots fitting neither layout are refused.
+TEST(Restart, PlateSlotsStoredPerGrainAreReadAsTheNearGrainsSlots) {
+  const fs::path dir = TempDir("gouge_restart_slots");
+  EngineState a = SomeState(5);
+  constexpr int h = 6;
+  const int n = a.particles.size();
+  ASSERT_EQ(n, 2);
+  a.near_plates = {1};
+  a.plate_slots.Resize(1, h);
+  a.plate_slots.key = {7, -1, 65536 + 3, -1};
+  for (std::size_t c = 0; c < a.plate_slots.history.size(); ++c) a.plate_slots.history[c] = 0.5 + static_cast<double>(c);
+  EngineState per_grain = a;
+  per_grain.plate_slots.Resize(n, h);
+  per_grain.plate_slots.Take(a.plate_slots, 0, 1, h);  // grain 1's slots at grain 1, grain 0's empty
+  per_grain.plate_slots.history[3] = -2.0;             // a stale number in an empty slot of grain 0
+  const std::string path = (dir / "restart" / "old.restart").string();
+  RunProgress p, q;
+  p.scene_hash = 1;
+  WriteRestart(path, per_grain, p);
+  EngineState b;
+  ReadRestart(path, 1, b, q);
+  EXPECT_EQ(b.near_plates, a.near_plates);
+  EXPECT_EQ(b.plate_slots.key, a.plate_slots.key);
+  EXPECT_EQ(b.plate_slots.history, a.plate_slots.history);
+  // the near grains' layout reads as written
+  WriteRestart(path, a, p);
+  ReadRestart(path, 1, b, q);
+  EXPECT_EQ(b.plate_slots.key, a.plate_slots.key);
+  EXPECT_EQ(b.plate_slots.history, a.plate_slots.history);
+  // slots for three grains of two: refused, the file named
+  EngineState bad = a;
+  bad.plate_slots.Resize(3, h);
+  WriteRestart(path, bad, p);
+  try {
+    ReadRestart(path, 1, b, q);
+    ADD_FAILURE() << "plate slots for 3 of 2 grains were read";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("old.restart"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plate contact slots"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Restart, TheNewestRestartIsChosenAndAStageEndWinsATie) {
   const fs::path dir = TempDir("gouge_restart_choose");
   EXPECT_THROW(ChooseRestart(dir.string()), SceneError);
