@@ -848,6 +848,13 @@ class ForceKernelImpl final : public ForceKernel {
     double* hist = slots.history.data();
     b.count = 0;
     for (int q = q_begin; q < q_end; ++q) {
+      if (kH > 0 && q + kPlatePrefetch < q_end) {
+        // the slots' history a few grains ahead (3 lines per grain): at 40,000 grains its first load
+        // was half of this loop's time (perf), the hardware prefetcher not following these reads of
+        // one or two of each grain's lines between the plate geometry
+        const double* ahead = hist + static_cast<std::ptrdiff_t>(q + kPlatePrefetch) * kPlateSlots * kH;
+        for (int c = 0; c < kPlateSlots * kH; c += 8) __builtin_prefetch(ahead + c, 1, 3);
+      }
       const int i = s.near_plates[q];
       if (!take(i)) continue;
       sink.Grain(q);
@@ -1393,6 +1400,7 @@ class ForceKernelImpl final : public ForceKernel {
   // rolling dashpot laws only (kNeedsRollInertia): I + m r^2 per grain, this step
   mutable std::vector<double> roll_inertia_;
   PairLoop loop_ = PairLoop::kBaseline;  ///< the pair loop outside recording steps (contact_batch.h)
+  static constexpr int kPlatePrefetch = 8;  ///< near grains ahead whose plate history PlateRows prefetches
   int two_pass_rows_ = 0;  ///< rows from which a thread's pair scan is the two-pass one (ChoosePairScan)
   // stable rotation only: rotational and translational stiffness per grain
   mutable std::vector<double> spin_, trans_;
