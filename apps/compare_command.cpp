@@ -26,16 +26,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs one step; `tolerated` is an exit code that still produced the outputs (homogenize: 1 = a
-// consistency check failed, reported in its summary), which is passed on as a warning.
-void RunStep(const std::string& what, const std::string& command, int tolerated = 0) {
+// Runs one step; `tolerated` is an exit code that still produced the outputs, passed on as `warning`
+// (homogenize: 1 = a consistency check failed, reported in its summary; cosserat: 3 = the solve
+// stopped early, its results up to the last converged step written).
+void RunStep(const std::string& what, const std::string& command, int tolerated = 0, const std::string& warning = "") {
   std::printf("gouge compare: %s\n", what.c_str());
   std::fflush(stdout);
   const int status = std::system(command.c_str());
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (code == 0) return;
   if (tolerated != 0 && code == tolerated) {
-    std::printf("gouge compare: WARNING: %s reported failed checks (exit code %d); see its summary\n", what.c_str(), code);
+    std::printf("gouge compare: WARNING: %s %s (exit code %d)\n", what.c_str(), warning.c_str(), code);
     return;
   }
   throw std::runtime_error(what + " failed (exit code " + std::to_string(code) + "): " + command);
@@ -78,7 +79,9 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--stage", stage, "shear stage to compare (default: the last shear stage)");
   cmd->add_option("--cells", cells, "Cosserat elements (default H0 / (R/4))")->check(CLI::Range(4, 100000));
   cmd->add_flag("--rehomogenize", rehomogenize, "run `gouge homogenize` even if params.json exists");
-  cmd->callback([] {
+  cmd->allow_extras();
+  cmd->footer("Other arguments go to the Cosserat solve's PETSc, e.g. -cosserat_snes_monitor.");
+  cmd->callback([cmd] {
     const fs::path dir(run_dir);
     if (!fs::is_directory(dir)) throw SceneError("command line", "run", run_dir, "not a run folder");
     const fs::path scene_path = dir / "scene.toml";
@@ -98,7 +101,8 @@ void AddCompareCommand(CLI::App& app) {
     const std::string self = SelfPath();
     const fs::path params = dir / "params.json";
     if (rehomogenize || !fs::exists(params)) {
-      RunStep("homogenize", Quote(self) + " homogenize " + Quote(run_dir) + " --stage " + std::to_string(stage), 1);
+      RunStep("homogenize", Quote(self) + " homogenize " + Quote(run_dir) + " --stage " + std::to_string(stage), 1,
+              "reported failed checks; see its summary");
     }
     const double h0 = StageStartHeight(dir / "timeseries.csv", stage);
     const fs::path cos_dir = dir / "cosserat";
@@ -116,7 +120,9 @@ void AddCompareCommand(CLI::App& app) {
     std::string cosserat = Quote(self) + " cosserat " + Quote(params.string()) + " --out " + Quote(cos_dir.string()) +
                            " --config " + Quote(toml.string()) + " --force";
     if (cells > 0) cosserat += " --cells " + std::to_string(cells);
-    RunStep("cosserat", cosserat);
+    for (const std::string& e : cmd->remaining()) cosserat += " " + Quote(e);  // PETSc options
+    RunStep("cosserat", cosserat, 3,
+            "stopped before the end of the stage; the comparison uses the layer where it stopped (cosserat/outcome.json)");
     char v[64];
     std::snprintf(v, sizeof v, "%.12g", st.velocity);
     RunStep("side by side",

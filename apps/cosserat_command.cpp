@@ -134,6 +134,22 @@ std::string ResolvedJson(const cs::ParamsFile& p, const cs::SolverSettings& s, c
   return j.dump(2) + "\n";
 }
 
+// Exit code of a solve that stopped before the end of its stages (SolverError) with its results so far
+// written: callers (gouge compare) go on with them, flagged, instead of losing the run.
+constexpr int kStoppedEarly = 3;
+
+// outcome.json: whether the solve reached the end of its stages, where it stopped and why.
+std::string OutcomeJson(bool completed, const std::vector<cs::StepRecord>& steps, double strain_target,
+                        const std::string& reason) {
+  nlohmann::json j;
+  j["completed"] = completed;
+  j["strain_reached"] = steps.empty() ? 0.0 : steps.back().strain;
+  j["strain_target"] = strain_target;  // the last stage's strain
+  j["steps"] = steps.size();
+  j["reason"] = reason;
+  return j.dump(2) + "\n";
+}
+
 void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extras) {
   // Settings: TOML over defaults, then the command line.
   cs::SolverSettings settings = o.config.empty() ? cs::SolverSettings{} : cs::LoadSolverSettings(o.config);
@@ -161,6 +177,15 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
   if (fs::exists(o.out + "/response.csv") && !o.force)
     throw SceneError("command line", "--out", o.out, "holds results already; pass --force to overwrite");
   fs::create_directories(o.out);
+  // --force: the files of an earlier solve go first, so that a solve stopping early leaves none of its
+  // predecessor's profiles beside its own
+  for (const auto& entry : fs::directory_iterator(o.out)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name == "response.csv" || name == "band.csv" || name == "cosserat.h5" || name == "outcome.json" ||
+                      name == "resolved.json" || name == "profiles.pvd" || name.rfind("profile_", 0) == 0 ||
+                      name.rfind("profiles_", 0) == 0;
+    if (ours && entry.is_regular_file()) fs::remove(entry.path());
+  }
 
   // PETSc with the unrecognised arguments as options.
   std::vector<std::string> args = {"gouge-cosserat"};
@@ -198,6 +223,7 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
     total += std::abs(s.strain - g);
     g = s.strain;
   }
+  const double target = stages.empty() ? 0.0 : stages.back().strain;
   cs::Layer1D layer(PETSC_COMM_WORLD, setup);
   Writer writer(o.out, settings, rank, total);
   cs::RunSummary summary;
@@ -205,11 +231,18 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
     summary = cs::RunLayer(layer, stages, settings.control, settings.profiles_at, &writer);
   } catch (const cs::SolverError& e) {
     writer.Finish();  // everything up to the last converged step, all finite
-    if (rank == 0) std::fprintf(stderr, "gouge cosserat: results up to the last converged step are in %s\n", o.out.c_str());
-    throw;
+    if (rank == 0) {
+      cs::WriteFileAtomic(o.out + "/outcome.json", OutcomeJson(false, writer.Steps(), target, e.what()));
+      std::fprintf(stderr, "gouge cosserat: %s\n", e.what());
+      std::fprintf(stderr, "gouge cosserat: stopped early: results up to the last converged step (strain %.4g of %.4g), "
+                           "with a profile of that state, are in %s (exit code %d)\n",
+                   writer.Steps().empty() ? 0.0 : writer.Steps().back().strain, target, o.out.c_str(), kStoppedEarly);
+    }
+    throw CLI::RuntimeError(kStoppedEarly);
   }
   writer.Finish();
   if (rank != 0) return;
+  cs::WriteFileAtomic(o.out + "/outcome.json", OutcomeJson(true, writer.Steps(), target, ""));
   // One-screen summary.
   const auto& steps = writer.Steps();
   const cs::StepRecord& last = steps.back();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "cosserat/errors.h"
 
@@ -48,10 +49,16 @@ RunSummary RunLayer(Layer1D& layer, const std::vector<Stage>& stages, const Step
     } else {
       ++it;
     }
+  // A solve that stops early on a step it cannot take answers the profile requests it will not reach
+  // with one profile of the last converged state (all finite), so that a caller can still compare the
+  // layer where it stopped; then it throws.
+  auto stop = [&](int at_step, double d, const std::string& why) {
+    if (!pending.empty()) take_profile(gamma);
+    throw SolverError(at_step, gamma, d, why);
+  };
   for (const Stage& stage : stages) {
     while (std::abs(stage.strain - gamma) > tol) {
-      if (step >= control.max_steps)
-        throw SolverError(static_cast<int>(step), gamma, dgamma, "the step limit was reached");
+      if (step >= control.max_steps) stop(static_cast<int>(step), dgamma, "the step limit was reached");
       const double dir = stage.strain > gamma ? 1.0 : -1.0;
       double d = std::min(dgamma, std::abs(stage.strain - gamma));
       // Land exactly on requested profile strains that lie ahead in this direction.
@@ -74,7 +81,7 @@ RunSummary RunLayer(Layer1D& layer, const std::vector<Stage>& stages, const Step
                         "(minimum %.3g); with a softening material this is most likely a snap-back of the layer response "
                         "that displacement control cannot follow",
                         info.reason_name.c_str(), info.iterations, d, control.dgamma_min);
-          throw SolverError(static_cast<int>(step + 1), gamma, d, why);
+          stop(static_cast<int>(step + 1), d, why);
         }
         continue;
       }

@@ -82,6 +82,8 @@ struct RunSummary {
 
 /// Drives `layer` through `stages`, calling `observer` (may be null). Throws SolverError when the step
 /// size falls below dgamma_min, when a non-finite value appears, or when the material reaches the apex.
+/// In the first case and at the step limit, profile requests not yet reached are first answered by one
+/// profile of the last converged state (observer->OnProfile, at that strain).
 RunSummary RunLayer(Layer1D& layer, const std::vector<Stage>& stages, const StepControl& control,
                     const std::vector<double>& profile_strains, RunObserver* observer);
 

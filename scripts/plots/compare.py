@@ -3,8 +3,11 @@
 
 Usage: compare.py RUN_DIR STAGE PLATE_VELOCITY
 Reads RUN_DIR/timeseries.csv, RUN_DIR/profiles/stage_STAGE.csv, RUN_DIR/params.json and RUN_DIR/cosserat/
-(response.csv, profile_0.csv and profile_1.csv two strains apart at the end, band.csv), and writes
-RUN_DIR/compare/: friction.csv, profiles.csv, report.md, friction.png, profiles.png.
+(response.csv, profile_0.csv and profile_1.csv two strains apart at the end, band.csv, outcome.json), and
+writes RUN_DIR/compare/: friction.csv, profiles.csv, report.md, friction.png, profiles.png.
+A Cosserat solve that stopped early (outcome.json: completed false; `gouge cosserat` exit code 3) is
+compared where it stopped: its last profile is the last converged state; with a single profile there is
+no micro-rotation rate, and the report says so.
 
 Conventions: DEM heights are measured from the layer's lower edge, found where the coarse-grained solid
 fraction crosses half its bulk value at each plate, and scaled by the distance between the two edges;
@@ -12,6 +15,7 @@ Cosserat heights by H0. Velocities are scaled by the plate speed V; micro-rotati
 (for the Cosserat layer, d omega_z / d gamma between the two last profiles, which is the same thing).
 """
 import csv
+import glob
 import json
 import os
 import sys
@@ -57,8 +61,18 @@ def main():
         params = json.load(f)
     cos = os.path.join(run, "cosserat")
     resp = read_csv(os.path.join(cos, "response.csv"))
-    p0 = read_csv(os.path.join(cos, "profile_0.csv"))
-    p1 = read_csv(os.path.join(cos, "profile_1.csv"))
+    outcome = {}
+    if os.path.exists(os.path.join(cos, "outcome.json")):
+        with open(os.path.join(cos, "outcome.json")) as f:
+            outcome = json.load(f)
+    stopped = outcome.get("completed") is False
+    # the profiles in the order written (the last two are the end of the solve, or where it stopped)
+    names = glob.glob(os.path.join(cos, "profile_[0-9]*.csv"))
+    names.sort(key=lambda n: int(os.path.basename(n)[len("profile_"):-len(".csv")]))
+    if not names or len(resp.get("strain", [])) == 0:
+        sys.exit(f"compare.py: {cos} holds no converged Cosserat step or no profile: nothing to compare")
+    p1 = read_csv(names[-1])
+    p0 = read_csv(names[-2]) if len(names) > 1 else None
     band = read_csv(os.path.join(cos, "band.csv"))
 
     # friction against strain within the stage
@@ -84,7 +98,7 @@ def main():
     cos_v = p1["v_x_over_V"]
     strains = sorted(set(band["strain"].tolist()))
     d_strain = strains[-1] - strains[-2] if len(strains) > 1 else np.nan
-    cos_w = (p1["omega_z"] - p0["omega_z"]) / d_strain
+    cos_w = (p1["omega_z"] - p0["omega_z"]) / d_strain if p0 is not None else np.full(len(cos_eta), np.nan)
     grid = np.linspace(0.0, 1.0, 101)
     dv = np.interp(grid, dem_eta, dem_v) - np.interp(grid, cos_eta, cos_v)
     dw = np.interp(grid, dem_eta, dem_w) - np.interp(grid, cos_eta, cos_w)
@@ -97,6 +111,8 @@ def main():
     mu_ss, mu_se = param(params, "mu_ss")
     tb, tb_se = param(params, "t_b")
     cos_mu = resp["stress_ratio"][-1]
+    at_end = (f"where the solve stopped, strain {outcome['strain_reached']:.4g} of {outcome['strain_target']:.4g}"
+              if stopped else "end of the solve")
     valid = band["valid"] > 0.5
     cos_tb = band["t_b_m"][valid][-1] if valid.any() else None  # no valid fit: diffuse yielding
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -129,7 +145,7 @@ def main():
     lines.append("|---|---|---|---|")
     if mu_ss is not None:
         se = f" +- {mu_se:.3f}" if mu_se is not None else ""
-        lines.append(f"| steady friction | {mu_ss:.4f}{se} | {cos_mu:.4f} (end of the solve) | {cos_mu - mu_ss:+.4f} |")
+        lines.append(f"| steady friction | {mu_ss:.4f}{se} | {cos_mu:.4f} ({at_end}) | {cos_mu - mu_ss:+.4f} |")
     if tb is not None:
         se = f" +- {tb_se * 1e3:.3f}" if tb_se is not None else ""
         if cos_tb is not None:
@@ -137,7 +153,15 @@ def main():
         else:
             lines.append(f"| band thickness t_b | {tb * 1e3:.3f}{se} mm | no band (diffuse yielding) | |")
     lines.append(f"| velocity profile v_x/V | | | rms difference {np.sqrt(np.mean(dv ** 2)):.4f} |")
-    lines.append(f"| micro-rotation rate / (V/H) | | | rms difference {np.sqrt(np.mean(dw ** 2)):.4f} |")
+    if p0 is not None:
+        lines.append(f"| micro-rotation rate / (V/H) | | | rms difference {np.sqrt(np.mean(dw ** 2)):.4f} |")
+    else:
+        lines.append("| micro-rotation rate / (V/H) | | n/a (one Cosserat profile: the solve stopped before the first "
+                     "profile strain) | |")
+    if stopped:
+        lines += ["", f"**The Cosserat solve stopped early** at strain {outcome['strain_reached']:.4g} of "
+                  f"{outcome['strain_target']:.4g} ({outcome.get('steps', '?')} steps): {outcome.get('reason', '')}. "
+                  "Its friction, band and profiles are those of the last converged state."]
     lines += ["", "Plots: `friction.png`, `profiles.png`; data: `friction.csv`, `profiles.csv`.",
               f"DEM layer edges from the solid fraction: {y_b * 1e3:.3f} to {y_t * 1e3:.3f} mm; Cosserat H0 = {h0 * 1e3:.3f} mm."]
     with open(os.path.join(out, "report.md"), "w") as f:

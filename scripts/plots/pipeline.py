@@ -103,6 +103,13 @@ def main():
     resp = read_csv(os.path.join(cos, "response.csv"))
     band = read_csv(os.path.join(cos, "band.csv"))
     cos_mu = float(resp["stress_ratio"][-1])
+    outcome = {}
+    if os.path.exists(os.path.join(cos, "outcome.json")):
+        with open(os.path.join(cos, "outcome.json")) as f:
+            outcome = json.load(f)
+    stopped = outcome.get("completed") is False
+    at_end = (f"where the solve stopped, strain {outcome['strain_reached']:.4g} of {outcome['strain_target']:.4g}"
+              if stopped else "end of the solve")
     valid = band["valid"] > 0.5
     cos_tb = float(band["t_b_m"][valid][-1]) if valid.any() else None
     mu_ss, mu_se, _ = param(params, "mu_ss")
@@ -158,8 +165,11 @@ def main():
     # the one-screen summary
     lines = [f"== gouge pipeline: {info['scene_name']} ({info['grains']} grains), {run}"]
     lines.append(f"DEM steady mu, stage {stage}: {fmt_value(mu_ss, mu_se, '')}    "
-                 f"Cosserat layer mu (end of the solve): {cos_mu:.4f}    difference {cos_mu - mu_ss:+.4f}"
+                 f"Cosserat layer mu ({at_end}): {cos_mu:.4f}    difference {cos_mu - mu_ss:+.4f}"
                  if mu_ss is not None else f"DEM steady mu: not found; Cosserat layer mu {cos_mu:.4f}")
+    if stopped:
+        lines.append(f"WARNING: the Cosserat solve stopped early ({outcome.get('reason', '')[:160]}); "
+                     "compared where it stopped (cosserat/outcome.json)")
     if len(stages) > 1:
         lines.append("DEM steady mu per shear stage: " + ", ".join(
             f"{s['stage']}: {fmt_value(s['mu'], s['mu_se'], '')} (I = {s['I']:.1e})" if s["I"] else
@@ -193,10 +203,13 @@ def main():
           "| quantity | DEM | Cosserat layer | difference |", "|---|---|---|---|"]
     if mu_ss is not None:
         n_se = f" ({abs(cos_mu - mu_ss) / mu_se:.1f} SE)" if mu_se else ""
-        md.append(f"| steady friction, stage {stage} | {fmt_value(mu_ss, mu_se, '')} | {cos_mu:.4f} (end of the solve) | "
+        md.append(f"| steady friction, stage {stage} | {fmt_value(mu_ss, mu_se, '')} | {cos_mu:.4f} ({at_end}) | "
                   f"{cos_mu - mu_ss:+.4f}{n_se} |")
     md.append(f"| band thickness t_b | {tb_text} | {cos_text} | "
               f"{'ratio %.3f' % (cos_tb / tb) if (cos_tb is not None and tb) else ''} |")
+    if stopped:
+        md += ["", f"**The Cosserat solve stopped early** at strain {outcome['strain_reached']:.4g} of "
+               f"{outcome['strain_target']:.4g}: {outcome.get('reason', '')}. Its column is the last converged state."]
     md += ["", "![friction against strain, the whole run](mu_strain.png)", "",
            "Friction over the whole run; each shaded bar is a stage's steady window with its mu_ss +- SE "
            "(block-averaged standard error); the dashed line is the Cosserat layer on the compared stage.", "",
