@@ -19,10 +19,11 @@
 
 namespace gouge::dem {
 
-/// Contacts of grains with the plates, kept in a few slots per grain keyed by (plate, feature): the keys
-/// and history of the grains that may touch a plate (EngineState::near_plates), kSlots per near grain in near_plates' order. (Until the eighth session they were stored for every
-/// grain: at 40,000 grains 7.7 MB of history of which a tenth was used, one TLB and cache miss per
-/// near grain per step; ReadRestart converts restart files of that layout.)
+/// Contacts of grains with the plates, kept in a few slots per grain keyed by (plate, feature), for the
+/// grains that may touch a plate only (EngineState::near_plates), kSlots per near grain in near_plates'
+/// order. (Until the eighth session they were stored for every grain: at 40,000 grains 7.7 MB of
+/// history of which a tenth was used, a new page and cache line per near grain per step; ReadRestart
+/// converts restart files of that layout.)
 struct PlateContactSlots {
   static constexpr int kSlots = 4;
   std::vector<std::int32_t> key;  ///< near * kSlots; -1 empty, else plate * 65536 + feature
