@@ -41,10 +41,12 @@ assert 0.05 < mu < 1.5 and 0 < se < 0.5 and 0.05 < cos < 1.5, (mu, se, cos)
 assert re.search(r"band thickness t_b: DEM [0-9.]+ \+- [0-9.]+ mm", summary), "no band line"
 assert re.search(r"mu_ss = [0-9.]+ \+- [0-9.e-]+", summary), "no parameters with uncertainties"
 assert "consistency checks (homogenize):" in summary
-walls = dict(re.findall(r"(DEM run|homogenize|Cosserat layer|comparison|report) ([0-9.]+) s", summary))
+# durations read "12.3 s" or "1 min 5 s" (a phase of a minute or more, e.g. under the sanitizers)
+walls = {k: 60 * float(m or 0) + float(sec) for k, m, sec in
+         re.findall(r"(DEM run|homogenize|Cosserat layer|comparison|report) (?:([0-9]+) min )?([0-9.]+) s", summary)}
 for phase in ("DEM run", "homogenize", "Cosserat layer", "comparison", "report"):
     assert phase in walls, "no wall time of " + phase
-assert float(walls["DEM run"]) > 0.5, walls
+assert walls["DEM run"] > 0.5, walls
 report = open(os.path.join(run, "report.md")).read()
 for section in ("## Friction", "## Homogenized parameters", "## Consistency checks", "## Wall time per phase"):
     assert section in report, "report lacks " + section
