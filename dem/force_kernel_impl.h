@@ -711,7 +711,11 @@ class ForceKernelImpl final : public ForceKernel {
   template <bool kGhosts>
   const double* PartnerData(const double* array, int j, int end, int part) const {
     if constexpr (kGhosts) {
-      if (j >= end) return ghost_.data() + kGhostStride * ghost_of_[j] + 3 * part;
+      if (j >= end) {
+        double* c = ghost_.data() + kGhostStride * ghost_of_[j];
+        if (part == 0) AwaitGhost(c);
+        return c + 3 * part;
+      }
     }
     return array + 3 * j;
   }
@@ -965,6 +969,11 @@ class ForceKernelImpl final : public ForceKernel {
     if (static_cast<int>(deferred_.size()) < threads_) deferred_.resize(static_cast<std::size_t>(threads_));
     SizeChains(team);
     ++pass_;
+    // The rows wait for each ghost copy on its own (AwaitGhost), not for a barrier. The zeroing pass
+    // also writes I + m r^2 of own grains, which other blocks read as partners', but only in the first
+    // pass after a rebuild (a re-sort changes it): then a barrier orders it before the rows.
+    zero_barrier_ = kStableRotation || s.list.builds() != zero_barrier_build_;
+    zero_barrier_build_ = s.list.builds();
     BalanceBlocks(team, s.list.builds());
     SetBlocks(s, team);
     if constexpr (!kStableRotation) SetGhosts(s);
@@ -1031,7 +1040,7 @@ class ForceKernelImpl final : public ForceKernel {
       ++ghost_begin_[owner(ghost_grain_[k]) + 1];
     }
     for (int t = 0; t < team; ++t) ghost_begin_[t + 1] += ghost_begin_[t];
-    ghost_.resize(ghost_grain_.size() * kGhostStride);
+    ghost_.assign(ghost_grain_.size() * kGhostStride, -1.0);  // stamps of no pass
     ghost_sum_.assign(ghost_grain_.size() * kGhostSumStride, 0.0);
   }
 
@@ -1052,6 +1061,23 @@ class ForceKernelImpl final : public ForceKernel {
         c[q] = x[3 * g + q];
         c[3 + q] = v[3 * g + q];
         c[6 + q] = w[3 * g + q];
+      }
+      std::atomic_ref<double>(c[kGhostStamp]).store(static_cast<double>(pass_), std::memory_order_release);
+    }
+  }
+
+  /// A reader's wait for ghost copy `c` of this pass (FillGhosts stamps each copy once written, so the
+  /// rows start without a barrier and wait only for a copy not yet there).
+  void AwaitGhost(double* c) const {
+    const double want = static_cast<double>(pass_);
+    std::atomic_ref<double> stamp(c[kGhostStamp]);
+    for (int spin = 0; stamp.load(std::memory_order_acquire) != want; ++spin) {
+      if (spin < 2000) {
+#if defined(__x86_64__) && defined(__GNUC__)
+        __builtin_ia32_pause();
+#endif
+      } else {
+        std::this_thread::yield();
       }
     }
   }
@@ -1154,6 +1180,7 @@ class ForceKernelImpl final : public ForceKernel {
         BalanceBlocks(team, s.list.builds());
         SetBlocks(s, team);
         if constexpr (!kStableRotation) SetGhosts(s);
+        zero_barrier_ = true;
       }
     }
     const int begin = s.team_blocks[t], end = s.team_blocks[t + 1];
@@ -1178,7 +1205,9 @@ class ForceKernelImpl final : public ForceKernel {
     }
     if constexpr (!kStableRotation) FillGhosts(p, t);
     const auto t_zeroed = Clock::now();
+    if (zero_barrier_) {
 #pragma omp barrier
+    }
     const auto t_rows = Clock::now();
     // 1. own rows (the ghost copies they will read asked for at once: their loads overlap, instead of
     // each waiting for the other core in turn as the rows reach them)
@@ -1383,13 +1412,16 @@ class ForceKernelImpl final : public ForceKernel {
   // ghost copies for the threaded passes (SetGhosts): per grain its copy's index or -1; the copied
   // grains, grouped by owner block (ghost_begin_); position, velocity, spin per copy; what they were set for
   // and the first reacher's sums of force and torque per ghost (TeamTarget)
-  static constexpr int kGhostStride = 9, kGhostSumStride = 6;
+  // a ghost copy: position, velocity, spin, and the pass that wrote it (GhostStamp)
+  static constexpr int kGhostStride = 10, kGhostSumStride = 6, kGhostStamp = 9;
   mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
   mutable std::vector<double> ghost_, ghost_sum_;
   mutable std::int64_t ghost_build_ = -1;
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
   mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
+  mutable bool zero_barrier_ = true;            // this pass: a barrier between zeroing and rows
+  mutable std::int64_t zero_barrier_build_ = -1;  // the list build of the last pass (TeamPrologue)
   mutable Eigen::Matrix3Xd plate_f_;
   mutable std::vector<DissipationLedger> row_ledger_, plate_ledger_;
   mutable std::vector<int> plate_count_;
