@@ -1162,8 +1162,10 @@ class ForceKernelImpl final : public ForceKernel {
   // an earlier block also reaches (first_row below the block): those contributions wait in the thread's
   // deferred list until every thread has finished its rows, then each owner adds them in thread order.
   // Every grain thus sums its contacts exactly as the one-thread loop does (bit-identical for any thread
-  // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. Two barriers
-  // inside (forces zeroed, rows done); the sums over all grains go from thread to thread (ChainLink).
+  // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. One barrier
+  // inside (rows done), and one after the zeroing in the first pass after a rebuild (zero_barrier_);
+  // the ghost copies are awaited one by one (AwaitGhost); the sums over all grains go from thread to
+  // thread (ChainLink).
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
