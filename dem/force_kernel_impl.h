@@ -1071,15 +1071,7 @@ class ForceKernelImpl final : public ForceKernel {
   void AwaitGhost(double* c) const {
     const double want = static_cast<double>(pass_);
     std::atomic_ref<double> stamp(c[kGhostStamp]);
-    for (int spin = 0; stamp.load(std::memory_order_acquire) != want; ++spin) {
-      if (spin < 2000) {
-#if defined(__x86_64__) && defined(__GNUC__)
-        __builtin_ia32_pause();
-#endif
-      } else {
-        std::this_thread::yield();
-      }
-    }
+    SpinUntil([&] { return stamp.load(std::memory_order_acquire) == want; });
   }
 
   /// Owner t adds the first reacher's sums to its ghosts' grains (whose force is still +0 here: all their
@@ -1356,7 +1348,13 @@ class ForceKernelImpl final : public ForceKernel {
   /// The previous block's link of this pass, once its thread has stored it (a spin on its stamp that
   /// yields the core after a while: on a loaded machine the thread waited for may need it).
   static const ChainLink& Await(const ChainLink& link, std::int64_t pass) {
-    for (int spin = 0; link.stamp.load(std::memory_order_acquire) != pass; ++spin) {
+    SpinUntil([&] { return link.stamp.load(std::memory_order_acquire) == pass; });
+    return link;
+  }
+  /// The team's waits on one another: a few thousand pauses, then yielding the core.
+  template <class Ready>
+  static void SpinUntil(Ready ready) {
+    for (int spin = 0; !ready(); ++spin) {
       if (spin < 2000) {
 #if defined(__x86_64__) && defined(__GNUC__)
         __builtin_ia32_pause();
@@ -1365,7 +1363,6 @@ class ForceKernelImpl final : public ForceKernel {
         std::this_thread::yield();
       }
     }
-    return link;
   }
 
   /// Two links per thread (rows, plates), kept between passes (their stamps tell the passes apart).
@@ -1414,7 +1411,7 @@ class ForceKernelImpl final : public ForceKernel {
   // ghost copies for the threaded passes (SetGhosts): per grain its copy's index or -1; the copied
   // grains, grouped by owner block (ghost_begin_); position, velocity, spin per copy; what they were set for
   // and the first reacher's sums of force and torque per ghost (TeamTarget)
-  // a ghost copy: position, velocity, spin, and the pass that wrote it (GhostStamp)
+  // a ghost copy: position, velocity, spin, and the pass that wrote it (at kGhostStamp)
   static constexpr int kGhostStride = 10, kGhostSumStride = 6, kGhostStamp = 9;
   mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
   mutable std::vector<double> ghost_, ghost_sum_;
