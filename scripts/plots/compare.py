@@ -38,6 +38,19 @@ def read_csv(path, units_row=False):
     return {h: np.asarray(v) for h, v in cols.items()}
 
 
+def cosserat_outcome(cos):
+    """outcome.json of a Cosserat folder (empty if absent), whether the solve stopped early, and the
+    words for where its last state is (pipeline.py uses it too)."""
+    outcome = {}
+    if os.path.exists(os.path.join(cos, "outcome.json")):
+        with open(os.path.join(cos, "outcome.json")) as f:
+            outcome = json.load(f)
+    stopped = outcome.get("completed") is False
+    at_end = (f"where the solve stopped, strain {outcome['strain_reached']:.4g} of {outcome['strain_target']:.4g}"
+              if stopped else "end of the solve")
+    return outcome, stopped, at_end
+
+
 def param(params, key):
     p = params["parameters"].get(key)
     if p is None or p.get("value") is None:
@@ -61,11 +74,7 @@ def main():
         params = json.load(f)
     cos = os.path.join(run, "cosserat")
     resp = read_csv(os.path.join(cos, "response.csv"))
-    outcome = {}
-    if os.path.exists(os.path.join(cos, "outcome.json")):
-        with open(os.path.join(cos, "outcome.json")) as f:
-            outcome = json.load(f)
-    stopped = outcome.get("completed") is False
+    outcome, stopped, at_end = cosserat_outcome(cos)
     # the profiles in the order written (the last two are the end of the solve, or where it stopped)
     names = glob.glob(os.path.join(cos, "profile_[0-9]*.csv"))
     names.sort(key=lambda n: int(os.path.basename(n)[len("profile_"):-len(".csv")]))
@@ -111,8 +120,6 @@ def main():
     mu_ss, mu_se = param(params, "mu_ss")
     tb, tb_se = param(params, "t_b")
     cos_mu = resp["stress_ratio"][-1]
-    at_end = (f"where the solve stopped, strain {outcome['strain_reached']:.4g} of {outcome['strain_target']:.4g}"
-              if stopped else "end of the solve")
     valid = band["valid"] > 0.5
     cos_tb = band["t_b_m"][valid][-1] if valid.any() else None  # no valid fit: diffuse yielding
     fig, ax = plt.subplots(figsize=(7, 4.5))

@@ -20,6 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from compare import cosserat_outcome  # noqa: E402  (compare.py beside this script)
+
 T0 = time.monotonic()
 
 # Parameters shown in the summary (the report lists all), in this order.
@@ -103,13 +105,7 @@ def main():
     resp = read_csv(os.path.join(cos, "response.csv"))
     band = read_csv(os.path.join(cos, "band.csv"))
     cos_mu = float(resp["stress_ratio"][-1])
-    outcome = {}
-    if os.path.exists(os.path.join(cos, "outcome.json")):
-        with open(os.path.join(cos, "outcome.json")) as f:
-            outcome = json.load(f)
-    stopped = outcome.get("completed") is False
-    at_end = (f"where the solve stopped, strain {outcome['strain_reached']:.4g} of {outcome['strain_target']:.4g}"
-              if stopped else "end of the solve")
+    outcome, stopped, at_end = cosserat_outcome(cos)
     valid = band["valid"] > 0.5
     cos_tb = float(band["t_b_m"][valid][-1]) if valid.any() else None
     mu_ss, mu_se, _ = param(params, "mu_ss")
