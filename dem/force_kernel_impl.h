@@ -105,6 +105,8 @@ class ForceKernelImpl final : public ForceKernel {
                     us * b.phase[3], us * b.phase[4]);
       out += line;
     }
+    // the copies the blocks read of each other's grains each step: what crosses between the cores
+    if (!out.empty() && !ghost_grain_.empty()) out += "; ghost copies " + std::to_string(ghost_grain_.size());
     return out;
   }
   // Inside Engine::StepInTeam's region. No barrier after the passes: the last thread writes the plates'
