@@ -175,6 +175,7 @@ void NeighborList::CarryRow(int i, const int* order) {
   for (int s = offsets_[i]; s < offsets_[i + 1]; ++s) {
     double* dst = history_.data() + static_cast<std::size_t>(s) * h;
     int found = -1;
+    bool reversed = false;  // the partner was the row: the history is in its frame, negated here
     if (carry_ && order == nullptr) {
       const int j = partners_[s];
       while (o < o_end && old_partners_[o] < j) ++o;
@@ -183,6 +184,7 @@ void NeighborList::CarryRow(int i, const int* order) {
       // the pair under its old names sits in the row of the smaller one (a few entries: scan it)
       const int oj = order[partners_[s]];
       const int a = std::min(oi, oj), b = std::max(oi, oj);
+      reversed = oj < oi;
       for (int t = old_offsets_[a]; t < old_offsets_[a + 1]; ++t) {
         if (old_partners_[t] == b) {
           found = t;
@@ -192,7 +194,11 @@ void NeighborList::CarryRow(int i, const int* order) {
     }
     if (found >= 0) {
       const double* src = old_history_.data() + static_cast<std::size_t>(found) * h;
-      for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
+      if (reversed) {
+        for (std::size_t k = 0; k < h; ++k) dst[k] = -src[k];
+      } else {
+        for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
+      }
     } else {
       for (std::size_t k = 0; k < h; ++k) dst[k] = 0.0;
     }

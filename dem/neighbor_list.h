@@ -46,6 +46,9 @@ class NeighborList {
   /// old_of_new: if the grains were re-sorted since the last build (Particles::Permute with this
   /// order), old_of_new[k] is the index grain k had then; the history of each pair is found under its
   /// old names, so re-sorting and rebuilding is one pass (no relabelled copy of the old list).
+  /// A pair's history is in its row grain's frame (the tangential spring xi is i's displacement
+  /// relative to the partner, the rolling spring the moment on i): every entry changes sign when the
+  /// other grain becomes the row, i.e. when the re-sort put the partner first, and is carried so.
   void Build(const Particles& p, const PeriodicBox& box, double skin, int history_size,
              const std::vector<int>* old_of_new = nullptr);
   /// True once some grain moved more than half the skin since the last build.

@@ -93,35 +93,51 @@ TEST(Collision, LoadedTangentialSpringSurvivesRebuildsAndThePeriodicBoundary) {
   // A touching pair with a preloaded tangential spring, once at rest and once translating fast along
   // x across the periodic boundary (with many list rebuilds on the way). Galilean invariance: the
   // spring must evolve identically in both runs, which it can only if the history follows the pair.
+  // The upper grain (listed second) leads by a hundredth of a radius, so it crosses the boundary first,
+  // into the first cell along x: the re-sort then puts it first, and the pair's history must change
+  // frame with its row (NeighborList::Build). (z = 6 mm: clear of the cells' faces at 5 and 7.5 mm,
+  // where the spring's push along z would decide the order instead.)
   std::string text = Replace(BaseSceneText(), "dt = 1.0e-8", "dt = 1.0e-9");
   text = Replace(text, "roughness = \"flat\"", "roughness = \"flat\"\n\n[neighbor]\nskin = 1.0e-5");
   const Scene s = ParseSceneText(text, "t.toml");
-  const double overlap = 1e-8, x0 = s.lx - 2e-5;
-  auto run = [&](const Eigen::Vector3d& u, int* crossings, std::int64_t* builds) {
-    Engine e = MakeEngine(s, {Eigen::Vector3d(x0, 5e-3, 5e-3), Eigen::Vector3d(x0, 5e-3 + 2 * kR - overlap, 5e-3)},
+  const double overlap = 1e-8, x0 = s.lx - 2e-5, lead = 1e-2 * kR;
+  const double rise = std::sqrt((2 * kR - overlap) * (2 * kR - overlap) - lead * lead);
+  auto run = [&](const Eigen::Vector3d& u, int* crossings, std::int64_t* builds, int* reversals) {
+    Engine e = MakeEngine(s, {Eigen::Vector3d(x0, 5e-3, 6e-3), Eigen::Vector3d(x0 + lead, 5e-3 + rise, 6e-3)},
                           {u, u}, kR, 0.0, 0.05);
     // the global rebuild test, which rebuilds as the pair crosses the box: the cell-local one sees a
     // lone listed pair that nothing can meet and rebuilds only once a grain moved the skin
     e.set_local_rebuild_test(false);
     auto& st = e.state();
     EXPECT_EQ(st.list.partners().size(), 1u);
-    st.list.history()[0] = 1e-9;  // xi along x, below the Coulomb cap
-    st.list.history()[2] = 0.5e-9;  // and along z
+    // xi along x and z, below the Coulomb cap, in the frame of the grain listed first
+    const double sign = st.particles.id[0] == 0 ? 1.0 : -1.0;
+    st.list.history()[0] = sign * 1e-9;
+    st.list.history()[2] = sign * 0.5e-9;
     StepRecord rec;
-    for (int k = 0; k < 2000; ++k) e.Step(k == 1999 ? &rec : nullptr);
+    *reversals = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const std::int64_t first = st.particles.id[0];
+      e.Step(k == 1999 ? &rec : nullptr);
+      *reversals += st.particles.id[0] != first ? 1 : 0;
+    }
     EXPECT_EQ(rec.particle_contacts, 1);
     EXPECT_EQ(rec.sliding, 0);
-    *crossings = st.particles.image_x[0];
+    *crossings = st.particles.image_x[st.particles.id[0] == 0 ? 0 : 1];
     *builds = st.list.builds();
-    return Eigen::Vector3d(st.list.history()[0], st.list.history()[1], st.list.history()[2]);
+    const double back = st.particles.id[0] == 0 ? 1.0 : -1.0;  // to grain 0's frame
+    return Eigen::Vector3d(back * st.list.history()[0], back * st.list.history()[1], back * st.list.history()[2]);
   };
-  int crossings_rest = 0, crossings_moving = 0;
+  int crossings_rest = 0, crossings_moving = 0, reversals_rest = 0, reversals_moving = 0;
   std::int64_t builds_rest = 0, builds_moving = 0;
-  const Eigen::Vector3d at_rest = run(Eigen::Vector3d::Zero(), &crossings_rest, &builds_rest);
-  const Eigen::Vector3d moving = run(Eigen::Vector3d(20.0, 0.0, 0.0), &crossings_moving, &builds_moving);
+  const Eigen::Vector3d at_rest = run(Eigen::Vector3d::Zero(), &crossings_rest, &builds_rest, &reversals_rest);
+  const Eigen::Vector3d moving =
+      run(Eigen::Vector3d(20.0, 0.0, 0.0), &crossings_moving, &builds_moving, &reversals_moving);
   EXPECT_EQ(crossings_rest, 0);
   EXPECT_EQ(crossings_moving, 1);
   EXPECT_GT(builds_moving, builds_rest + 5);
+  EXPECT_EQ(reversals_rest, 0);
+  EXPECT_GE(reversals_moving, 1);
   EXPECT_GT(at_rest.norm(), 0.5e-9);  // the spring is still loaded
   EXPECT_NEAR((moving - at_rest).norm(), 0.0, 1e-6 * at_rest.norm());
 }

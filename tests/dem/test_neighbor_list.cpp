@@ -107,9 +107,12 @@ TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   NeighborList l;
   const int hs = 3;
   l.Build(p, box, 3e-5, hs);
-  // tag every pair's history with the ids of its grains
+  // tag every pair's history with the ids of its grains, signed by which of the two is the row: the
+  // history is in the row grain's frame (the springs of i on its partner), so a pair whose partner
+  // comes first after the re-sort must carry it negated
   auto tag = [](std::int64_t i, std::int64_t j, int k) {
-    return static_cast<double>(std::min(i, j)) * 1000.0 + static_cast<double>(std::max(i, j)) + 0.001 * k;
+    const double sign = i < j ? 1.0 : -1.0;
+    return sign * (static_cast<double>(std::min(i, j)) * 1000.0 + static_cast<double>(std::max(i, j)) + 0.001 * k);
   };
   for (int i = 0; i < p.size(); ++i) {
     for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) {
@@ -139,6 +142,11 @@ TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   };
   EXPECT_EQ(l.partners().size(), pairs);
   EXPECT_EQ(check(l), static_cast<int>(pairs));
+  int reversed = 0;  // pairs whose row is now the grain that was the partner
+  for (int i = 0; i < p.size(); ++i) {
+    for (int s = l.offsets()[i]; s < l.offsets()[i + 1]; ++s) reversed += p.id[i] > p.id[l.partners()[s]] ? 1 : 0;
+  }
+  EXPECT_GT(reversed, static_cast<int>(pairs) / 10);
   EXPECT_EQ(testing::ListedPairs(l), testing::PairsCloserThan(p, box, 3e-5));
   // a rebuild without a re-sort carries it over unchanged
   l.Build(p, box, 3e-5, hs);
