@@ -1,8 +1,10 @@
 #include "dem/neighbor_list.h"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 #include <utility>
 
 #ifdef _OPENMP
@@ -240,22 +242,54 @@ void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, doub
   const int n = p.size();
   order.resize(static_cast<std::size_t>(n));
   if (n == 0) return;
-  double r_max = 0.0, y_lo = p.x(1, 0);
+  double r_max = 0.0, y_lo = p.x(1, 0), y_hi = p.x(1, 0);
   for (int i = 0; i < n; ++i) {
     r_max = std::max(r_max, p.r[i]);
     y_lo = std::min(y_lo, p.x(1, i));
+    y_hi = std::max(y_hi, p.x(1, i));
   }
   const double cutoff = 2.0 * r_max + skin;
   const int ncx = std::max(1, static_cast<int>(std::floor(box.lx / cutoff)));
   const int ncz = std::max(1, static_cast<int>(std::floor(box.lz / cutoff)));
   const double csx = box.lx / ncx, csz = box.lz / ncz;
-  // one 64-bit word per grain, Morton key of its cell above the index: sorting the words orders the
-  // grains by cell and, within a cell, by index (deterministic). The key's 10 bits per axis (1,024
-  // cells per direction) leave 34 bits for the index; a larger grid falls back to (key, index) pairs.
-  const std::uint64_t limit = 1u << 10;
-  bool packed = static_cast<std::uint64_t>(ncx) <= limit && static_cast<std::uint64_t>(ncz) <= limit;
   keys.resize(static_cast<std::size_t>(n));
-  std::vector<std::pair<std::uint64_t, int>> wide;
+  // The halves: the layer cut in two at the median grain along the axis whose cut is the smallest
+  // surface (y: one face lx lz; x and z, periodic: two faces each), the lower half first. Two threads
+  // own about one half each (their blocks are contiguous in this order), and what crosses between
+  // their cores each step (ghost copies, their sums) grows with the surface between the blocks: a
+  // Morton order alone cut the paper's 4 x 2.7 x 2.4 mm layer along z's top bit and the curve's steps,
+  // twice the ghost copies of this cut (bench/README.md, ninth session).
+  const double ly = y_hi - y_lo;
+  const double cut_y = box.lx * box.lz, cut_x = 2.0 * ly * box.lz, cut_z = 2.0 * box.lx * ly;
+  const int axis = cut_y <= std::min(cut_x, cut_z) ? 1 : (cut_x <= cut_z ? 0 : 2);
+  const double lo = axis == 1 ? y_lo : 0.0;
+  auto coordinate = [&](int i) { return std::max(0.0, p.x(axis, i) - lo); };
+  // the median by its bits (a double >= 0 sorts as its bits do), in the keys' storage: no allocation
+  for (int i = 0; i < n; ++i) {
+    const double c = coordinate(i);
+    std::memcpy(&keys[static_cast<std::size_t>(i)], &c, sizeof c);
+  }
+  std::nth_element(keys.begin(), keys.begin() + n / 2, keys.end());
+  double median;
+  std::memcpy(&median, &keys[static_cast<std::size_t>(n / 2)], sizeof median);
+  // Within a half, the grains within two cutoffs of the cut come in bands one cutoff thick, ordered
+  // towards the cut in the lower half and away from it in the upper: the team's balance moves its block
+  // boundary off the median (ForceKernelImpl::BalanceBlocks), and there the boundary still runs along
+  // a plane, not along the Morton curve's steps (which gave 1.5-2.2x the ghost copies).
+  auto half_and_band = [&](int i) -> std::uint64_t {
+    if (n < 2) return 0;
+    const double c = coordinate(i);
+    const double d = std::abs(c - median) / cutoff;
+    const std::uint64_t band = d < 1.0 ? 0 : (d < 2.0 ? 1 : 2);
+    return c >= median ? 4 | band : 2 - band;  // lower: 0 (rest), 1, 2 (at the cut); upper: 4, 5, 6
+  };
+  // one 64-bit word per grain: half and band (3 bits), the Morton key of its cell (30), the index (31):
+  // sorting the words orders the grains by half, band, cell and, within a cell, by index
+  // (deterministic). A larger grid (over 1,024 cells along an axis) falls back to tuples.
+  const std::uint64_t limit = 1u << 10;
+  bool packed = static_cast<std::uint64_t>(ncx) <= limit && static_cast<std::uint64_t>(ncz) <= limit &&
+                static_cast<std::uint64_t>(n) < (std::uint64_t{1} << 31);
+  std::vector<std::tuple<std::uint64_t, std::uint64_t, int>> wide;
   for (int i = 0; i < n && packed; ++i) {
     const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
     packed = cy < limit;
@@ -265,20 +299,21 @@ void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, doub
     const auto cx = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(0, i) / csx), 0, ncx - 1));
     const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
     const auto cz = static_cast<std::uint64_t>(std::clamp(static_cast<int>(p.x(2, i) / csz), 0, ncz - 1));
+    const std::uint64_t part = half_and_band(i);
     const std::uint64_t key = Spread3(cx) | Spread3(cy) << 1 | Spread3(cz) << 2;
     if (packed) {
-      keys[static_cast<std::size_t>(i)] = key << 34 | static_cast<std::uint64_t>(i);
+      keys[static_cast<std::size_t>(i)] = (part << 30 | key) << 31 | static_cast<std::uint64_t>(i);
     } else {
-      wide[static_cast<std::size_t>(i)] = {key, i};
+      wide[static_cast<std::size_t>(i)] = {part, key, i};
     }
   }
   if (packed) {
     std::sort(keys.begin(), keys.end());
-    const std::uint64_t index_mask = (std::uint64_t{1} << 34) - 1;
+    const std::uint64_t index_mask = (std::uint64_t{1} << 31) - 1;
     for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = static_cast<int>(keys[static_cast<std::size_t>(k)] & index_mask);
   } else {
-    std::sort(wide.begin(), wide.end());  // pairs: equal keys ordered by index, deterministic
-    for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = wide[static_cast<std::size_t>(k)].second;
+    std::sort(wide.begin(), wide.end());  // equal keys ordered by index, deterministic
+    for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = std::get<2>(wide[static_cast<std::size_t>(k)]);
   }
 }
 

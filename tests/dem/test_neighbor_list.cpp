@@ -101,6 +101,44 @@ TEST(NeighborList, SpatialOrderIsAPermutationThatGroupsNeighbours) {
   for (int k = 0; k < q.size(); ++k) ASSERT_EQ(q.id[k], order[k]);  // ids travel with the grains
 }
 
+// The order cuts the layer in two halves at the median grain, across the axis of the smallest cut
+// (the threaded step's two blocks then share only that surface), and orders the grains near the cut in
+// bands of one cutoff towards it (lower half) and away from it (upper half).
+TEST(NeighborList, SpatialOrderCutsTheLayerInHalvesAcrossItsSmallestSection) {
+  const double skin = 3e-5;
+  struct Case {
+    PeriodicBox box;
+    double height;
+    int axis;
+  };
+  // the paper's layer (y cut: one face of 4 x 2.4 mm against two of 4 x 2.7 or 2.4 x 2.7), and a wide
+  // one (x cut: two faces of 2.7 x 4.8 mm against one of 16 x 4.8 or two of 16 x 2.7)
+  for (const Case& c : {Case{{4e-3, 2.4e-3}, 2.7e-3, 1}, Case{{16e-3, 4.8e-3}, 2.7e-3, 0}}) {
+    const Particles p = RandomGrains(3000, c.box, c.height, 29);
+    std::vector<int> order;
+    NeighborList::SpatialOrder(p, c.box, skin, order);
+    const int n = p.size(), half = n / 2;
+    const double cutoff = 2.0 * *std::max_element(p.r.begin(), p.r.end()) + skin;
+    std::vector<double> at(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) at[k] = p.x(c.axis, order[k]);
+    std::vector<double> sorted = at;
+    std::nth_element(sorted.begin(), sorted.begin() + half, sorted.end());
+    const double median = sorted[half];
+    double lower_max = -1.0, upper_min = 1e9;
+    for (int k = 0; k < half; ++k) lower_max = std::max(lower_max, at[k]);
+    for (int k = half; k < n; ++k) upper_min = std::min(upper_min, at[k]);
+    EXPECT_LT(lower_max, median) << "axis " << c.axis;
+    EXPECT_EQ(upper_min, median) << "axis " << c.axis;
+    // bands: the distance to the cut, in cutoffs (0, 1, 2 = farther), never grows along the lower half
+    // and never falls along the upper half
+    auto band = [&](int k) { return std::min(2, static_cast<int>(std::abs(at[k] - median) / cutoff)); };
+    for (int k = 1; k < half; ++k) ASSERT_LE(band(k), band(k - 1)) << "axis " << c.axis << ", k " << k;
+    for (int k = half + 1; k < n; ++k) ASSERT_GE(band(k), band(k - 1)) << "axis " << c.axis << ", k " << k;
+    EXPECT_EQ(band(half - 1), 0);
+    EXPECT_EQ(band(half), 0);
+  }
+}
+
 TEST(NeighborList, BuildAfterAReSortFindsEveryPairsHistoryUnderItsOldNames) {
   const PeriodicBox box{3e-3, 2.4e-3};
   Particles p = RandomGrains(400, box, 2e-3, 23);
