@@ -92,10 +92,12 @@ class NeighborList {
 
   /// Spatial order of the grains: order[k] is the grain that should sit at index k. The layer is cut in
   /// two halves at the median grain along the axis whose cut has the smallest surface (the team's two
-  /// blocks, which then share only that surface); within each half the grains are sorted by the Morton
-  /// (Z-order) index of their cell in the list's cell grid (cells of 2 r_max + skin), ties kept in
-  /// index order. Depends only on the positions, radii and box, so every run, thread count and
-  /// resumed run computes the same order.
+  /// blocks, which then share only that surface); within each half, the grains within two cutoffs of
+  /// the cut come in bands one cutoff thick (towards the cut in the lower half, away from it in the
+  /// upper), and within each band or the rest of a half they are sorted by the Morton (Z-order) index
+  /// of their cell in the list's cell grid (cells of 2 r_max + skin), ties kept in index order. Depends
+  /// only on the positions, radii and box, so every run, thread count and resumed run computes the
+  /// same order.
   static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order);
   /// Same, with the caller's scratch for the sort keys (no allocation once it has grown).
   static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order,
