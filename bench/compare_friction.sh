@@ -18,18 +18,21 @@ for s in $(seq 1 "$seeds"); do
     bin=$a; [ $tag = B ] && bin=$b
     "$bin" run "$work/seed_$s.toml" --out "$work/${tag}_$s" --force --quiet > /dev/null
   done
-  echo "seed $s: A $(tail -n +2 "$work/A_$s/summary.txt" | grep -m1 -E '^[0-9]+ +shear' | awk '{print $6}'), B $(tail -n +2 "$work/B_$s/summary.txt" | grep -m1 -E '^[0-9]+ +shear' | awk '{print $6}')"
+  echo "seed $s done"
 done
 python3 - "$work" "$seeds" <<'PY'
 import re, statistics as st, sys
 work, seeds = sys.argv[1], int(sys.argv[2])
-def mu(tag, s):
-    for line in open(f"{work}/{tag}_{s}/summary.txt"):
+def mu(tag, s):  # the last shear stage's "mu (2nd half)" column
+    path, found = f"{work}/{tag}_{s}/summary.txt", None
+    for line in open(path):
         m = re.match(r"\d+\s+shear\s+\S+\s+\S+\s+\S+\s+([-0-9.e]+)\+-", line)
-        if m: last = float(m.group(1))
-    return last
+        if m: found = float(m.group(1))
+    if found is None: sys.exit(f"{path}: no shear stage row")
+    return found
 A = [mu("A", s) for s in range(1, seeds + 1)]
 B = [mu("B", s) for s in range(1, seeds + 1)]
+for s, (x, y) in enumerate(zip(A, B), 1): print(f"seed {s}: mu A {x:.4f}, B {y:.4f}")
 se = lambda v: st.stdev(v) / len(v) ** 0.5
 print(f"A: mean mu {st.mean(A):.4f} +- {se(A):.4f} (SE over {seeds} seeds), sd {st.stdev(A):.4f}")
 print(f"B: mean mu {st.mean(B):.4f} +- {se(B):.4f} (SE over {seeds} seeds), sd {st.stdev(B):.4f}")

@@ -196,11 +196,8 @@ void NeighborList::CarryRow(int i, const int* order) {
     }
     if (found >= 0) {
       const double* src = old_history_.data() + static_cast<std::size_t>(found) * h;
-      if (reversed) {
-        for (std::size_t k = 0; k < h; ++k) dst[k] = -src[k];
-      } else {
-        for (std::size_t k = 0; k < h; ++k) dst[k] = src[k];
-      }
+      const double sign = reversed ? -1.0 : 1.0;  // exact either way
+      for (std::size_t k = 0; k < h; ++k) dst[k] = sign * src[k];
     } else {
       for (std::size_t k = 0; k < h; ++k) dst[k] = 0.0;
     }
@@ -287,8 +284,7 @@ void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, doub
   // sorting the words orders the grains by half, band, cell and, within a cell, by index
   // (deterministic). A larger grid (over 1,024 cells along an axis) falls back to tuples.
   const std::uint64_t limit = 1u << 10;
-  bool packed = static_cast<std::uint64_t>(ncx) <= limit && static_cast<std::uint64_t>(ncz) <= limit &&
-                static_cast<std::uint64_t>(n) < (std::uint64_t{1} << 31);
+  bool packed = static_cast<std::uint64_t>(ncx) <= limit && static_cast<std::uint64_t>(ncz) <= limit;
   std::vector<std::tuple<std::uint64_t, std::uint64_t, int>> wide;
   for (int i = 0; i < n && packed; ++i) {
     const auto cy = static_cast<std::uint64_t>(std::max(0, static_cast<int>((p.x(1, i) - y_lo) / cutoff)));
