@@ -6,20 +6,23 @@
 # Usage: bench/compare_builds.sh GOUGE_A GOUGE_B [ROUNDS] [STEPS] SCENE...
 #   SCENE: a path to a scene file; its packed state is cached in $WORKDIR/<scene name> (shared by
 #   both builds: the packing is the one build A made the first time, or copy one in).
+#   THREADS=T (default 1) times both builds on T threads: the threaded step's own cost, build against
+#   build, which a 2-thread / 1-thread ratio hides when the host moves the one-thread rate between runs.
 set -euo pipefail
 a=${1:?gouge binary A} b=${2:?gouge binary B} rounds=${3:-3} steps=${4:-1000}; shift 4
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || { echo "no scenes" >&2; exit 2; }
 for k in "${!scenes[@]}"; do scenes[$k]=$(realpath "${scenes[$k]}"); done  # one spelling: the packed cache is keyed by it
 work=${WORKDIR:-/tmp/gouge-bench/builds}
+threads=${THREADS:-1}
 mkdir -p "$work"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "A = $a"; echo "B = $b"; echo "$rounds rounds, $steps steps per window"
+echo "A = $a"; echo "B = $b"; echo "$rounds rounds, $steps steps per window, $threads thread(s)"
 for r in $(seq 1 "$rounds"); do
   for sc in "${scenes[@]}"; do
     name=$(basename "$sc" .toml)
     for tag in A B; do
       bin=$a; [ $tag = B ] && bin=$b
-      OMP_NUM_THREADS=1 "$bin" bench throughput "$sc" --packed "$work/$name" --threads 1 --steps "$steps" \
+      OMP_NUM_THREADS=$threads "$bin" bench throughput "$sc" --packed "$work/$name" --threads "$threads" --steps "$steps" \
         > "$work/round${r}_${name}_$tag.out"
       echo "round $r, $name, $tag: $(grep -m1 'particle-steps/s median' "$work/round${r}_${name}_$tag.out" | xargs); load $(cut -d' ' -f1 /proc/loadavg)"
     done

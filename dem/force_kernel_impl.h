@@ -503,7 +503,7 @@ class ForceKernelImpl final : public ForceKernel {
     double* ghost_sum;
     /// sign +1: f as it is; -1: f taken from the grain (the partner's side of a pair)
     template <int kSign>
-    void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk,
+    [[gnu::always_inline]] void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk,
              [[maybe_unused]] double st) {
       if (g < end && first_row[g] >= begin) {
         if constexpr (kSign > 0) {
@@ -541,11 +541,13 @@ class ForceKernelImpl final : public ForceKernel {
         a[5] += tz;
       } else if constexpr (kStableRotation) {
         // a - b and a + (-b) are the same IEEE operation, so the deferred sum keeps the bits
-        later.push_back(Deferred{{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}}, sk, st});
+        Defer(Deferred{{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}}, sk, st});
       } else {
-        later.push_back(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}});
+        Defer(Deferred{g, {kSign * fx, kSign * fy, kSign * fz}, {tx, ty, tz}});
       }
     }
+    // out of line: the rare case, kept out of the contact loop that Add is inlined into
+    [[gnu::noinline]] void Defer(const Deferred& d) { later.push_back(d); }
   };
 
   /// Threads: each batched contact to its two grains through the team target, the dissipation per row.
@@ -554,7 +556,7 @@ class ForceKernelImpl final : public ForceKernel {
     DissipationLedger* row_ledger;
     void Row(int i) { row_ledger[i] = DissipationLedger{}; }
     void Listed(int, bool) {}
-    void Contact(const ContactBatch& b, int k) {
+    [[gnu::always_inline]] void Contact(const ContactBatch& b, int k) {
       if constexpr (kTorque) {
         to.template Add<1>(b.i[k], b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], 0.0, 0.0);
         to.template Add<-1>(b.j[k], b.fx[k], b.fy[k], b.fz[k], b.tjx[k], b.tjy[k], b.tjz[k], 0.0, 0.0);
