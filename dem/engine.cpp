@@ -597,39 +597,46 @@ void Engine::StepInTeam() {
   if (have_x0) moved2_.resize(static_cast<std::size_t>(n));
   const KickDriftArgs args{p, inv_m, inv_i, half, dt, s.box, kick_work, have_x0 ? &s.list.x_at_build() : nullptr,
                            moved2_.data()};
-  TwoLargest moved;
+  if (handshake_ == nullptr || handshake_->size < threads_) handshake_ = std::make_unique<TeamHandshake>(threads_);
+  TeamHandshake& meet = *handshake_;
+  const std::int64_t tick = ++team_tick_;
   Clock::time_point t1, t2, t3;
   const auto t0 = Clock::now();
 #pragma omp parallel num_threads(threads_)
   {
+    const int team = omp_get_num_threads(), t = omp_get_thread_num();
     TwoLargest mine;
     int begin = 0, end = n;
     OwnGrains(s.team_blocks, n, begin, end);
     KickDrift(args, begin, end, mine);
-#pragma omp master
-    MovePlates();  // nothing reads the plates before the barrier below
-#pragma omp critical
-    {
-      moved.Offer(mine.first);
-      moved.Offer(mine.second);
-    }
-#pragma omp barrier
-    // every thread reaches the same global verdict from the same shared values (no single, no extra
-    // barrier); the cell-local test, in the steps that ask it, runs on one thread (a single)
-    const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
-    const Verdict verdict = NeedsRebuild(first, second);
-    if (verdict == Verdict::kAskCells) {
-      // every thread has the same verdict, so all meet this single; its barrier publishes the answer
-#pragma omp single
-      cells_verdict_ = CellsSayRebuild(first, second);
-    }
-    const bool rebuild = verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && cells_verdict_);
-#pragma omp master
-    {
+    meet.Arrive(t, mine, tick);
+    // Thread 0 decides for the team (global test, then the cell-local one where asked) and, unless the
+    // list is rebuilt, prepares the force passes; the others wait for its word only (two handshakes
+    // where there were a barrier, a single for the cell test and a single for the preparation)
+    bool rebuild = false;
+    if (t == 0) {
+      MovePlates();  // nothing reads the plates before the release below
+      const TwoLargest moved = meet.Gather(team, tick);
+      const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
+      const Verdict verdict = NeedsRebuild(first, second);
+      rebuild = verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && CellsSayRebuild(first, second));
       t1 = Clock::now();
-      if (rebuild) ++profile_.builds;
+      if (rebuild) {
+        ++profile_.builds;
+      } else if (s.list.grid_ok()) {
+        kernel_->PrepareTeam(s, team);
+      }
+      meet.Release(rebuild, tick);
+    } else {
+      rebuild = meet.AwaitRelease(tick);
     }
-    if (rebuild) RebuildLists();
+    if (rebuild) {
+      RebuildLists();  // ends in a single, whose barrier publishes the new list
+      if (s.list.grid_ok()) {
+#pragma omp single
+        kernel_->PrepareTeam(s, team);
+      }
+    }
 #pragma omp master
     t2 = Clock::now();
     if (s.list.grid_ok()) {

@@ -16,6 +16,7 @@
 #include "dem/plates.h"
 #include "dem/scene.h"
 #include "dem/snapshot.h"
+#include "dem/team_handshake.h"
 
 namespace gouge::dem {
 
@@ -101,8 +102,11 @@ class ForceKernel {
   /// Threads > 1: microseconds per threaded evaluation each thread spent in each phase of the passes
   /// (force_kernel_impl.h TeamPasses), "" if none ran (for benchmark reports).
   virtual std::string TeamProfile() const = 0;
-  /// Compute(state, nullptr) for threads() > 1, called by every thread of an enclosing parallel region
-  /// of threads() threads (Engine::Step's): work-sharing loops only, no region of its own.
+  /// Compute(state, nullptr) for threads() > 1 inside an enclosing parallel region (Engine::Step's), in
+  /// two parts: PrepareTeam by one thread for a team of `team`, then, once the caller has made that
+  /// visible to all (a barrier or a release-acquire handshake), ComputeInTeam by every thread of the team.
+  /// No region of their own.
+  virtual void PrepareTeam(EngineState& state, int team) const = 0;
   virtual void ComputeInTeam(EngineState& state) const = 0;
 };
 
@@ -214,7 +218,9 @@ class Engine {
   int threads_ = 1;
   bool reorder_ = true;
   bool local_rebuild_test_ = true;
-  bool cells_verdict_ = false;  // StepInTeam: CellsSayRebuild's answer, shared by the team
+  // StepInTeam: the meeting after the kick and drift (sized for threads_), and the step's tick
+  std::unique_ptr<TeamHandshake> handshake_;
+  std::int64_t team_tick_ = 0;
   StepProfile profile_;
   // scratch of the re-sort (kept: no allocation per rebuild)
   std::vector<int> order_;

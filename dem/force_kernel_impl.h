@@ -50,6 +50,7 @@
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
 #include "dem/spin_inertia.h"
+#include "dem/team_handshake.h"
 
 namespace gouge::dem {
 
@@ -109,19 +110,12 @@ class ForceKernelImpl final : public ForceKernel {
     if (!out.empty() && !ghost_grain_.empty()) out += "; ghost copies " + std::to_string(ghost_grain_.size());
     return out;
   }
-  // Inside Engine::StepInTeam's region. No barrier after the passes: the last thread writes the plates'
-  // forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the engine's kick
-  // loop, which follows, reads only each thread's own grains).
-  void ComputeInTeam(EngineState& s) const override {
-#ifdef _OPENMP
-    const int team = omp_get_num_threads();
-#else
-    const int team = 1;
-#endif
-#pragma omp single
-    TeamPrologue(s, team);
-    TeamPasses<true>(s);
-  }
+  // Inside Engine::StepInTeam's region: one thread prepares, then (once the engine has ordered that
+  // before the others) every thread runs the passes. No barrier after them: the last thread writes the
+  // plates' forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the
+  // engine's kick loop, which follows, reads only each thread's own grains).
+  void PrepareTeam(EngineState& s, int team) const override { TeamPrologue(s, team); }
+  void ComputeInTeam(EngineState& s) const override { TeamPasses<true>(s); }
 
  private:
   static constexpr int kH = Law::kHistorySize;
@@ -1084,7 +1078,11 @@ class ForceKernelImpl final : public ForceKernel {
     if (t + 1 >= static_cast<int>(ghost_begin_.size())) return;
     double* sums = ghost_sum_.data();
     const int k_begin = ghost_begin_[t], k_end = ghost_begin_[t + 1];
-    for (int k = k_begin; k < k_end; k += 8) __builtin_prefetch(sums + kGhostSumStride * k, 1, 3);  // 48-byte records
+    // every line of the records at once (the first reacher's core wrote them: each load waits a round
+    // trip, so they must overlap); before, one address per 8 records of 48 bytes left 5 of 6 lines out
+    const char* at = reinterpret_cast<const char*>(sums + kGhostSumStride * k_begin);
+    const char* stop = reinterpret_cast<const char*>(sums + kGhostSumStride * k_end);
+    for (; at < stop; at += 64) __builtin_prefetch(at, 1, 3);
     for (int k = k_begin; k < k_end; ++k) {
       const int g = ghost_grain_[k];
       double* a = sums + kGhostSumStride * k;
@@ -1355,20 +1353,6 @@ class ForceKernelImpl final : public ForceKernel {
     SpinUntil([&] { return link.stamp.load(std::memory_order_acquire) == pass; });
     return link;
   }
-  /// The team's waits on one another: a few thousand pauses, then yielding the core.
-  template <class Ready>
-  static void SpinUntil(Ready ready) {
-    for (int spin = 0; !ready(); ++spin) {
-      if (spin < 2000) {
-#if defined(__x86_64__) && defined(__GNUC__)
-        __builtin_ia32_pause();
-#endif
-      } else {
-        std::this_thread::yield();
-      }
-    }
-  }
-
   /// Two links per thread (rows, plates), kept between passes (their stamps tell the passes apart).
   void SizeChains(int team) const {
     if (chain_size_ >= 2 * team) return;
