@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Thread speed-up on the paper's scene: one process, engines with 1 and T threads on the same packed
 # state, windows alternating round by round; prints the ratio per round (median, spread) and checks
-# that both trajectories are bit-identical. Usage: bench/threads.sh [T] [ROUNDS] [STEPS] [SCENE] [WORKDIR]
+# that both trajectories are bit-identical. Then the same rounds as separate processes: T threads, and
+# one thread pinned to each core in turn (taskset), so the speed-up can be read against each core's own
+# speed. Usage: bench/threads.sh [T] [ROUNDS] [STEPS] [SCENE] [WORKDIR]
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 t=${1:-2} rounds=${2:-3} steps=${3:-3000} scene=${4:-$here/scenes/paper_mur0.5_etar0.5.toml}
@@ -26,8 +28,47 @@ capacity() {
 latency() {
   if g++ -O2 -pthread "$here/core_latency.cpp" -o /tmp/gouge_core_latency 2>/dev/null; then /tmp/gouge_core_latency; fi
 }
+# The one-thread speed of each core against the T-thread speed, processes alternating round by round.
+# On the benchmark VM one vCPU ran the step 15-25 % slower than the other, by its caches and not its
+# arithmetic (cache_knee.cpp pinned: 27 against 44 GB/s at 1 MB), and the slow one changed within the
+# hour; the one-thread engine of the run above lands on either, so its ratio is partly a draw. The
+# efficiency is the T-thread rate over the sum of the one-thread rates of the first T cores.
+per_core() {
+  local ncpu r c out
+  ncpu=$(nproc)
+  out=$(mktemp -d)
+  for r in $(seq 1 "$rounds"); do
+    OMP_NUM_THREADS=$t "$gouge" bench throughput "$scene" --packed "$work/gouge_packed" --threads "$t" --steps "$steps" \
+      | awk '/^particle-steps\/s:/{print $2}' > "$out/r${r}_team"
+    for c in $(seq 0 $((ncpu - 1))); do
+      OMP_NUM_THREADS=1 taskset -c "$c" "$gouge" bench throughput "$scene" --packed "$work/gouge_packed" --threads 1 \
+        --steps "$steps" | awk '/^particle-steps\/s:/{print $2}' > "$out/r${r}_cpu$c"
+    done
+  done
+  python3 - "$out" "$rounds" "$ncpu" "$t" <<'PY'
+import statistics as st, sys
+out, rounds, ncpu, t = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+read = lambda name: float(open(f"{out}/{name}").read())
+def spread(v, f=".3f"):
+    return f"{st.median(v):{f}} ({min(v):{f}}-{max(v):{f}}, {len(v)} rounds)"
+team = [read(f"r{r}_team") for r in range(1, rounds + 1)]
+core = [[read(f"r{r}_cpu{c}") for r in range(1, rounds + 1)] for c in range(ncpu)]
+print(f"separate processes, particle-steps/s: {t} threads {spread(team, '.3e')}")
+for c in range(ncpu):
+    print(f"  one thread pinned to cpu {c}: {spread(core[c], '.3e')}; {t} threads / this core {spread([a / b for a, b in zip(team, core[c])])}")
+fast = [max(core[c][r] for c in range(ncpu)) for r in range(rounds)]
+slow = [min(core[c][r] for c in range(ncpu)) for r in range(rounds)]
+print(f"  slower core / faster core, round by round: {spread([s / f for s, f in zip(slow, fast)])}")
+print(f"  {t} threads / the faster core {spread([a / f for a, f in zip(team, fast)])}")
+if t <= ncpu:
+    total = [sum(core[c][r] for c in range(t)) for r in range(rounds)]
+    print(f"  efficiency: {t} threads / (sum of cpus 0..{t - 1} alone) {spread([a / s for a, s in zip(team, total)])}")
+PY
+  rm -rf "$out"
+}
 capacity
 latency
 "$gouge" bench throughput "$scene" --packed "$work/gouge_packed" --threads "1,$t" --repeat "$rounds" --steps "$steps"
 capacity
 latency
+per_core
