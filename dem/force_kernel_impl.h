@@ -42,7 +42,6 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -497,8 +496,8 @@ class ForceKernelImpl final : public ForceKernel {
     double* ghost_sum;
     /// sign +1: f as it is; -1: f taken from the grain (the partner's side of a pair)
     template <int kSign>
-    [[gnu::always_inline]] void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz, [[maybe_unused]] double sk,
-             [[maybe_unused]] double st) {
+    [[gnu::always_inline]] void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz,
+                                    [[maybe_unused]] double sk, [[maybe_unused]] double st) {
       if (g < end && first_row[g] >= begin) {
         if constexpr (kSign > 0) {
           p.f(0, g) += fx;

@@ -40,7 +40,8 @@ struct TeamHandshake {
     std::atomic<std::int64_t> tick{-1};
     bool rebuild = false;
   };
-  explicit TeamHandshake(int team) : size(team), arrivals(std::make_unique<Arrival[]>(static_cast<std::size_t>(team))) {}
+  explicit TeamHandshake(int team)
+      : size(team), arrivals(std::make_unique<Arrival[]>(static_cast<std::size_t>(team))) {}
 
   void Arrive(int t, const TwoLargest& moved, std::int64_t tick) {
     arrivals[t].moved = moved;
