@@ -8,6 +8,8 @@
 #   both builds: the packing is the one build A made the first time, or copy one in).
 #   THREADS=T (default 1) times both builds on T threads: the threaded step's own cost, build against
 #   build, which a 2-thread / 1-thread ratio hides when the host moves the one-thread rate between runs.
+#   ENV_A / ENV_B: environment settings for A's / B's runs (e.g. the same binary twice with
+#   ENV_A=GOUGE_HUGE_PAGES=0: a run-time setting measured like a build).
 set -euo pipefail
 a=${1:?gouge binary A} b=${2:?gouge binary B} rounds=${3:-3} steps=${4:-1000}; shift 4
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || { echo "no scenes" >&2; exit 2; }
@@ -16,13 +18,14 @@ work=${WORKDIR:-/tmp/gouge-bench/builds}
 threads=${THREADS:-1}
 mkdir -p "$work"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "A = $a"; echo "B = $b"; echo "$rounds rounds, $steps steps per window, $threads thread(s)"
+echo "A = $a ${ENV_A:-}"; echo "B = $b ${ENV_B:-}"; echo "$rounds rounds, $steps steps per window, $threads thread(s)"
 for r in $(seq 1 "$rounds"); do
   for sc in "${scenes[@]}"; do
     name=$(basename "$sc" .toml)
     for tag in A B; do
-      bin=$a; [ $tag = B ] && bin=$b
-      OMP_NUM_THREADS=$threads "$bin" bench throughput "$sc" --packed "$work/$name" --threads "$threads" --steps "$steps" \
+      bin=$a settings=${ENV_A:-}; [ $tag = B ] && bin=$b settings=${ENV_B:-}
+      # shellcheck disable=SC2086  # settings: words of NAME=VALUE
+      env $settings OMP_NUM_THREADS=$threads "$bin" bench throughput "$sc" --packed "$work/$name" --threads "$threads" --steps "$steps" \
         > "$work/round${r}_${name}_$tag.out"
       echo "round $r, $name, $tag: $(grep -m1 'particle-steps/s median' "$work/round${r}_${name}_$tag.out" | xargs); load $(cut -d' ' -f1 /proc/loadavg)"
     done

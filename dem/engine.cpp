@@ -609,7 +609,9 @@ void Engine::StepInTeam() {
     int begin = 0, end = n;
     OwnGrains(s.team_blocks, n, begin, end);
     KickDrift(args, begin, end, mine);
+    const std::int64_t ghosts = kernel_->EarlyGhostsTicket(s, t);  // before the handshake: nothing else moves yet
     meet.Arrive(t, mine, tick);
+    kernel_->FillEarlyGhosts(s, t, ghosts);
     // Thread 0 decides for the team (global test, then the cell-local one where asked) and, unless the
     // list is rebuilt, prepares the force passes; the others wait for its word only (two handshakes
     // where there were a barrier, a single for the cell test and a single for the preparation)
@@ -631,6 +633,8 @@ void Engine::StepInTeam() {
       rebuild = meet.AwaitRelease(tick);
     }
     if (rebuild) {
+      // every thread done with its early ghost copies (FillEarlyGhosts reads the grains) before the re-sort
+#pragma omp barrier
       RebuildLists();  // ends in a single, whose barrier publishes the new list
       if (s.list.grid_ok()) {
 #pragma omp single

@@ -108,6 +108,12 @@ class ForceKernel {
   /// No region of their own.
   virtual void PrepareTeam(EngineState& state, int team) const = 0;
   virtual void ComputeInTeam(EngineState& state) const = 0;
+  /// Thread t of the same region once its grains have moved: EarlyGhostsTicket before the step's
+  /// handshake, FillEarlyGhosts with that ticket after handing in its displacements (while one thread
+  /// decides and prepares): the copies of t's grains that other threads read in the coming
+  /// ComputeInTeam, written ahead. A ticket of -1: nothing to write.
+  virtual std::int64_t EarlyGhostsTicket(const EngineState& state, int t) const = 0;
+  virtual void FillEarlyGhosts(const EngineState& state, int t, std::int64_t ticket) const = 0;
 };
 
 /// Builds a kernel for a scene with the engine's plate surfaces (Engine's default: MakeForceKernel).

@@ -115,6 +115,27 @@ class ForceKernelImpl final : public ForceKernel {
   // engine's kick loop, which follows, reads only each thread's own grains).
   void PrepareTeam(EngineState& s, int team) const override { TeamPrologue(s, team); }
   void ComputeInTeam(EngineState& s) const override { TeamPasses<true>(s); }
+  // The ghost copies of block t for the coming pass, written while thread 0 decides the rebuild and
+  // prepares the passes (thread 1 waited for that with nothing to do, then wrote them on its way to its
+  // rows: 3-9 us per step, cross-core stores into lines the reader holds). If the list stays, TeamPasses
+  // does not write them again; a rebuild finds the ghosts anew and drops these (SetGhosts).
+  std::int64_t EarlyGhostsTicket(const EngineState& s, int t) const override {
+    if constexpr (kStableRotation) {
+      return -1;
+    } else {
+      const bool current = ghost_build_ == s.list.builds() && ghost_blocks_ == s.team_blocks &&
+                           t + 1 < static_cast<int>(ghost_begin_.size()) &&
+                           t < static_cast<int>(early_ghosts_.size());
+      return current ? pass_ + 1 : -1;  // the pass PrepareTeam starts next
+    }
+  }
+  void FillEarlyGhosts(const EngineState& s, int t, std::int64_t ticket) const override {
+    if constexpr (!kStableRotation) {
+      if (ticket < 0) return;
+      FillGhosts(s.particles, t, ticket);
+      early_ghosts_[static_cast<std::size_t>(t)].stamp.store(ticket, std::memory_order_relaxed);
+    }
+  }
 
  private:
   static constexpr int kH = Law::kHistorySize;
@@ -498,7 +519,8 @@ class ForceKernelImpl final : public ForceKernel {
     template <int kSign>
     [[gnu::always_inline]] void Add(int g, double fx, double fy, double fz, double tx, double ty, double tz,
                                     [[maybe_unused]] double sk, [[maybe_unused]] double st) {
-      if (g < end && first_row[g] >= begin) {
+      // (the first block, begin 0: no earlier thread, so no load of first_row)
+      if (g < end && (begin == 0 || first_row[g] >= begin)) {
         if constexpr (kSign > 0) {
           p.f(0, g) += fx;
           p.f(1, g) += fy;
@@ -1039,10 +1061,13 @@ class ForceKernelImpl final : public ForceKernel {
     for (int t = 0; t < team; ++t) ghost_begin_[t + 1] += ghost_begin_[t];
     ghost_.assign(ghost_grain_.size() * kGhostStride, -1.0);  // stamps of no pass
     ghost_sum_.assign(ghost_grain_.size() * kGhostSumStride, 0.0);
+    if (static_cast<int>(early_ghosts_.size()) < team) early_ghosts_ = std::vector<ChainLink>(static_cast<std::size_t>(team));
+    for (ChainLink& e : early_ghosts_) e.stamp.store(-1, std::memory_order_relaxed);  // none for these ghosts
   }
 
-  /// The ghost copies of block t's grains, from this step's positions, velocities and spins.
-  void FillGhosts(const Particles& p, int t) const {
+  /// The ghost copies of block t's grains, from this step's positions, velocities and spins, stamped
+  /// with `pass`.
+  void FillGhosts(const Particles& p, int t, std::int64_t pass) const {
     if (t + 1 >= static_cast<int>(ghost_begin_.size())) return;
     const double* x = p.x.data();
     const double* v = p.v.data();
@@ -1059,7 +1084,7 @@ class ForceKernelImpl final : public ForceKernel {
         c[3 + q] = v[3 * g + q];
         c[6 + q] = w[3 * g + q];
       }
-      std::atomic_ref<double>(c[kGhostStamp]).store(static_cast<double>(pass_), std::memory_order_release);
+      std::atomic_ref<double>(c[kGhostStamp]).store(static_cast<double>(pass), std::memory_order_release);
     }
   }
 
@@ -1198,7 +1223,12 @@ class ForceKernelImpl final : public ForceKernel {
         if (trans != nullptr) trans[i] = 0.0;
       }
     }
-    if constexpr (!kStableRotation) FillGhosts(p, t);
+    if constexpr (!kStableRotation) {  // unless written early for this pass (FillEarlyGhosts)
+      if (t >= static_cast<int>(early_ghosts_.size()) ||
+          early_ghosts_[static_cast<std::size_t>(t)].stamp.load(std::memory_order_relaxed) != pass_) {
+        FillGhosts(p, t, pass_);
+      }
+    }
     const auto t_zeroed = Clock::now();
     if (zero_barrier_) {
 #pragma omp barrier
@@ -1403,6 +1433,7 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
   mutable std::vector<double> ghost_, ghost_sum_;
   mutable std::int64_t ghost_build_ = -1;
+  mutable std::vector<ChainLink> early_ghosts_;  // per block: the pass its ghosts were written early for
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
   mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
