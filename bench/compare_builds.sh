@@ -9,7 +9,7 @@
 #   THREADS=T (default 1) times both builds on T threads: the threaded step's own cost, build against
 #   build, which a 2-thread / 1-thread ratio hides when the host moves the one-thread rate between runs.
 #   ENV_A / ENV_B: environment settings for A's / B's runs (e.g. the same binary twice with
-#   ENV_A=GOUGE_HUGE_PAGES=0: a run-time setting measured like a build).
+#   ENV_A=GOUGE_PAIR_SCAN=branch ENV_B=GOUGE_PAIR_SCAN=two-pass: a run-time setting measured like a build).
 set -euo pipefail
 a=${1:?gouge binary A} b=${2:?gouge binary B} rounds=${3:-3} steps=${4:-1000}; shift 4
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || { echo "no scenes" >&2; exit 2; }
