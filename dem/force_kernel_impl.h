@@ -123,9 +123,7 @@ class ForceKernelImpl final : public ForceKernel {
     if constexpr (kStableRotation) {
       return -1;
     } else {
-      const bool current = ghost_build_ == s.list.builds() && ghost_blocks_ == s.team_blocks &&
-                           t + 1 < static_cast<int>(ghost_begin_.size()) &&
-                           t < static_cast<int>(early_ghosts_.size());
+      const bool current = GhostsCurrent(s) && t + 1 < static_cast<int>(ghost_begin_.size());
       return current ? pass_ + 1 : -1;  // the pass PrepareTeam starts next
     }
   }
@@ -133,7 +131,7 @@ class ForceKernelImpl final : public ForceKernel {
     if constexpr (!kStableRotation) {
       if (ticket < 0) return;
       FillGhosts(s.particles, t, ticket);
-      early_ghosts_[static_cast<std::size_t>(t)].stamp.store(ticket, std::memory_order_relaxed);
+      early_ghosts_[static_cast<std::size_t>(t)].pass = ticket;
     }
   }
 
@@ -1018,6 +1016,12 @@ class ForceKernelImpl final : public ForceKernel {
     s.team_blocks[team] = n;
   }
 
+  /// The ghosts (and early_ghosts_) were found for this list and these blocks (SetGhosts).
+  bool GhostsCurrent(const EngineState& s) const {
+    return ghost_build_ == s.list.builds() && ghost_blocks_ == s.team_blocks &&
+           static_cast<int>(ghost_of_.size()) == s.particles.size();
+  }
+
   /// The grains that rows of an earlier block list as partners, each with a ghost copy of its position,
   /// velocity and spin (ghost_): its owner writes the copy once per evaluation (FillGhosts) and the
   /// earlier blocks read it instead of the owner's arrays. Those arrays are written every step (kicks,
@@ -1026,8 +1030,7 @@ class ForceKernelImpl final : public ForceKernel {
   /// rows first reach them, so the reads stream. Found anew whenever the list or the blocks changed.
   void SetGhosts(const EngineState& s) const {
     const int n = s.particles.size();
-    if (ghost_build_ == s.list.builds() && ghost_blocks_ == s.team_blocks && static_cast<int>(ghost_of_.size()) == n)
-      return;
+    if (GhostsCurrent(s)) return;
     ghost_build_ = s.list.builds();
     ghost_blocks_ = s.team_blocks;
     const int* offsets = s.list.offsets().data();
@@ -1061,8 +1064,7 @@ class ForceKernelImpl final : public ForceKernel {
     for (int t = 0; t < team; ++t) ghost_begin_[t + 1] += ghost_begin_[t];
     ghost_.assign(ghost_grain_.size() * kGhostStride, -1.0);  // stamps of no pass
     ghost_sum_.assign(ghost_grain_.size() * kGhostSumStride, 0.0);
-    if (static_cast<int>(early_ghosts_.size()) < team) early_ghosts_ = std::vector<ChainLink>(static_cast<std::size_t>(team));
-    for (ChainLink& e : early_ghosts_) e.stamp.store(-1, std::memory_order_relaxed);  // none for these ghosts
+    early_ghosts_.assign(static_cast<std::size_t>(team), EarlyGhosts{});  // none written for these ghosts
   }
 
   /// The ghost copies of block t's grains, from this step's positions, velocities and spins, stamped
@@ -1224,8 +1226,7 @@ class ForceKernelImpl final : public ForceKernel {
       }
     }
     if constexpr (!kStableRotation) {  // unless written early for this pass (FillEarlyGhosts)
-      if (t >= static_cast<int>(early_ghosts_.size()) ||
-          early_ghosts_[static_cast<std::size_t>(t)].stamp.load(std::memory_order_relaxed) != pass_) {
+      if (early_ghosts_[static_cast<std::size_t>(t)].pass != pass_) {
         FillGhosts(p, t, pass_);
       }
     }
@@ -1433,7 +1434,13 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::vector<int> ghost_of_, ghost_grain_, ghost_begin_, ghost_blocks_;
   mutable std::vector<double> ghost_, ghost_sum_;
   mutable std::int64_t ghost_build_ = -1;
-  mutable std::vector<ChainLink> early_ghosts_;  // per block: the pass its ghosts were written early for
+  // Per block, the pass its ghost copies were written early for (FillEarlyGhosts). Entry t is written
+  // and read by thread t only; SetGhosts resets them all while the other threads wait (handshake or
+  // barrier), so no atomics; padded, since the threads write theirs each step.
+  struct alignas(64) EarlyGhosts {
+    std::int64_t pass = -1;
+  };
+  mutable std::vector<EarlyGhosts> early_ghosts_;
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
   mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
