@@ -252,10 +252,11 @@ void AddBenchCommand(CLI::App& app) {
         const dem::StepProfile before = e.profile();
         const double c0 = CpuSeconds();
         const auto t0 = std::chrono::steady_clock::now();
-        for (long long k = 0; k < steps; ++k) {
-          e.Step();
+        long long done = 0;
+        e.StepPlain([&] {
           s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
-        }
+          return ++done < steps;
+        });
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double cpu = CpuSeconds() - c0;
         v.rates.push_back(static_cast<double>(steps) * scene.count / wall);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #ifdef _OPENMP
@@ -113,10 +114,23 @@ void Engine::RebuildLists() {
 
 void Engine::Step(StepRecord* record) {
   if (threads_ > 1 && record == nullptr) {
-    StepInTeam();
+    StepInTeam(nullptr);
   } else {
     StepSerial(record);
   }
+  CountStep();
+}
+
+void Engine::StepPlain(const std::function<bool()>& next) {
+  // the team's loop needs the list's positions at the build (always there once the engine has built it)
+  while (threads_ <= 1 || state_.list.x_at_build().cols() != state_.particles.size()) {
+    Step();
+    if (!next()) return;
+  }
+  StepInTeam(&next);
+}
+
+void Engine::CountStep() {
   ++state_.step;
   state_.time += scene_.dt;
   ++profile_.steps;
@@ -582,7 +596,12 @@ void Engine::StepSerial(StepRecord* record) {
 // (Before, the kicks ran on one thread and the kernel in 64-row chunks: every step moved all positions,
 // velocities and forces between the cores, and 2 threads ran 1.02x one on an idle machine.) The
 // arithmetic is StepSerial's, grain by grain, so the trajectory is the same bit for bit.
-void Engine::StepInTeam() {
+// With `next` (StepPlain) the region runs step after step: thread 0 closes each step (it waits for the
+// plates' sums from the thread that adds them last, books the step) and asks next() whether another
+// follows, while the others, once their own kicks are done, wait only for its word. That replaces a
+// join and a fork per step (2.6 us, bench/omp_barrier.cpp); the first thread, which has the least to
+// add after the rows, no longer idles at the join for the last.
+void Engine::StepInTeam(const std::function<bool()>* next) {
   EngineState& s = state_;
   Particles& p = s.particles;
   const double dt = scene_.dt;
@@ -599,59 +618,98 @@ void Engine::StepInTeam() {
                            moved2_.data()};
   if (handshake_ == nullptr || handshake_->size < threads_) handshake_ = std::make_unique<TeamHandshake>(threads_);
   TeamHandshake& meet = *handshake_;
-  const std::int64_t tick = ++team_tick_;
-  Clock::time_point t1, t2, t3;
-  const auto t0 = Clock::now();
+  // gravity's work and the stable translation's kick work are sums over every grain's kick: with
+  // either, the team meets after the kicks before thread 0 closes a step
+  const bool sums_over_kicks = gravity || scene_.translation_scheme == TranslationScheme::kStable;
+  std::int64_t tick_now = team_tick_;  // thread 0's: the last tick handed out
+  std::exception_ptr next_failed;
+  Clock::time_point t0 = Clock::now(), t1, t2, t3;
 #pragma omp parallel num_threads(threads_)
   {
     const int team = omp_get_num_threads(), t = omp_get_thread_num();
-    TwoLargest mine;
-    int begin = 0, end = n;
-    OwnGrains(s.team_blocks, n, begin, end);
-    KickDrift(args, begin, end, mine);
-    const std::int64_t ghosts = kernel_->EarlyGhostsTicket(s, t);  // before the handshake: nothing else moves yet
-    meet.Arrive(t, mine, tick);
-    kernel_->FillEarlyGhosts(s, t, ghosts);
-    // Thread 0 decides for the team (global test, then the cell-local one where asked) and, unless the
-    // list is rebuilt, prepares the force passes; the others wait for its word only (two handshakes
-    // where there were a barrier, a single for the cell test and a single for the preparation)
-    bool rebuild = false;
-    if (t == 0) {
-      MovePlates();  // nothing reads the plates before the release below
-      const TwoLargest moved = meet.Gather(team, tick);
-      const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
-      const Verdict verdict = NeedsRebuild(first, second);
-      rebuild = verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && CellsSayRebuild(first, second));
-      t1 = Clock::now();
-      if (rebuild) {
-        ++profile_.builds;
-      } else if (s.list.grid_ok()) {
-        kernel_->PrepareTeam(s, team);
-      }
-      meet.Release(rebuild, tick);
-    } else {
-      rebuild = meet.AwaitRelease(tick);
-    }
-    if (rebuild) {
-      // every thread done with its early ghost copies (FillEarlyGhosts reads the grains) before the re-sort
-#pragma omp barrier
-      RebuildLists();  // ends in a single, whose barrier publishes the new list
-      if (s.list.grid_ok()) {
-#pragma omp single
-        kernel_->PrepareTeam(s, team);
-      }
-    }
+    for (std::int64_t tick = team_tick_ + 1;; ++tick) {
 #pragma omp master
-    t2 = Clock::now();
-    if (s.list.grid_ok()) {
+      tick_now = tick;
+      TwoLargest mine;
+      int begin = 0, end = n;
+      OwnGrains(s.team_blocks, n, begin, end);
+      KickDrift(args, begin, end, mine);
+      const std::int64_t ghosts = kernel_->EarlyGhostsTicket(s, t);  // before the handshake: nothing else moves yet
+      meet.Arrive(t, mine, tick);
+      kernel_->FillEarlyGhosts(s, t, ghosts);
+      // Thread 0 decides for the team (global test, then the cell-local one where asked) and, unless the
+      // list is rebuilt, prepares the force passes; the others wait for its word only (two handshakes
+      // where there were a barrier, a single for the cell test and a single for the preparation)
+      bool rebuild = false;
+      if (t == 0) {
+        MovePlates();  // nothing reads the plates before the release below
+        const TwoLargest moved = meet.Gather(team, tick);
+        const double first = have_x0 ? std::sqrt(moved.first) : 1e300, second = have_x0 ? std::sqrt(moved.second) : 1e300;
+        const Verdict verdict = NeedsRebuild(first, second);
+        rebuild = verdict == Verdict::kRebuild || (verdict == Verdict::kAskCells && CellsSayRebuild(first, second));
+        t1 = Clock::now();
+        if (rebuild) {
+          ++profile_.builds;
+        } else if (s.list.grid_ok()) {
+          kernel_->PrepareTeam(s, team);
+        }
+        meet.Release(rebuild, tick);
+      } else {
+        rebuild = meet.AwaitRelease(tick);
+      }
+      if (rebuild) {
+        // every thread done with its early ghost copies (FillEarlyGhosts reads the grains) before the re-sort
+#pragma omp barrier
+        RebuildLists();  // ends in a single, whose barrier publishes the new list
+        if (s.list.grid_ok()) {
+#pragma omp single
+          kernel_->PrepareTeam(s, team);
+        }
+      }
+#pragma omp master
+      t2 = Clock::now();
+      if (!s.list.grid_ok()) break;  // every thread sees it (RebuildLists' last barrier); thrown below
       kernel_->ComputeInTeam(s);
 #pragma omp master
       t3 = Clock::now();
       OwnGrains(s.team_blocks, n, begin, end);  // the blocks of this evaluation
       Kick(args, gravity, g, begin, end);
+      if (next == nullptr) break;  // Step: the region's join closes the step
+      if (sums_over_kicks) {
+#pragma omp barrier
+      }
+      bool more = false;
+      if (t == 0) {
+        if (!sums_over_kicks) kernel_->AwaitTeamSums(s);  // the plates' forces, their work, the dissipation
+        AddGravityWork();
+        EndKickWork();
+        const auto t4 = Clock::now();
+        profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
+        profile_.neighbor += Seconds(t1, t2);
+        profile_.force += Seconds(t2, t3);
+        CountStep();
+        try {
+          more = (*next)();
+        } catch (...) {  // not out of the region: rethrown once the team has left it
+          next_failed = std::current_exception();
+        }
+        if (more) {
+          t0 = Clock::now();
+          BeginKickWork();  // zeroed again, same array (args keeps its address)
+        }
+        meet.Continue(more, tick);
+      } else {
+        more = meet.AwaitContinue(tick);
+      }
+      if (!more) break;
     }
   }
+  team_tick_ = tick_now;
   ThrowIfNoGrid();
+  if (next != nullptr) {
+    if (next_failed) std::rethrow_exception(next_failed);
+    return;
+  }
   AddGravityWork();
   EndKickWork();
   const auto t4 = Clock::now();

@@ -108,6 +108,10 @@ class ForceKernel {
   /// No region of their own.
   virtual void PrepareTeam(EngineState& state, int team) const = 0;
   virtual void ComputeInTeam(EngineState& state) const = 0;
+  /// After ComputeInTeam, in the same region: returns once the team's sums over all grains (the
+  /// plates' forces, their work, the dissipation) are in `state`, for a thread that reads them before
+  /// the region ends (Engine::StepPlain; the region's end publishes them too).
+  virtual void AwaitTeamSums(const EngineState& state) const = 0;
   /// Thread t of the same region once its grains have moved: EarlyGhostsTicket before the step's
   /// handshake, FillEarlyGhosts with that ticket after handing in its displacements (while one thread
   /// decides and prepares): the copies of t's grains that other threads read in the coming
@@ -164,6 +168,14 @@ class Engine {
 
   /// One velocity-Verlet step. If record is given, the recording kernel runs and fills it.
   void Step(StepRecord* record = nullptr);
+  /// Plain steps (no record) one after the other, at least one, each followed by next(), until next()
+  /// says false: the trajectory of Step() called in a loop, bit for bit. On the calling thread, next()
+  /// sees the step's plate forces, step count, time and the plates (and may set the plates'
+  /// velocities, the servo's work), but not the grains: with threads, the others may still be
+  /// kicking theirs (it must leave for that: return false, then read them). With threads the steps
+  /// share one parallel region, so that a step costs no fork and join. An exception from next() ends
+  /// the steps and comes out of StepPlain.
+  void StepPlain(const std::function<bool()>& next);
 
   EngineState& state() { return state_; }
   const EngineState& state() const { return state_; }
@@ -202,7 +214,9 @@ class Engine {
   void Initialise();
   /// Step's two paths: one thread (or a recording step), and one parallel region for the whole step.
   void StepSerial(StepRecord* record);
-  void StepInTeam();
+  /// One step (next null: Step's), or StepPlain's steps while next() says so.
+  void StepInTeam(const std::function<bool()>* next);
+  void CountStep();  ///< the step's number, time and profile count, once its forces are in
   /// What the two largest displacements since the build (and the top plate's) say about the list.
   enum class Verdict { kKeep, kRebuild, kAskCells };
   Verdict NeedsRebuild(double first, double second) const;

@@ -112,9 +112,12 @@ class ForceKernelImpl final : public ForceKernel {
   // Inside Engine::StepInTeam's region: one thread prepares, then (once the engine has ordered that
   // before the others) every thread runs the passes. No barrier after them: the last thread writes the
   // plates' forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the
-  // engine's kick loop, which follows, reads only each thread's own grains).
+  // engine's kick loop, which follows, reads only each thread's own grains) or AwaitTeamSums returns.
   void PrepareTeam(EngineState& s, int team) const override { TeamPrologue(s, team); }
   void ComputeInTeam(EngineState& s) const override { TeamPasses<true>(s); }
+  void AwaitTeamSums(const EngineState&) const override {
+    SpinUntil([&] { return sums_pass_.stamp.load(std::memory_order_acquire) == pass_; });
+  }
   // The ghost copies of block t for the coming pass, written while thread 0 decides the rebuild and
   // prepares the passes (thread 1 waited for that with nothing to do, then wrote them on its way to its
   // rows: 3-9 us per step, cross-core stores into lines the reader holds). If the list stays, TeamPasses
@@ -1355,7 +1358,10 @@ class ForceKernelImpl final : public ForceKernel {
       plate_link.ledger += plate_ledger_[q];
     }
     plate_link.stamp.store(pass, std::memory_order_release);
-    if (t == team - 1) TeamEpilogue<kUpdate>(s, plate_link);
+    if (t == team - 1) {
+      TeamEpilogue<kUpdate>(s, plate_link);
+      sums_pass_.stamp.store(pass, std::memory_order_release);
+    }
     if (t < static_cast<int>(busy_.size())) {
       BusyTime& b = busy_[t];
       b.seconds += std::chrono::duration<double>((t_zeroed - t_zero) + (t_rows_done - t_rows)).count();
@@ -1444,6 +1450,11 @@ class ForceKernelImpl final : public ForceKernel {
   mutable std::unique_ptr<ChainLink[]> chain_;  // [0, team): rows' dissipation; [team, 2 team): plates
   mutable int chain_size_ = 0;
   mutable std::int64_t pass_ = 0;  // threaded evaluations so far (stamps the links)
+  // the pass whose plate sums and ledger TeamEpilogue has written (AwaitTeamSums); its own line
+  struct alignas(64) SumsStamp {
+    std::atomic<std::int64_t> stamp{-1};
+  };
+  mutable SumsStamp sums_pass_;
   mutable bool zero_barrier_ = true;            // this pass: a barrier between zeroing and rows
   mutable std::int64_t zero_barrier_build_ = -1;  // the list build of the last pass (TeamPrologue)
   mutable Eigen::Matrix3Xd plate_f_;

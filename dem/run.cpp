@@ -349,67 +349,103 @@ class StageRunner {
     const bool snapshots_on = h5_ != nullptr || vtk_ != nullptr;
     ContactSnapshot contacts;
 
-    while (true) {
+    // the coming step: its strain increment, and whether it writes anything
+    struct Plan {
+      double dgamma = 0.0;
+      std::int64_t stage_steps = 0;
+      bool last = false, output = false, h5_due = false, vtk_due = false, record_contacts = false;
+      bool Plain() const { return !output && !record_contacts; }  // a last step is an output step
+    };
+    auto plan_step = [&] {
+      Plan n;
       const double height = engine.LayerHeight();
-      const double dgamma = shear ? st.velocity * scene_.dt / height : 0.0;
-      const std::int64_t stage_steps = s.step - start_step + 1;
-      const double strain_after = p.stage_strain + dgamma;
-      const bool last = shear ? strain_after >= st.strain - 1e-12 : false;
-      const bool output = shear ? (strain_after >= p.next_output - 1e-12 || last)
-                                : stage_steps >= static_cast<std::int64_t>(p.next_output);
+      n.dgamma = shear ? st.velocity * scene_.dt / height : 0.0;
+      n.stage_steps = s.step - start_step + 1;
+      const double strain_after = p.stage_strain + n.dgamma;
+      n.last = shear ? strain_after >= st.strain - 1e-12 : false;
+      n.output = shear ? (strain_after >= p.next_output - 1e-12 || n.last)
+                       : n.stage_steps >= static_cast<std::int64_t>(p.next_output);
       // shear: HDF5 snapshots every snapshot_strain, VTK every vtk_strain; compress: the contacts of
       // every output step are kept and the last one is written when the stage has settled
-      const bool h5_due = h5_ && shear && scene_.snapshot_strain > 0.0 && (strain_after >= p.next_snapshot - 1e-12 || last);
-      const bool vtk_due = vtk_ && shear && (strain_after >= p.next_vtk - 1e-12 || last);
-      const bool record_contacts = h5_due || vtk_due || (!shear && output && snapshots_on);
-      StepRecord record;
-      if (record_contacts) {
-        contacts = ContactSnapshot{};
-        record.contacts = &contacts;
-      }
-      engine.Step(output || record_contacts ? &record : nullptr);
+      n.h5_due = h5_ && shear && scene_.snapshot_strain > 0.0 && (strain_after >= p.next_snapshot - 1e-12 || n.last);
+      n.vtk_due = vtk_ && shear && (strain_after >= p.next_vtk - 1e-12 || n.last);
+      n.record_contacts = n.h5_due || n.vtk_due || (!shear && n.output && snapshots_on);
+      return n;
+    };
+    // after each step: the servo, the plates' force sums of the coming row, the strain (the plates'
+    // forces only: StepPlain calls it while other threads may still be kicking their grains)
+    auto after_step = [&](const Plan& n) {
       s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
       for (int d = 0; d < 3; ++d) {
         p.top_sum[d] += s.top.force[d];
         p.bottom_sum[d] += s.bottom.force[d];
       }
       ++p.sum_steps;
-      p.stage_strain += dgamma;
-      p.strain += dgamma;
+      p.stage_strain += n.dgamma;
+      p.strain += n.dgamma;
+    };
+    // whether the end of the loop below has anything to do after this step (a plain run stops there)
+    auto tail_due = [&] {
+      return (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) ||
+             g_stop_signal != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps) ||
+             (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) ||
+             (options_.progress && Seconds(last_progress, Clock::now()) >= scene_.progress_seconds);
+    };
 
-      bool done = last;
-      if (h5_due || vtk_due) {
-        WriteSnapshot(engine, k, std::move(contacts), h5_due, vtk_due);
-        while (h5_due && p.next_snapshot <= p.stage_strain + 1e-12) p.next_snapshot += scene_.snapshot_strain;
-        while (vtk_due && p.next_vtk <= p.stage_strain + 1e-12) p.next_vtk += scene_.vtk_strain;
-      }
-      if (output) {
-        const Eigen::Vector3d top = Eigen::Vector3d(p.top_sum[0], p.top_sum[1], p.top_sum[2]) / p.sum_steps;
-        const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
-        const double rate = shear ? st.velocity / engine.LayerHeight() : 0.0;
-        const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k, rate);
-        ts_->Write(row);
-        if (h5_) {
-          const auto t0 = Clock::now();
-          h5_->AppendTimeseries(row);
-          h5_seconds_ += Seconds(t0, Clock::now());
+    while (true) {
+      Plan now = plan_step();
+      bool done = false;
+      if (now.Plain()) {
+        // steps that write nothing, as many as come before the next that does or the end of the loop
+        // has work (on threads, in one parallel region: Engine::StepPlain)
+        engine.StepPlain([&] {
+          after_step(now);
+          if (tail_due()) return false;
+          now = plan_step();
+          return now.Plain();
+        });
+      } else {
+        StepRecord record;
+        if (now.record_contacts) {
+          contacts = ContactSnapshot{};
+          record.contacts = &contacts;
         }
-        rows_[k].Add(RowValues(row));
-        for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
-        p.sum_steps = 0;
-        CheckFinite(engine, row);
-        NoteMassAdded(engine);
-        if (Watch(row, k)) {  // guards.stop_on_guard: stop like --max-steps (restart, then return)
-          stopped_ = true;
-          stage_steps_now_ = s.step - start_step;
-          break;
+        engine.Step(&record);
+        after_step(now);
+        done = now.last;
+        if (now.h5_due || now.vtk_due) {
+          WriteSnapshot(engine, k, std::move(contacts), now.h5_due, now.vtk_due);
+          while (now.h5_due && p.next_snapshot <= p.stage_strain + 1e-12) p.next_snapshot += scene_.snapshot_strain;
+          while (now.vtk_due && p.next_vtk <= p.stage_strain + 1e-12) p.next_vtk += scene_.vtk_strain;
         }
-        last_finite_ = s;
-        if (shear) {
-          while (p.next_output <= p.stage_strain + 1e-12) p.next_output += scene_.timeseries_strain;
-        } else {
-          p.next_output += static_cast<double>(scene_.compress_output_steps);
-          done = CompressRowSettles(engine, row, st, static_cast<double>(stage_steps) >= max_steps_stage);
+        if (now.output) {
+          const Eigen::Vector3d top = Eigen::Vector3d(p.top_sum[0], p.top_sum[1], p.top_sum[2]) / p.sum_steps;
+          const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
+          const double rate = shear ? st.velocity / engine.LayerHeight() : 0.0;
+          const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k, rate);
+          ts_->Write(row);
+          if (h5_) {
+            const auto t0 = Clock::now();
+            h5_->AppendTimeseries(row);
+            h5_seconds_ += Seconds(t0, Clock::now());
+          }
+          rows_[k].Add(RowValues(row));
+          for (int d = 0; d < 3; ++d) p.top_sum[d] = p.bottom_sum[d] = 0.0;
+          p.sum_steps = 0;
+          CheckFinite(engine, row);
+          NoteMassAdded(engine);
+          if (Watch(row, k)) {  // guards.stop_on_guard: stop like --max-steps (restart, then return)
+            stopped_ = true;
+            stage_steps_now_ = s.step - start_step;
+            break;
+          }
+          last_finite_ = s;
+          if (shear) {
+            while (p.next_output <= p.stage_strain + 1e-12) p.next_output += scene_.timeseries_strain;
+          } else {
+            p.next_output += static_cast<double>(scene_.compress_output_steps);
+            done = CompressRowSettles(engine, row, st, static_cast<double>(now.stage_steps) >= max_steps_stage);
+          }
         }
       }
       if (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) done = true;
@@ -427,10 +463,10 @@ class StageRunner {
       if (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) {
         SaveRestart(engine, (dir_ / "restart" / "latest.restart").string());
       }
-      const auto now = Clock::now();
-      if (options_.progress && Seconds(last_progress, now) >= scene_.progress_seconds) {
-        last_progress = now;
-        PrintProgress(engine, st, k, p, s.step - start_step, expected_steps, Seconds(stage_t0_, now),
+      const auto clock = Clock::now();
+      if (options_.progress && Seconds(last_progress, clock) >= scene_.progress_seconds) {
+        last_progress = clock;
+        PrintProgress(engine, st, k, p, s.step - start_step, expected_steps, Seconds(stage_t0_, clock),
                       s.step - start_step - steps_before);
       }
     }

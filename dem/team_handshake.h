@@ -36,9 +36,10 @@ struct TeamHandshake {
     TwoLargest moved;
     std::atomic<std::int64_t> tick{-1};
   };
-  struct alignas(64) Go {
+  /// Thread 0's word to the others for the step of `tick`.
+  struct alignas(64) Word {
     std::atomic<std::int64_t> tick{-1};
-    bool rebuild = false;
+    bool yes = false;
   };
   explicit TeamHandshake(int team)
       : size(team), arrivals(std::make_unique<Arrival[]>(static_cast<std::size_t>(team))) {}
@@ -58,18 +59,30 @@ struct TeamHandshake {
     return all;
   }
   void Release(bool rebuild, std::int64_t tick) {
-    go.rebuild = rebuild;
+    go.yes = rebuild;
     go.tick.store(tick, std::memory_order_release);
   }
   /// The others: thread 0's verdict, once it gave it.
   bool AwaitRelease(std::int64_t tick) const {
     SpinUntil([&] { return go.tick.load(std::memory_order_acquire) == tick; });
-    return go.rebuild;
+    return go.yes;
+  }
+
+  /// Engine::StepPlain: thread 0, once it has closed the step of `tick`, says whether another follows.
+  void Continue(bool more, std::int64_t tick) {
+    next.yes = more;
+    next.tick.store(tick, std::memory_order_release);
+  }
+  /// The others, after their own kicks of the step of `tick`: thread 0's word.
+  bool AwaitContinue(std::int64_t tick) const {
+    SpinUntil([&] { return next.tick.load(std::memory_order_acquire) == tick; });
+    return next.yes;
   }
 
   int size;
   std::unique_ptr<Arrival[]> arrivals;
-  Go go;
+  Word go;    ///< Release: rebuild the list
+  Word next;  ///< Continue: another step follows
 };
 
 }  // namespace gouge::dem

@@ -40,12 +40,15 @@ TEST(TeamHandshake, EachStepsVerdictReachesTheOtherThreadOfThatStep) {
   std::vector<double> gathered(kSteps, 0.0);
   auto verdict = [](std::int64_t tick) { return tick % 3 == 0; };
   auto moved = [](int t, std::int64_t tick) { return static_cast<double>((tick * 7 + t * 13) % 101); };
-  std::thread other([&] {
-    for (std::int64_t tick = 1; tick <= kSteps; ++tick) {
+  int steps_of_other = 0;
+  std::thread other([&] {  // as Engine::StepPlain's other threads: step after step while thread 0 says so
+    for (std::int64_t tick = 1;; ++tick) {
       TwoLargest mine;
       mine.Offer(moved(1, tick));
       meet.Arrive(1, mine, tick);
       seen[tick - 1] = meet.AwaitRelease(tick) ? 1 : 0;
+      ++steps_of_other;
+      if (!meet.AwaitContinue(tick)) break;
     }
   });
   for (std::int64_t tick = 1; tick <= kSteps; ++tick) {
@@ -54,8 +57,10 @@ TEST(TeamHandshake, EachStepsVerdictReachesTheOtherThreadOfThatStep) {
     meet.Arrive(0, mine, tick);
     gathered[tick - 1] = meet.Gather(2, tick).first;
     meet.Release(verdict(tick), tick);
+    meet.Continue(tick < kSteps, tick);
   }
   other.join();
+  EXPECT_EQ(steps_of_other, kSteps);
   for (std::int64_t tick = 1; tick <= kSteps; ++tick) {
     ASSERT_EQ(seen[tick - 1], verdict(tick) ? 1 : 0) << "step " << tick;
     ASSERT_EQ(gathered[tick - 1], std::max(moved(0, tick), moved(1, tick))) << "step " << tick;

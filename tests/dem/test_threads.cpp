@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "dem/scene.h"
@@ -21,18 +22,29 @@ namespace {
 /// The tiny scene (400 grains), compacted once per scene text.
 EngineState Packed(const Scene& scene, const std::string& tag) { return testing::PackedByRun(scene, "threads_" + tag); }
 
-/// Shears `e` for `steps` steps as the first shear stage does; every `record_every` steps a recording step.
-void Shear(Engine& e, int steps, int record_every) {
+/// Shears `e` for `steps` steps as the first shear stage does; every `record_every` steps a recording
+/// step. plain_runs: the steps between them as runs of StepPlain (the run loop's and the bench's way),
+/// else one Step() each.
+void Shear(Engine& e, int steps, int record_every, bool plain_runs = false) {
   const Scene& scene = e.scene();
   const StageSpec& st = scene.stages[1];
   Servo servo(scene.servo_gain, scene.servo_max_velocity, scene.servo_integral_time, scene.dt);
   servo.set_target(st.normal_stress * scene.lx * scene.lz);
   EngineState& s = e.state();
   s.bottom.velocity = Eigen::Vector3d(st.velocity, 0.0, 0.0);
-  for (int k = 0; k < steps; ++k) {
+  auto servo_step = [&] { s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral); };
+  for (int k = 0; k < steps;) {
+    if (plain_runs && k % record_every != 0) {
+      e.StepPlain([&] {
+        servo_step();
+        return ++k < steps && k % record_every != 0;
+      });
+      continue;
+    }
     StepRecord rec;
     e.Step(k % record_every == 0 ? &rec : nullptr);
-    s.top.velocity.y() = servo.Velocity(s.top.force.y(), s.servo_integral);
+    servo_step();
+    ++k;
   }
 }
 
@@ -48,9 +60,12 @@ void ExpectThreadedIsBitIdentical(const Scene& scene, const EngineState& packed)
   one.set_threads(1);
   three.set_threads(3);  // more threads than cores, uneven blocks: still the same sums
   Shear(one, 3000, 250);
-  Shear(three, 3000, 250);
+  Shear(three, 3000, 250, true);
   const auto& a = one.state();
   const auto& b = three.state();
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.servo_integral, b.servo_integral);
   EXPECT_GT(a.list.builds(), packed.list.builds());  // the run crossed neighbour rebuilds
   EXPECT_TRUE(a.particles.x == b.particles.x);
   EXPECT_TRUE(a.particles.v == b.particles.v);
@@ -67,6 +82,38 @@ void ExpectThreadedIsBitIdentical(const Scene& scene, const EngineState& packed)
   EXPECT_EQ(a.dissipation.rolling_plastic, b.dissipation.rolling_plastic);
   EXPECT_EQ(a.dissipation.rolling_viscous, b.dissipation.rolling_viscous);
   EXPECT_GT(a.dissipation.sliding, 0.0);
+}
+
+// StepPlain runs as many steps as next() asks for, one at least, on one thread or a team; an exception
+// from next() comes out of it after the step it closed, and the engine steps on from there as if the
+// steps had been taken one by one.
+TEST(Threads, PlainStepsStopWhereNextSaysAndCarryItsException) {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const EngineState packed = Packed(scene, "dashpot");
+  Engine reference(scene, packed);
+  reference.set_threads(1);
+  for (int k = 0; k < 60; ++k) reference.Step();
+  for (int threads : {1, 2}) {
+    Engine e(scene, packed);
+    e.set_threads(threads);
+    int calls = 0;
+    e.StepPlain([&] { return ++calls < 25; });
+    EXPECT_EQ(calls, 25);
+    EXPECT_EQ(e.state().step, packed.step + 25);
+    e.StepPlain([] { return false; });  // one step, even if next() wants none after it
+    EXPECT_EQ(e.state().step, packed.step + 26);
+    calls = 0;
+    EXPECT_THROW(e.StepPlain([&]() -> bool {
+      if (++calls == 4) throw std::runtime_error("from next()");
+      return true;
+    }),
+                 std::runtime_error);
+    EXPECT_EQ(e.state().step, packed.step + 30);
+    for (int k = 0; k < 30; ++k) e.Step();
+    EXPECT_TRUE(e.state().particles.x == reference.state().particles.x) << threads << " thread(s)";
+    EXPECT_TRUE(e.state().particles.w == reference.state().particles.w) << threads << " thread(s)";
+    EXPECT_EQ(e.state().top.force, reference.state().top.force) << threads << " thread(s)";
+  }
 }
 
 // How many grains have an effective inertia (1 / I_eff or 1 / m_eff, from the restart) above the plain
