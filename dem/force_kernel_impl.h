@@ -1143,10 +1143,10 @@ class ForceKernelImpl final : public ForceKernel {
   /// at rebuilds: a grain that changes owner moves its data to the other core's cache, which a
   /// re-sort does anyway (moving the cuts at every step cost more than the imbalance it removed).
   /// Any cut gives the same bits (TeamPasses), so the balance changes only the time. The busy time is
-  /// the work before the rows barrier (zeroing, ghost copies, rows): the owners' additions after it
-  /// wait for every block's rows anyway, so equal rows times make the shortest step (with the work
-  /// after the barrier counted too, the last block, which adds most, got fewer rows and waited for the
-  /// first at the barrier: 2 threads, 33 us of a 165 us step).
+  /// the work before the rows link (zeroing, ghost copies, rows): the owners' additions after it
+  /// wait for the earlier blocks' rows anyway, so equal rows times make the shortest step (with the
+  /// work after it counted too, the last block, which adds most, got fewer rows and waited for the
+  /// first: 2 threads, 33 us of a 165 us step).
   void BalanceBlocks(int team, std::int64_t builds) const {
     if (static_cast<int>(cut_.size()) != team + 1 || static_cast<int>(busy_.size()) < team) {
       cut_.resize(static_cast<std::size_t>(team) + 1);
@@ -1183,12 +1183,12 @@ class ForceKernelImpl final : public ForceKernel {
   // order, so a block is a region of the layer, EngineState::team_blocks), evaluates the rows of its
   // block and adds each contact straight to its two grains, except to grains of another block or grains
   // an earlier block also reaches (first_row below the block): those contributions wait in the thread's
-  // deferred list until every thread has finished its rows, then each owner adds them in thread order.
+  // deferred list until the thread's rows are done, then each owner adds them in thread order.
   // Every grain thus sums its contacts exactly as the one-thread loop does (bit-identical for any thread
-  // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. One barrier
-  // inside (rows done), and one after the zeroing in the first pass after a rebuild (zero_barrier_);
-  // the ghost copies are awaited one by one (AwaitGhost); the sums over all grains go from thread to
-  // thread (ChainLink).
+  // count) with no per-slot arrays, and a team of one runs the one-thread loop itself. A barrier only
+  // after the zeroing in the first pass after a rebuild (zero_barrier_); the ghost copies are awaited
+  // one by one (AwaitGhost); the sums over all grains go from thread to thread (ChainLink), and the
+  // earlier blocks' rows are awaited through them.
   template <bool kUpdate>
   void TeamPasses(EngineState& s) const {
     Particles& p = s.particles;
@@ -1285,8 +1285,12 @@ class ForceKernelImpl final : public ForceKernel {
       PlateRows<kUpdate>(s, q_begin, q_end, batch, plates, [&](int g) { return first_row[g] >= begin; });
     }
     const auto t_rows_done = Clock::now();
-    // the rows' dissipation summed in grain order, carried from block to block (ChainLink), before the
-    // barrier: the first block's link is ready when the next thread needs it
+    // the rows' dissipation summed in grain order, carried from block to block (ChainLink). A link is
+    // stored once its block's rows are done and the previous link was there, so a thread that has the
+    // previous link knows every earlier block's rows done: their ghost sums and deferred lists, all it
+    // reads below, are complete. No barrier: it made each thread wait for the later blocks' rows too,
+    // which nothing needs (a later block's rows reach no grain of an earlier one), and cost the last
+    // thread a round trip more between the cores than the link alone.
     const std::int64_t pass = pass_;
     {
       ChainLink& rows_link = chain_[static_cast<std::size_t>(t)];
@@ -1294,7 +1298,6 @@ class ForceKernelImpl final : public ForceKernel {
       for (int i = begin; i < end; ++i) rows_link.ledger += row_ledger[i];
       rows_link.stamp.store(pass, std::memory_order_release);
     }
-#pragma omp barrier
     const auto t_after = Clock::now();
     // 2. the contributions of earlier blocks to own grains: first the sums of the block that reaches each
     // first (then zeroed for the next pass), then the deferred ones, thread by thread in order
@@ -1424,7 +1427,7 @@ class ForceKernelImpl final : public ForceKernel {
   // scratch of the threaded path (per thread, per row, per grain near a plate)
   mutable std::vector<DeferredList> deferred_;
   struct alignas(64) BusyTime {
-    double seconds = 0.0;  ///< work before the rows barrier since the last rebalance
+    double seconds = 0.0;  ///< work before the rows link since the last rebalance
     /// since the team was formed (TeamProfile): zeroing and ghost copies, wait, rows, wait, additions
     double phase[5] = {};
     std::int64_t passes = 0;
