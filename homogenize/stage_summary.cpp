@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 namespace gouge::homogenize {
 
@@ -108,16 +109,30 @@ SofteningFit FitSoftening(const std::vector<double>& strain, const std::vector<d
   const auto g = BatchMeans(strain, 5), m = BatchMeans(mu, 5);
   std::vector<double> x, y;
   const double excess0 = peak.value - mu_ss;
+  double x_5 = -1.0;  // band-local strain at which the excess fell below 5 % (none: -1)
   for (std::size_t i = 0; i < g.size(); ++i) {
     if (g[i] < peak.strain) continue;
+    const double xi = (g[i] - peak.strain) * h0 / t_b;  // band-local plastic strain
     const double e = m[i] - mu_ss;
-    if (e < 0.05 * excess0) break;  // into the noise
-    x.push_back((g[i] - peak.strain) * h0 / t_b);  // band-local plastic strain
+    if (e < 0.05 * excess0) {  // into the noise
+      x_5 = xi;
+      break;
+    }
+    x.push_back(xi);
     y.push_back(std::log(e / excess0));
   }
-  if (x.size() < 3) return f;
-  const auto [slope, icpt] = LinearFit(x, y);
-  if (!(slope < 0.0)) return f;
+  const auto [slope, icpt] = x.size() >= 3 ? LinearFit(x, y) : std::pair<double, double>{0.0, 0.0};
+  if (x.size() < 3 || !(slope < 0.0)) {
+    // no fit; the Cosserat layer still needs a strain scale for the peak it is given (cosserat/params.cpp),
+    // and the drop to 5 % bounds it: exp(-x_5 / gamma_s) = 0.05
+    if (x_5 > 0.0) {
+      f.found = f.one_point = true;
+      f.x_5 = x_5;
+      f.gamma_s = x_5 / std::log(20.0);
+      f.standard_error = std::numeric_limits<double>::quiet_NaN();
+    }
+    return f;
+  }
   f.found = true;
   f.gamma_s = -1.0 / slope;
   double ss = 0.0, sxx = 0.0;
@@ -232,7 +247,16 @@ StageSummary SummarizeStage(const StageInput& in) {
     set("y_c", out.band.y_c, out.band.se_y_c, prov, "band centre per window, averaged");
     if (in.h0 > 0.0) {
       const SofteningFit sf = FitSoftening(in.strain, in.mu, out.mu.mean, out.mu_peak, in.h0, out.band.t_b);
-      if (sf.found) set("softening", sf.gamma_s, sf.standard_error, p_all, "log-linear fit in band-local plastic strain");
+      if (sf.found && !sf.one_point) {
+        set("softening", sf.gamma_s, sf.standard_error, p_all, "log-linear fit in band-local plastic strain");
+      } else if (sf.found) {
+        char method[256];
+        std::snprintf(method, sizeof method,
+                      "one-point estimate: the excess over mu_ss fell below 5 %% at band-local plastic strain %.3g, "
+                      "too soon after the peak for a fit at this output spacing: %.3g / ln 20; a first guess",
+                      sf.x_5, sf.x_5);
+        set("softening", sf.gamma_s, sf.standard_error, p_all, method);
+      }
     }
   }
 

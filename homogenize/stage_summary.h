@@ -47,6 +47,11 @@ DilatancyFit FitDilatancy(const std::vector<double>& strain, const std::vector<d
 struct SofteningFit {
   double gamma_s = 0.0, standard_error = 0.0;
   bool found = false;
+  /// found, but from one point: the excess over mu_ss fell below 5 % of the peak's within fewer than
+  /// three batch means after the peak (faster than the output spacing resolves), or did not decay
+  /// among them; gamma_s = x_5 / ln 20, x_5 the band-local strain at which it fell, standard_error NaN
+  bool one_point = false;
+  double x_5 = 0.0;
 };
 SofteningFit FitSoftening(const std::vector<double>& strain, const std::vector<double>& mu, double mu_ss,
                           const Peak& peak, double h0, double t_b);

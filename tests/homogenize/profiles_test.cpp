@@ -341,6 +341,44 @@ TEST(StageSummary, SyntheticStageEndToEnd) {
   EXPECT_NE(b.Text().find("FAILED: C5"), std::string::npos);
 }
 
+// The friction's softening strain scale, in band-local plastic strain (g - g_peak) h0 / t_b: a decay
+// the batch means resolve is fitted; one faster than the output spacing (the excess below 5 % by the
+// second batch after the peak) gives the one-point estimate x_5 / ln 20 that the Cosserat layer needs
+// for the peak it is given, without a standard error; a peak at the end of the series gives none.
+TEST(StageSummary, SofteningIsFittedOrBoundedByTheDropIntoTheNoise) {
+  const double h0 = 0.01, t_b = 0.002, mu_ss = 0.5, excess = 0.1, gamma_s = 0.5;  // band strain = 5 x strain
+  auto series = [&](double scale, std::vector<double>& strain, std::vector<double>& mu) {
+    strain.clear();
+    mu.clear();
+    for (int k = 0; k < 400; ++k) {
+      const double g = 0.0025 * k;
+      strain.push_back(g);
+      mu.push_back(mu_ss + excess * std::exp(-(g * h0 / t_b) / scale));
+    }
+  };
+  std::vector<double> strain, mu;
+  series(gamma_s, strain, mu);
+  const Peak peak = FindPeak(strain, mu);
+  const SofteningFit fit = FitSoftening(strain, mu, mu_ss, peak, h0, t_b);
+  ASSERT_TRUE(fit.found);
+  EXPECT_FALSE(fit.one_point);
+  EXPECT_NEAR(fit.gamma_s, gamma_s, 0.1 * gamma_s);  // batch means of an exponential: a few per cent off
+  // decay within one batch (5 samples = strain 0.0125 = band strain 0.0625): no fit, the bound
+  series(0.01, strain, mu);
+  const Peak sharp = FindPeak(strain, mu);
+  const SofteningFit bound = FitSoftening(strain, mu, mu_ss, sharp, h0, t_b);
+  ASSERT_TRUE(bound.found);
+  EXPECT_TRUE(bound.one_point);
+  EXPECT_GT(bound.x_5, 0.0);
+  EXPECT_NEAR(bound.gamma_s, bound.x_5 / std::log(20.0), 1e-15);
+  EXPECT_TRUE(std::isnan(bound.standard_error));
+  // friction still rising at the end of the series (the peak in its last batch): nothing found
+  std::vector<double> rising(strain.size());
+  for (std::size_t k = 0; k < rising.size(); ++k) rising[k] = mu_ss + excess * static_cast<double>(k) / rising.size();
+  const SofteningFit none = FitSoftening(strain, rising, mu_ss, FindPeak(strain, rising), h0, t_b);
+  EXPECT_FALSE(none.found);
+}
+
 TEST(StageSummary, SeedEnsembleCombinesParameters) {
   std::vector<StageSummary> runs;
   for (int seed : {1, 2, 3}) {
