@@ -495,11 +495,39 @@ Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
   // Sixth session: when first + second fails, the two fastest grains may be far apart (with 40,000
   // grains they almost always are: the global test rebuilt every ~38 steps against ~100 at 2,500), so
   // the cell-local test (NeighborList::CloseGrainsMayHaveMet) decides, each step until it too fails.
+  // Twelfth session: when first + plate fails, the plate half is decided grain by grain
+  // (PlateMayHaveBeenReached): the largest displacement is mostly a rattler far from both plates.
   const double plate_moved = std::abs(state_.top.base_y - state_.top_base_at_build);
   const double reach = RebuildReach();
-  if (first + plate_moved > reach) return Verdict::kRebuild;
+  if (first + plate_moved > reach && PlateMayHaveBeenReached(plate_moved)) return Verdict::kRebuild;
   if (first + second <= reach) return Verdict::kKeep;
   return local_rebuild_test_ ? Verdict::kAskCells : Verdict::kRebuild;
+}
+
+// A grain left out of near_plates at the build was at least the skin from the plates' tips (the
+// bottom plate moves only along x, the top one by plate_moved along y since the build), so it can have
+// reached a plate only once its displacement and the top plate's close its gap to the tips at the build.
+// Checked over every grain (as the build classified it, from its position then), in the rare steps in
+// which the largest displacement and the plate's pass the skin: with 40,000 grains 18 of 20 rebuilds in
+// 1,500 steps came from that sum, the largest displacement a rattler in the middle of the layer.
+bool Engine::PlateMayHaveBeenReached(double plate_moved) const {
+  const EngineState& s = state_;
+  const Particles& p = s.particles;
+  const Eigen::Matrix3Xd& x0 = s.list.x_at_build();
+  const int n = p.size();
+  if (x0.cols() != n || static_cast<int>(moved2_.size()) != n) return true;
+  // the build's reaches (RebuildLists), at the plates' positions then
+  const double bottom_tips = bottom_surface_.TipHeight(s.bottom.base_y);
+  const double top_tips = top_surface_.TipHeight(s.top_base_at_build);
+  const double bottom_reach = bottom_tips + scene_.skin;
+  const double top_reach = top_tips - scene_.skin;
+  for (int i = 0; i < n; ++i) {
+    const double low = x0(1, i) - p.r[i], high = x0(1, i) + p.r[i];
+    if (low < bottom_reach || high > top_reach) continue;  // in near_plates: its plate contacts are looked for
+    const double gap = std::min(low - bottom_tips, top_tips - high);  // >= the skin
+    if (std::sqrt(moved2_[static_cast<std::size_t>(i)]) + plate_moved >= (1.0 - 1e-9) * gap) return true;
+  }
+  return false;
 }
 
 bool Engine::CellsSayRebuild(double first, double second) {

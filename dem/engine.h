@@ -221,6 +221,8 @@ class Engine {
   enum class Verdict { kKeep, kRebuild, kAskCells };
   Verdict NeedsRebuild(double first, double second) const;
   bool CellsSayRebuild(double first, double second);  ///< the cell-local test (one thread), timed
+  /// The plate half of the test grain by grain: may a grain outside near_plates have reached a plate?
+  bool PlateMayHaveBeenReached(double plate_moved) const;
   /// The approach that may close a gap of one skin: the skin less a margin for the displacements' round-off.
   double RebuildReach() const { return (1.0 - 1e-9) * scene_.skin; }
   void MovePlates();                                     ///< the plates' drift of the step

@@ -2,8 +2,11 @@
 //  - two fast grains far apart, whose displacements sum past the skin, cannot meet: no rebuild;
 //  - two grains 1 or 2 cells apart (also across the periodic boundary) that approach head-on ask for
 //    a rebuild before they touch; a restored list decides as the built one;
+//  - a grain far from both plates whose displacement and the top plate's sum past the skin does not
+//    ask for a rebuild; a grain outside the plates' lists that closes its gap to a plate does;
 //  - a sheared layer (data/scenes/tiny.toml) never has a touching pair missing from the list, against
-//    a brute-force all-pairs search after every step, and rebuilds less often than with the global test.
+//    a brute-force all-pairs search after every step, nor a grain that may reach a plate missing from
+//    the plates' list, and rebuilds less often than with the global test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/engine.h"
 #include "dem/insertion.h"
 #include "dem/neighbor_list.h"
 #include "dem/scene.h"
@@ -185,6 +189,41 @@ TEST(LocalRebuild, ARestoredListDecidesAsTheBuiltOne) {
   EXPECT_GT(kept, 0);  // steps where the global test would have rebuilt
 }
 
+// Two grains between the tiny scene's plates, moved by hand between steps (no contacts, no velocity: a
+// step keeps them where they are put): A in the middle of the layer, B 1.2 skins above the bottom
+// plate's tips (outside its near list, inside the band the plate half of the test looks at).
+TEST(LocalRebuild, OnlyGrainsThatCanReachAPlateAskForARebuildWithIt) {
+  const Scene scene = ParseSceneFile(std::string(GOUGE_SOURCE_DIR) + "/data/scenes/tiny.toml");
+  const double skin = scene.skin, r = 1e-4;
+  const double bottom_base = 0.0, top_base = scene.ly;
+  const double bottom_tips = PlateSurface(scene.roughness, scene.lx, scene.tooth_width, scene.tooth_height, true)
+                                 .TipHeight(bottom_base);
+  Particles p;
+  p.Resize(2);
+  p.x.col(0) = Eigen::Vector3d(0.25 * scene.lx, 0.5 * scene.ly, 0.5 * scene.lz);
+  p.x.col(1) = Eigen::Vector3d(0.75 * scene.lx, bottom_tips + r + 1.2 * skin, 0.2 * scene.lz);
+  for (int i = 0; i < 2; ++i) p.SetGrain(i, r, 2500.0, 0);
+  Engine e(scene, p, bottom_base, top_base);
+  e.set_threads(1);
+  e.set_reorder(false);
+  EngineState& s = e.state();
+  ASSERT_TRUE(s.near_plates.empty());
+  const Eigen::Matrix3Xd x0 = s.particles.x;
+  const std::int64_t built = s.list.builds();
+  // the top plate 0.3 skin down, A 0.8 skin sideways: largest displacement + plate = 1.1 skins, which
+  // the global form took for a rebuild; B has 1.2 - 0.3 skins left
+  auto move = [&](double a, double b) {
+    s.particles.x.col(0) = x0.col(0) + Eigen::Vector3d(a * skin, 0.0, 0.0);
+    s.particles.x.col(1) = x0.col(1) - Eigen::Vector3d(0.0, b * skin, 0.0);
+    s.top.base_y = top_base - 0.3 * skin;
+    e.Step();
+    return s.list.builds() - built;
+  };
+  EXPECT_EQ(move(0.8, 0.0), 0);
+  EXPECT_EQ(move(0.8, 0.85), 0);  // B: 0.85 + 0.3 < 1.2 (and A and B are far apart: the cells keep too)
+  EXPECT_EQ(move(0.8, 0.95), 1);  // B: 0.95 + 0.3 >= 1.2
+}
+
 // The tiny layer, twice as long in x (800 grains, 9 cell columns: the 5 x 5 x 5 blocks of the local test
 // do not cover the whole grid), compacted once (as test_threads.cpp), then sheared at ten times the
 // scene's speed.
@@ -202,12 +241,33 @@ void ShearStep(Engine& e, Servo& servo) {
 //    or to the skin where that gap is smaller (the property the rebuild test guarantees, sharper than
 //    touching: a sheared layer rarely closes a whole gap, so a wrong test would seldom miss a contact);
 //  - touching and unlisted_near (unlisted pairs whose gap at the build was below 2 skin): that the
-//    audit saw something.
+//    audit saw something;
+//  - plate_unbounded: grains outside near_plates whose displacement and the top plate's since the build
+//    reach their gap to the plates' tips then (the plate half's promise); plate_near: grains outside it
+//    whose gap then was below 2 skin (the audit saw some).
 struct Audit {
-  int missing = 0, unbounded = 0, touching = 0, unlisted_near = 0;
+  int missing = 0, unbounded = 0, touching = 0, unlisted_near = 0, plate_unbounded = 0, plate_near = 0;
 };
 
-void AuditList(const EngineState& s, double skin, Audit& a) {
+void AuditPlates(const Engine& e, const std::vector<double>& d, Audit& a) {
+  const EngineState& s = e.state();
+  const Eigen::Matrix3Xd& x0 = s.list.x_at_build();
+  const double skin = e.scene().skin;
+  const double bottom_tips = e.bottom_surface().TipHeight(s.bottom.base_y);
+  const double top_tips = e.top_surface().TipHeight(s.top_base_at_build);
+  const double plate_moved = std::abs(s.top.base_y - s.top_base_at_build);
+  const std::set<int> near(s.near_plates.begin(), s.near_plates.end());
+  for (int i = 0; i < s.particles.size(); ++i) {
+    if (near.count(i) > 0) continue;
+    const double gap = std::min(x0(1, i) - s.particles.r[i] - bottom_tips, top_tips - x0(1, i) - s.particles.r[i]);
+    a.plate_near += gap < 2.0 * skin;
+    a.plate_unbounded += d[i] + plate_moved >= gap;
+  }
+}
+
+void AuditList(const Engine& e, Audit& a) {
+  const EngineState& s = e.state();
+  const double skin = e.scene().skin;
   const Particles& p = s.particles;
   const NeighborList& l = s.list;
   const Eigen::Matrix3Xd& x0 = l.x_at_build();
@@ -235,6 +295,7 @@ void AuditList(const EngineState& s, double skin, Audit& a) {
       a.unbounded += d[i] + d[j] >= std::max(skin, gap);
     }
   }
+  AuditPlates(e, d, a);
 }
 
 TEST(LocalRebuild, ShearedLayerNeverMissesATouchingPair) {
@@ -257,12 +318,14 @@ TEST(LocalRebuild, ShearedLayerNeverMissesATouchingPair) {
     for (int k = 0; k < 1000; ++k) {
       ShearStep(e, servo);
       if (local == 0 && k % 10 != 0) continue;  // the global test is checked elsewhere: sample it
-      AuditList(e.state(), scene.skin, audit);
+      AuditList(e, audit);
     }
     EXPECT_EQ(audit.missing, 0) << (local ? "local" : "global") << " test";
     EXPECT_EQ(audit.unbounded, 0) << (local ? "local" : "global") << " test";
     EXPECT_GT(audit.touching, 1000);
     EXPECT_GT(audit.unlisted_near, 1000);
+    EXPECT_EQ(audit.plate_unbounded, 0) << (local ? "local" : "global") << " test";
+    EXPECT_GT(audit.plate_near, 1000);
     builds[local] = static_cast<int>(e.state().list.builds() - b0);
     if (local == 1) {
       // the local test ran, and kept the list in some steps where the global one would have rebuilt
