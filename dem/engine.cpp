@@ -609,6 +609,10 @@ void Engine::StepSerial(StepRecord* record) {
   kernel_->Compute(s, record);
   const auto t3 = Clock::now();
   Kick(args, scene_.effects.gravity, scene_.gravity, 0, n);
+  CloseStep(t0, t1, t2, t3);
+}
+
+void Engine::CloseStep(TimePoint t0, TimePoint t1, TimePoint t2, TimePoint t3) {
   AddGravityWork();
   EndKickWork();
   const auto t4 = Clock::now();
@@ -709,12 +713,7 @@ void Engine::StepInTeam(const std::function<bool()>* next) {
       bool more = false;
       if (t == 0) {
         if (!sums_over_kicks) kernel_->AwaitTeamSums(s);  // the plates' forces, their work, the dissipation
-        AddGravityWork();
-        EndKickWork();
-        const auto t4 = Clock::now();
-        profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
-        profile_.neighbor += Seconds(t1, t2);
-        profile_.force += Seconds(t2, t3);
+        CloseStep(t0, t1, t2, t3);
         CountStep();
         try {
           more = (*next)();
@@ -734,16 +733,11 @@ void Engine::StepInTeam(const std::function<bool()>* next) {
   }
   team_tick_ = tick_now;
   ThrowIfNoGrid();
-  if (next != nullptr) {
-    if (next_failed) std::rethrow_exception(next_failed);
-    return;
+  if (next == nullptr) {
+    CloseStep(t0, t1, t2, t3);
+  } else if (next_failed) {
+    std::rethrow_exception(next_failed);
   }
-  AddGravityWork();
-  EndKickWork();
-  const auto t4 = Clock::now();
-  profile_.integrate += Seconds(t0, t1) + Seconds(t3, t4);
-  profile_.neighbor += Seconds(t1, t2);
-  profile_.force += Seconds(t2, t3);
 }
 
 void WidenHistory(EngineState& s, int from, int to) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -217,6 +218,10 @@ class Engine {
   /// One step (next null: Step's), or StepPlain's steps while next() says so.
   void StepInTeam(const std::function<bool()>* next);
   void CountStep();  ///< the step's number, time and profile count, once its forces are in
+  using TimePoint = std::chrono::steady_clock::time_point;
+  /// The end of a step's work (after every kick): gravity's and the kicks' work booked, and the times
+  /// of its phases (t0 start, t1 rebuild decided, t2 list ready, t3 forces in) added to the profile.
+  void CloseStep(TimePoint t0, TimePoint t1, TimePoint t2, TimePoint t3);
   /// What the two largest displacements since the build (and the top plate's) say about the list.
   enum class Verdict { kKeep, kRebuild, kAskCells };
   Verdict NeedsRebuild(double first, double second) const;

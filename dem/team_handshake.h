@@ -36,10 +36,19 @@ struct TeamHandshake {
     TwoLargest moved;
     std::atomic<std::int64_t> tick{-1};
   };
-  /// Thread 0's word to the others for the step of `tick`.
+  /// Thread 0's yes or no to the others for the step of `tick`: said once per step, heard by each of
+  /// the others before thread 0 can say the next (it waits for their arrivals in between).
   struct alignas(64) Word {
     std::atomic<std::int64_t> tick{-1};
     bool yes = false;
+    void Say(bool value, std::int64_t at) {
+      yes = value;
+      tick.store(at, std::memory_order_release);
+    }
+    bool Hear(std::int64_t at) const {
+      SpinUntil([&] { return tick.load(std::memory_order_acquire) == at; });
+      return yes;
+    }
   };
   explicit TeamHandshake(int team)
       : size(team), arrivals(std::make_unique<Arrival[]>(static_cast<std::size_t>(team))) {}
@@ -58,26 +67,13 @@ struct TeamHandshake {
     }
     return all;
   }
-  void Release(bool rebuild, std::int64_t tick) {
-    go.yes = rebuild;
-    go.tick.store(tick, std::memory_order_release);
-  }
+  void Release(bool rebuild, std::int64_t tick) { go.Say(rebuild, tick); }
   /// The others: thread 0's verdict, once it gave it.
-  bool AwaitRelease(std::int64_t tick) const {
-    SpinUntil([&] { return go.tick.load(std::memory_order_acquire) == tick; });
-    return go.yes;
-  }
-
+  bool AwaitRelease(std::int64_t tick) const { return go.Hear(tick); }
   /// Engine::StepPlain: thread 0, once it has closed the step of `tick`, says whether another follows.
-  void Continue(bool more, std::int64_t tick) {
-    next.yes = more;
-    next.tick.store(tick, std::memory_order_release);
-  }
+  void Continue(bool more, std::int64_t tick) { next.Say(more, tick); }
   /// The others, after their own kicks of the step of `tick`: thread 0's word.
-  bool AwaitContinue(std::int64_t tick) const {
-    SpinUntil([&] { return next.tick.load(std::memory_order_acquire) == tick; });
-    return next.yes;
-  }
+  bool AwaitContinue(std::int64_t tick) const { return next.Hear(tick); }
 
   int size;
   std::unique_ptr<Arrival[]> arrivals;
