@@ -87,8 +87,7 @@ void Engine::RebuildLists() {
   s.list.Build(s.particles, s.box, scene_.skin, kernel_->HistorySize(), resort_);
 #pragma omp single
   {
-    const double bottom_reach = bottom_surface_.TipHeight(s.bottom.base_y) + scene_.skin;
-    const double top_reach = top_surface_.TipHeight(s.top.base_y) - scene_.skin;
+    const PlateBand band = NearPlateBand(s.top.base_y);
     // the near grains of the last build by their index before the re-sort, and their plate slots
     const Particles& p = s.particles;
     near_scratch_.swap(s.near_plates);
@@ -97,7 +96,7 @@ void Engine::RebuildLists() {
     for (int q = 0; q < static_cast<int>(near_scratch_.size()); ++q) near_rank_[near_scratch_[q]] = q;
     s.near_plates.clear();
     for (int i = 0; i < p.size(); ++i) {
-      if (p.x(1, i) - p.r[i] < bottom_reach || p.x(1, i) + p.r[i] > top_reach) s.near_plates.push_back(i);
+      if (band.Near(p.x(1, i), p.r[i])) s.near_plates.push_back(i);
     }
     // a grain near at both builds keeps its plate contacts; one that was not starts with none (a grain
     // that cannot touch a plate before the next rebuild forgets any plate contact it had)
@@ -516,18 +515,19 @@ bool Engine::PlateMayHaveBeenReached(double plate_moved) const {
   const Eigen::Matrix3Xd& x0 = s.list.x_at_build();
   const int n = p.size();
   if (x0.cols() != n || static_cast<int>(moved2_.size()) != n) return true;
-  // the build's reaches (RebuildLists), at the plates' positions then
-  const double bottom_tips = bottom_surface_.TipHeight(s.bottom.base_y);
-  const double top_tips = top_surface_.TipHeight(s.top_base_at_build);
-  const double bottom_reach = bottom_tips + scene_.skin;
-  const double top_reach = top_tips - scene_.skin;
+  const PlateBand band = NearPlateBand(s.top_base_at_build);  // the build's, at the plates' positions then
   for (int i = 0; i < n; ++i) {
-    const double low = x0(1, i) - p.r[i], high = x0(1, i) + p.r[i];
-    if (low < bottom_reach || high > top_reach) continue;  // in near_plates: its plate contacts are looked for
-    const double gap = std::min(low - bottom_tips, top_tips - high);  // >= the skin
+    if (band.Near(x0(1, i), p.r[i])) continue;  // in near_plates: its plate contacts are looked for
+    const double gap = std::min(x0(1, i) - p.r[i] - band.bottom_tips, band.top_tips - (x0(1, i) + p.r[i]));  // >= skin
     if (std::sqrt(moved2_[static_cast<std::size_t>(i)]) + plate_moved >= (1.0 - 1e-9) * gap) return true;
   }
   return false;
+}
+
+Engine::PlateBand Engine::NearPlateBand(double top_base_y) const {
+  const double bottom_tips = bottom_surface_.TipHeight(state_.bottom.base_y);
+  const double top_tips = top_surface_.TipHeight(top_base_y);
+  return {bottom_tips, top_tips, bottom_tips + scene_.skin, top_tips - scene_.skin};
 }
 
 bool Engine::CellsSayRebuild(double first, double second) {

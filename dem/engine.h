@@ -228,6 +228,13 @@ class Engine {
   bool CellsSayRebuild(double first, double second);  ///< the cell-local test (one thread), timed
   /// The plate half of the test grain by grain: may a grain outside near_plates have reached a plate?
   bool PlateMayHaveBeenReached(double plate_moved) const;
+  /// The plates' tips and the band within the skin of them that makes a grain near (near_plates), for
+  /// the top plate at top_base_y: one definition for the build and for the rebuild test.
+  struct PlateBand {
+    double bottom_tips, top_tips, bottom_reach, top_reach;
+    bool Near(double y, double r) const { return y - r < bottom_reach || y + r > top_reach; }
+  };
+  PlateBand NearPlateBand(double top_base_y) const;
   /// The approach that may close a gap of one skin: the skin less a margin for the displacements' round-off.
   double RebuildReach() const { return (1.0 - 1e-9) * scene_.skin; }
   void MovePlates();                                     ///< the plates' drift of the step
