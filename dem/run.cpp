@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <csignal>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +18,7 @@
 #include "dem/resume.h"
 #include "dem/scene_error.h"
 #include "dem/servo.h"
+#include "dem/stop_signal.h"
 #include "dem/time_step.h"
 #include "dem/timeseries.h"
 #include "dem/writers/run_h5.h"
@@ -130,35 +129,6 @@ struct StageStats {
   }
 };
 
-// SIGINT / SIGTERM while a run is going: the handler only records the signal; the step loop sees it,
-// flushes the outputs, writes restart/latest.restart and returns (RunSummary::stop_signal).
-volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void OnStopSignal(int sig) { g_stop_signal = sig; }
-
-class SignalGuard {
- public:
-  explicit SignalGuard(bool on) : on_(on) {
-    if (!on_) return;
-    g_stop_signal = 0;
-    struct sigaction action {};
-    action.sa_handler = OnStopSignal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~SignalGuard() {
-    if (!on_) return;
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
-
- private:
-  bool on_;
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 class StageRunner {
  public:
   StageRunner(const Scene& scene, const RunOptions& options)
@@ -166,7 +136,9 @@ class StageRunner {
 
   RunSummary Run() {
     std::unique_ptr<Engine> engine = options_.resume ? Resume() : Start();
-    SignalGuard signals(options_.handle_signals);
+    // SIGINT / SIGTERM: the step loop sees it, flushes the outputs, writes restart/latest.restart and
+    // returns (RunSummary::stop_signal)
+    StopSignalScope signals(options_.handle_signals);
     RunSummary summary;
     summary.grains = scene_.count;
     summary.kernel = engine->kernel().Name();
@@ -387,7 +359,7 @@ class StageRunner {
     // whether the end of the loop below has anything to do after this step (a plain run stops there)
     auto tail_due = [&] {
       return (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) ||
-             g_stop_signal != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps) ||
+             StopSignal() != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps) ||
              (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) ||
              (options_.progress && Seconds(last_progress, Clock::now()) >= scene_.progress_seconds);
     };
@@ -454,9 +426,9 @@ class StageRunner {
         break;
       }
       // a stop inside a stage: the caller writes restart/latest.restart and the run can be resumed
-      if (g_stop_signal != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps)) {
+      if (StopSignal() != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps)) {
         stopped_ = true;
-        stop_signal_ = g_stop_signal;
+        stop_signal_ = StopSignal();
         stage_steps_now_ = s.step - start_step;
         break;
       }

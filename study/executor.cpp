@@ -3,6 +3,7 @@
 #include <mpi.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -29,6 +30,7 @@
 #include "dem/run.h"
 #include "dem/scene.h"
 #include "dem/scene_error.h"
+#include "dem/stop_signal.h"
 #include "dem/threads.h"
 
 extern char** environ;
@@ -142,12 +144,19 @@ std::string SelfExe() {
   return ec ? std::string() : p.string();
 }
 
+// Homogenize()'s exit code when a stop signal ended the child before it finished.
+constexpr int kHomogenizeInterrupted = -2;
+
 // `gouge homogenize DIR --quiet`, output in DIR/homogenize.log. Spawned rather than called: homogenize's
 // driver lives in apps/ (it reads run folders through dem/'s readers and must not become engine code),
 // a child process frees its snapshot memory when it ends, and OpenMPI 4.1 with the shared-memory
 // transport tolerates posix_spawn from a rank (checked with mpirun -np 2 in tests/study). Returns the
-// exit code (0 checks passed, 1 a consistency check failed: outputs written), or -1 if it could not run.
+// exit code (0 checks passed, 1 a consistency check failed: outputs written), -1 if it could not run,
+// or kHomogenizeInterrupted. A SIGINT/SIGTERM to the rank is passed on to the child, which is waited
+// for: a child left running would still be writing into the folder when the study is resumed, and the
+// resumed study's own homogenization of that folder would race it.
 int Homogenize(const std::string& exe, const std::string& dir, std::string* error) {
+  if (dem::StopSignal() != 0) return kHomogenizeInterrupted;
   const std::string log = (fs::path(dir) / "homogenize.log").string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -164,13 +173,25 @@ int Homogenize(const std::string& exe, const std::string& dir, std::string* erro
     *error = "cannot start " + exe + ": " + std::strerror(rc);
     return -1;
   }
+  // Polled rather than a blocking waitpid: the signal may be delivered to any of the rank's threads,
+  // so this one's waitpid would not see EINTR.
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) {
+  bool passed_on = false;
+  while (true) {
+    const pid_t r = waitpid(pid, &status, passed_on ? 0 : WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) {
       *error = std::string("waitpid: ") + std::strerror(errno);
       return -1;
     }
+    if (r == 0 && dem::StopSignal() != 0) {
+      kill(pid, dem::StopSignal());
+      passed_on = true;
+      continue;
+    }
+    if (r == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  if (passed_on) return kHomogenizeInterrupted;
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   *error = "gouge homogenize ended by signal " + std::to_string(WTERMSIG(status));
   return -1;
@@ -381,6 +402,15 @@ JobOutcome RunOne(const RunJob& job, const dem::Scene& parsed, int initial, cons
       const std::string exe = o.gouge_binary.empty() ? SelfExe() : o.gouge_binary;
       std::string error;
       out.homogenize_exit = Homogenize(exe, job.dir, &error);
+      if (out.homogenize_exit == kHomogenizeInterrupted) {
+        *interrupted = true;
+        out.state = JobOutcome::State::kFailed;
+        out.homogenize_exit = -1;
+        out.wall_seconds = seconds();
+        out.message += "interrupted during its homogenization (the DEM part is kept); run the study again to finish it";
+        fs::remove(dir / kRunningMarker, ec);
+        return out;
+      }
       if (out.homogenize_exit != 0 && out.homogenize_exit != 1) {
         out.state = JobOutcome::State::kFailed;
         out.wall_seconds = seconds();
@@ -476,10 +506,16 @@ std::vector<JobOutcome> ExecuteJobs(const std::vector<RunJob>& jobs, const Execu
   {
     std::unique_ptr<Monitor> monitor;
     if (rank == 0 && options.progress) monitor = std::make_unique<Monitor>(jobs, scenes, initial, options, size);
+    // A SIGINT/SIGTERM from here on (mpirun passes them to the ranks; so do batch systems at a time
+    // limit) stops the run going at its next step with a restart file, or its homogenization child,
+    // and no rank starts another run; the study then reports what is finished and how to resume.
+    // Outside RunScene's own scope the signal would otherwise end the rank by default, between runs
+    // or in a rank waiting below for the others, before the outcomes are gathered and printed.
+    dem::StopSignalScope signals(true);
     bool interrupted = false;
     for (std::size_t p = static_cast<std::size_t>(rank); p < pending.size(); p += static_cast<std::size_t>(size)) {
       const std::size_t i = pending[p];
-      if (interrupted) {
+      if (interrupted || dem::StopSignal() != 0) {
         JobOutcome o;
         o.id = jobs[i].id;
         o.dir = jobs[i].dir;

@@ -18,6 +18,7 @@ target_compile_definitions(test_dem_output_run PRIVATE GOUGE_PYTHON="/usr/bin/py
 gouge_add_test(test_dem_restart_files SOURCES test_restart_files.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_threads SOURCES test_threads.cpp LIBS gouge_dem LABELS physics)
 gouge_add_test(test_dem_team_handshake SOURCES test_team_handshake.cpp LIBS gouge_dem LABELS unit)
+gouge_add_test(test_dem_stop_signal SOURCES test_stop_signal.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_contact_batch SOURCES test_contact_batch.cpp LIBS gouge_dem LABELS physics)
 gouge_add_test(test_dem_hard_cases SOURCES test_hard_cases.cpp LIBS gouge_dem LABELS stability physics)
 gouge_add_test(test_dem_watchdog SOURCES test_watchdog.cpp LIBS gouge_dem LABELS stability e2e)

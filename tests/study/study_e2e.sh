@@ -4,6 +4,7 @@
 # (the finished folders are skipped and untouched, the interrupted run continues from its restart) and
 # its results.csv equals (a)'s byte for byte; the aggregation wrote results.csv/.h5 with one ensemble
 # row per point; --dry-run, --slurm and a bad study file behave.
+# Needs /proc (Linux) to find the study's processes.
 # Usage: study_e2e.sh GOUGE CI_TOML WORK_DIR
 set -u
 GOUGE=$1
@@ -39,22 +40,64 @@ grep -q "3 done, 0 resumed, 0 skipped" "$WORK/a.log" || { cat "$WORK/a.log"; fai
 [ "$(grep -c '^ensemble,' "$WORK/a/results.csv")" -eq 4 ] || fail "(a): expected 4 ensemble rows"
 [ "$(grep -c '^run,' "$WORK/a/results.csv")" -eq 4 ] || fail "(a): expected 4 run rows"
 
-# (b) killed once the first run folder is finished, then resumed
+# (b) killed once the first run folder is finished, then resumed. The kill is made exact, not a race
+# between this poll and the ranks (runs take about a second, and under a loaded CI a late kill found all
+# of them finished): every process of the study is frozen (SIGSTOP) once a study_done.json shows, the
+# folders are read while nothing can change them, SIGTERM goes to each rank (as a batch system's
+# time limit sends it) and only then do they go on (SIGCONT), so the signal is the first thing a rank
+# sees and the finished folders are exactly those read while frozen.
+# tree PID: the pids of every process below PID (from /proc, which every Linux has; no procps needed)
+tree() {
+  all=""
+  frontier=$1
+  while [ -n "$frontier" ]; do
+    next=""
+    for s in /proc/[0-9]*/stat; do
+      read -r p comm state ppid rest < "$s" 2> /dev/null || continue
+      for f in $frontier; do [ "$ppid" = "$f" ] && next="$next $p"; done
+    done
+    all="$all $next"
+    frontier=$next
+  done
+  echo $all
+}
 $MPI "$GOUGE" study "$STUDY" --out "$WORK/b" --no-plots > "$WORK/b1.log" 2>&1 &
 pid=$!
 i=0
 while [ -z "$(ls "$WORK"/b/runs/*/study_done.json 2>/dev/null)" ]; do
-  sleep 0.5
+  sleep 0.1
   i=$((i + 1))
-  [ $i -lt 600 ] || { kill -TERM $pid; fail "(b): no run finished within 300 s"; }
+  [ $i -lt 3000 ] || { kill -TERM $pid; fail "(b): no run finished within 300 s"; }
   kill -0 $pid 2>/dev/null || fail "(b): the study ended before it could be killed"
 done
-kill -TERM $pid
+# freeze: again until no new process shows (a rank may spawn its homogenization meanwhile)
+frozen=""
+while true; do
+  now=$(tree $pid)
+  [ "$now" = "$frozen" ] && break
+  kill -STOP $now 2> /dev/null
+  frozen=$now
+done
+n_frozen=$(ls "$WORK"/b/runs/*/study_done.json | wc -l)
+ranks=""
+for s in /proc/[0-9]*/stat; do
+  read -r p comm state ppid rest < "$s" 2> /dev/null || continue
+  [ "$ppid" = "$pid" ] && ranks="$ranks $p"
+done
+[ -n "$ranks" ] || fail "(b): found no rank below mpirun (pid $pid)"
+kill -TERM $ranks
+kill -CONT $frozen
 wait $pid
-echo "(b) first part exited with $? after the first finished run"
+rc=$?
+echo "(b) first part exited with $rc; $n_frozen of 3 folders were finished when the ranks were stopped"
+grep -q "interrupted; finished runs are kept" "$WORK/b1.log" || { cat "$WORK/b1.log"; fail "(b): the interrupted study did not say so"; }
+[ $rc -ne 0 ] || fail "(b): an interrupted study exited with 0"
 done_before=$(ls "$WORK"/b/runs/*/study_done.json)
 n_before=$(echo "$done_before" | wc -l)
-[ "$n_before" -lt 3 ] || fail "(b): all runs finished before the kill took effect"
+[ "$n_before" -eq "$n_frozen" ] || fail "(b): $n_before folders finished, but $n_frozen were when the ranks were stopped"
+[ "$n_before" -lt 3 ] || fail "(b): all runs had finished at the first poll that saw one (the poll was starved)"
+ls "$WORK"/b/runs/*/restart/latest.restart > /dev/null 2>&1 || grep -q "interrupted during its homogenization" "$WORK/b1.log" ||
+  { cat "$WORK/b1.log"; fail "(b): no run was stopped with a restart file nor in its homogenization"; }
 for f in $done_before; do cp "$f" "$f.before"; cp "$(dirname "$f")/timeseries.csv" "$(dirname "$f")/ts.before"; done
 $MPI "$GOUGE" study "$STUDY" --out "$WORK/b" --no-plots > "$WORK/b2.log" 2>&1 || { cat "$WORK/b2.log"; fail "study (b) resume exited $?"; }
 grep -q "$n_before skipped" "$WORK/b2.log" || { cat "$WORK/b2.log"; fail "(b): expected $n_before skipped runs"; }
