@@ -356,13 +356,17 @@ class StageRunner {
       p.stage_strain += n.dgamma;
       p.strain += n.dgamma;
     };
-    // whether the end of the loop below has anything to do after this step (a plain run stops there)
-    auto tail_due = [&] {
-      return (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) ||
-             StopSignal() != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps) ||
-             (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) ||
-             (options_.progress && Seconds(last_progress, Clock::now()) >= scene_.progress_seconds);
+    // the end of the loop's work after a step, each asked there and by tail_due
+    auto cut_due = [&] {
+      return options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps;
     };
+    auto stop_due = [&] { return StopSignal() != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps); };
+    auto restart_due = [&] { return scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0; };
+    auto progress_due = [&](Clock::time_point clock) {
+      return options_.progress && Seconds(last_progress, clock) >= scene_.progress_seconds;
+    };
+    // whether the end of the loop below has anything to do after this step (a plain run stops there)
+    auto tail_due = [&] { return cut_due() || stop_due() || restart_due() || progress_due(Clock::now()); };
 
     while (true) {
       Plan now = plan_step();
@@ -420,23 +424,21 @@ class StageRunner {
           }
         }
       }
-      if (options_.max_shear_stage_steps > 0 && shear && s.step - start_step >= options_.max_shear_stage_steps) done = true;
+      if (cut_due()) done = true;
       if (done) {
         if (!shear && snapshots_on) WriteSnapshot(engine, k, std::move(contacts), h5_ != nullptr, vtk_ != nullptr);
         break;
       }
       // a stop inside a stage: the caller writes restart/latest.restart and the run can be resumed
-      if (StopSignal() != 0 || (options_.max_steps > 0 && s.step >= options_.max_steps)) {
+      if (stop_due()) {
         stopped_ = true;
         stop_signal_ = StopSignal();
         stage_steps_now_ = s.step - start_step;
         break;
       }
-      if (scene_.restart_every_steps > 0 && s.step % scene_.restart_every_steps == 0) {
-        SaveRestart(engine, (dir_ / "restart" / "latest.restart").string());
-      }
+      if (restart_due()) SaveRestart(engine, (dir_ / "restart" / "latest.restart").string());
       const auto clock = Clock::now();
-      if (options_.progress && Seconds(last_progress, clock) >= scene_.progress_seconds) {
+      if (progress_due(clock)) {
         last_progress = clock;
         PrintProgress(engine, st, k, p, s.step - start_step, expected_steps, Seconds(stage_t0_, clock),
                       s.step - start_step - steps_before);
