@@ -44,6 +44,7 @@ if(GOUGE_SANITIZE)
   target_link_options(gouge_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(dem)
 add_subdirectory(homogenize)
 add_subdirectory(cosserat)

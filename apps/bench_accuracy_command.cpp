@@ -33,12 +33,12 @@
 #include <toml.hpp>
 
 #include "apps/commands.h"
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 #include "apps/shell.h"
 #include "apps/point_runner.h"
 #include "dem/restart.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/time_step.h"
 #include "dem/writers/timeseries_reader.h"
 
@@ -62,7 +62,7 @@ std::string Num(double x) {
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw SceneError(path, "", "", "a readable scene file");
+  if (!in) throw InputError(path, "", "", "a readable scene file");
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
@@ -73,7 +73,7 @@ void WriteAtomically(const fs::path& path, const std::string& text) {
   {
     std::ofstream out(tmp);
     out << text;
-    if (!out) throw SceneError(path.string(), "", "", "a writable path");
+    if (!out) throw InputError(path.string(), "", "", "a writable path");
   }
   fs::rename(tmp, path);
 }
@@ -168,7 +168,7 @@ std::vector<double> ParseNumbers(const std::string& axis, const std::string& lis
       if (used != item.size() || !std::isfinite(x) || x <= 0) throw std::invalid_argument(item);
       out.push_back(x);
     } catch (const std::exception&) {
-      throw SceneError("command line", "--values " + axis, item, "positive numbers separated by commas");
+      throw InputError("command line", "--values " + axis, item, "positive numbers separated by commas");
     }
   }
   return out;
@@ -386,16 +386,16 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
       for (std::string a; std::getline(in, a, ',');) {
         if (a.empty()) continue;
         if (std::find(kAxes.begin(), kAxes.end(), a) == kAxes.end()) {
-          throw SceneError("command line", "--axes", a, "dt, density, grains, speed, cg_width, dashpot");
+          throw InputError("command line", "--axes", a, "dt, density, grains, speed, cg_width, dashpot");
         }
         if (std::find(axes.begin(), axes.end(), a) == axes.end()) axes.push_back(a);
       }
-      if (axes.empty()) throw SceneError("command line", "--axes", axes_text, "at least one axis");
+      if (axes.empty()) throw InputError("command line", "--axes", axes_text, "at least one axis");
     }
     auto split = [](const std::string& s, const char* opt) {
       const auto eq = s.find('=');
       if (eq == std::string::npos || std::find(kAxes.begin(), kAxes.end(), s.substr(0, eq)) == kAxes.end()) {
-        throw SceneError("command line", opt, s, "AXIS=VALUES with AXIS one of dt, density, grains, speed, cg_width, dashpot");
+        throw InputError("command line", opt, s, "AXIS=VALUES with AXIS one of dt, density, grains, speed, cg_width, dashpot");
       }
       return std::make_pair(s.substr(0, eq), s.substr(eq + 1));
     };
@@ -412,10 +412,10 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
     }
     if (stage < 0 || stage >= static_cast<int>(base.stages.size()) ||
         base.stages[static_cast<std::size_t>(stage)].type != dem::StageSpec::Type::kShear) {
-      throw SceneError("command line", "--stage", std::to_string(stage), "the index of a shear stage of " + scene_path);
+      throw InputError("command line", "--stage", std::to_string(stage), "the index of a shear stage of " + scene_path);
     }
     if (!base.output_hdf5 || base.snapshot_strain <= 0) {
-      throw SceneError(scene_path, "output.snapshot_strain", Num(base.snapshot_strain),
+      throw InputError(scene_path, "output.snapshot_strain", Num(base.snapshot_strain),
                        "HDF5 snapshots in the shear stages (output.hdf5 = true, snapshot_strain > 0): homogenize "
                        "needs them");
     }
@@ -449,7 +449,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         continue;
       }
       if (axis == "dashpot") {
-        if (v != "explicit" && v != "stable") throw SceneError("command line", "--reference dashpot", v, "explicit or stable");
+        if (v != "explicit" && v != "stable") throw InputError("command line", "--reference dashpot", v, "explicit or stable");
         ref.dashpot = v;
       }
       const double x = axis == "dashpot" ? kNaN : ParseNumbers(axis, v).at(0);
@@ -480,7 +480,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         std::string list = given_values.count(axis) ? given_values[axis] : "explicit,stable";
         std::stringstream in(list);
         for (std::string s; std::getline(in, s, ',');) {
-          if (s != "explicit" && s != "stable") throw SceneError("command line", "--values dashpot", s, "explicit or stable");
+          if (s != "explicit" && s != "stable") throw InputError("command line", "--values dashpot", s, "explicit or stable");
           texts.push_back(s);
         }
       } else if (given_values.count(axis)) {
@@ -514,7 +514,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
           p.scene_text = ApplyAxis(ref.text, scene_path, ref, axis, kNaN, s, &note);
           try {
             dem::ParseSceneText(p.scene_text, scene_path + " (" + p.id + ")");
-          } catch (const SceneError& e) {
+          } catch (const InputError& e) {
             // the hook for issue 5: the stable scheme's scene key is not in this build yet
             skipped.push_back("dashpot=" + s + ": not available in this build (" + e.what() +
                               "); the axis runs once time.rolling_dashpot (issue 5) is merged");

@@ -27,7 +27,7 @@
 #include "dem/restart.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/servo.h"
 #include "dem/threads.h"
 
@@ -143,7 +143,7 @@ void AddBenchCommand(CLI::App& app) {
       if (scene.stages[k].type == dem::StageSpec::Type::kShear) first_shear = static_cast<int>(k);
     }
     if (first_shear < 1) {
-      throw gouge::SceneError(scene_path, "stages", "", "needs a compress stage and then a shear stage to time");
+      throw gouge::InputError(scene_path, "stages", "", "needs a compress stage and then a shear stage to time");
     }
     std::vector<int> thread_counts;
     {
@@ -172,7 +172,7 @@ void AddBenchCommand(CLI::App& app) {
       try {
         dem::ReadRestart(restart, hash, packed, progress);
         cached = true;
-      } catch (const gouge::SceneError& e) {
+      } catch (const gouge::InputError& e) {
         std::printf("packed state not reused (%s): compacting again\n", e.what());
         cached = false;  // another scene: compact again
       }
@@ -220,7 +220,7 @@ void AddBenchCommand(CLI::App& app) {
     for (const std::string& law_path : law_scenes) {
       const dem::Scene other = dem::ParseSceneFile(law_path);
       if (other.count != scene.count || other.dt != scene.dt) {
-        throw gouge::SceneError(law_path, "particles.count", std::to_string(other.count),
+        throw gouge::InputError(law_path, "particles.count", std::to_string(other.count),
                                 "the same grain count and dt as the benchmarked scene");
       }
       Variant v;

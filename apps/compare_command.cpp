@@ -18,7 +18,7 @@
 #include "apps/commands.h"
 #include "apps/shell.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::apps {
 
@@ -45,7 +45,7 @@ void RunStep(const std::string& what, const std::string& command, int tolerated 
 // Height at the start of stage k: the first time-series row of that stage.
 double StageStartHeight(const fs::path& csv, int k) {
   std::ifstream in(csv);
-  if (!in) throw SceneError(csv.string(), "", "", "cannot be read");
+  if (!in) throw InputError(csv.string(), "", "", "cannot be read");
   std::string line;
   std::getline(in, line);
   std::vector<std::string> header;
@@ -56,7 +56,7 @@ double StageStartHeight(const fs::path& csv, int k) {
     if (header[i] == "stage") col_stage = static_cast<int>(i);
     if (header[i] == "height") col_height = static_cast<int>(i);
   }
-  if (col_stage < 0 || col_height < 0) throw SceneError(csv.string(), "header", "", "needs stage and height columns");
+  if (col_stage < 0 || col_height < 0) throw InputError(csv.string(), "header", "", "needs stage and height columns");
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
     std::stringstream r(line);
@@ -65,7 +65,7 @@ double StageStartHeight(const fs::path& csv, int k) {
       return std::stod(cells[col_height]);
     }
   }
-  throw SceneError(csv.string(), "stage", std::to_string(k), "no time-series row of that stage: the run did not reach it");
+  throw InputError(csv.string(), "stage", std::to_string(k), "no time-series row of that stage: the run did not reach it");
 }
 
 }  // namespace
@@ -83,9 +83,9 @@ void AddCompareCommand(CLI::App& app) {
   cmd->footer("Other arguments go to the Cosserat solve's PETSc, e.g. -cosserat_snes_monitor.");
   cmd->callback([cmd] {
     const fs::path dir(run_dir);
-    if (!fs::is_directory(dir)) throw SceneError("command line", "run", run_dir, "not a run folder");
+    if (!fs::is_directory(dir)) throw InputError("command line", "run", run_dir, "not a run folder");
     const fs::path scene_path = dir / "scene.toml";
-    if (!fs::exists(scene_path)) throw SceneError(scene_path.string(), "", "", "missing: not a run folder of `gouge run`");
+    if (!fs::exists(scene_path)) throw InputError(scene_path.string(), "", "", "missing: not a run folder of `gouge run`");
     const dem::Scene scene = dem::ParseSceneFile(scene_path.string());
     if (stage < 0) {
       for (std::size_t k = 0; k < scene.stages.size(); ++k) {
@@ -94,7 +94,7 @@ void AddCompareCommand(CLI::App& app) {
     }
     if (stage < 0 || stage >= static_cast<int>(scene.stages.size()) ||
         scene.stages[stage].type != dem::StageSpec::Type::kShear) {
-      throw SceneError("command line", "--stage", std::to_string(stage),
+      throw InputError("command line", "--stage", std::to_string(stage),
                        "allowed: the index of a shear stage of " + scene_path.string());
     }
     const dem::StageSpec& st = scene.stages[stage];

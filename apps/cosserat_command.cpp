@@ -164,7 +164,7 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
     settings.control.dgamma_min = std::min(settings.control.dgamma_min, 0.5 * o.dgamma);
   }
   if (!o.profiles_at.empty()) settings.profiles_at = o.profiles_at;
-  if (o.cells < 0) throw SceneError("command line", "--cells", std::to_string(o.cells), "[4, 1000000]");
+  if (o.cells < 0) throw InputError("command line", "--cells", std::to_string(o.cells), "[4, 1000000]");
   settings.source = o.config.empty() ? "command line" : o.config;
   cs::ValidateSettings(settings);
   std::vector<std::string> warnings;
@@ -173,9 +173,9 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
   const cs::LayerSetup setup = cs::MakeSetup(params, settings, &stages);
   // Output folder.
   if (fs::exists(o.out) && !fs::is_directory(o.out))
-    throw SceneError("command line", "--out", o.out, "a directory (this is a file)");
+    throw InputError("command line", "--out", o.out, "a directory (this is a file)");
   if (fs::exists(o.out + "/response.csv") && !o.force)
-    throw SceneError("command line", "--out", o.out, "holds results already; pass --force to overwrite");
+    throw InputError("command line", "--out", o.out, "holds results already; pass --force to overwrite");
   fs::create_directories(o.out);
   // --force: the files of an earlier solve go first, so that a solve stopping early leaves none of its
   // predecessor's profiles beside its own

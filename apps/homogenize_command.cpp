@@ -19,7 +19,7 @@
 
 #include "apps/commands.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/writers/run_h5.h"
 #include "dem/writers/timeseries_reader.h"
 #include "homogenize/affine_moduli.h"
@@ -96,26 +96,26 @@ std::string StageList(const dem::Scene& scene) {
 
 RunData ReadRun(const std::string& dir, const Options& o, std::size_t run_index, std::size_t runs) {
   if (!fs::is_directory(dir)) {
-    throw SceneError("command line", "RUN_DIR", dir, "an existing run folder written by `gouge run --out`");
+    throw InputError("command line", "RUN_DIR", dir, "an existing run folder written by `gouge run --out`");
   }
   RunData r;
   r.dir = dir;
   const fs::path scene_file = fs::path(dir) / "scene.toml";
   if (!fs::exists(scene_file)) {
-    throw SceneError(scene_file.string(), "", "", "a run folder with scene.toml (written by `gouge run`)");
+    throw InputError(scene_file.string(), "", "", "a run folder with scene.toml (written by `gouge run`)");
   }
   r.scene = dem::ParseSceneFile(scene_file.string());
   r.ts = dem::ReadTimeseries((fs::path(dir) / "timeseries.csv").string());
   const std::vector<std::string> names = dem::ListSnapshots(dir);
   if (names.empty()) {
-    throw SceneError((fs::path(dir) / "snapshots").string(), "", "",
+    throw InputError((fs::path(dir) / "snapshots").string(), "", "",
                      "at least one snapshot (snapshots/NNNNNN.h5); run the scene with output.hdf5 = true and "
                      "output.snapshot_strain > 0");
   }
   for (std::size_t i = 0; i < names.size(); ++i) {
     dem::Snapshot s = dem::ReadSnapshot(dir, names[i]);
     if (s.stage < 0 || s.stage >= static_cast<int>(r.scene.stages.size())) {
-      throw SceneError((fs::path(dir) / "snapshots" / (names[i] + ".h5")).string(), "stage", std::to_string(s.stage),
+      throw InputError((fs::path(dir) / "snapshots" / (names[i] + ".h5")).string(), "stage", std::to_string(s.stage),
                        "a stage index of the run's scene (0.." + std::to_string(r.scene.stages.size() - 1) + ")");
     }
     r.snapshots[s.stage].push_back(std::move(s));
@@ -187,7 +187,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   const dem::StageSpec& spec = r.scene.stages[static_cast<std::size_t>(k)];
   const auto it = r.snapshots.find(k);
   if (it == r.snapshots.end() || it->second.size() < 2) {
-    throw SceneError((fs::path(r.dir) / "snapshots").string(), "stage " + std::to_string(k),
+    throw InputError((fs::path(r.dir) / "snapshots").string(), "stage " + std::to_string(k),
                      std::to_string(it == r.snapshots.end() ? 0 : it->second.size()) + " snapshots",
                      "at least 2 snapshots in the shear stage (lower output.snapshot_strain)");
   }
@@ -214,7 +214,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   // Time series of the stage (section 1.8), at the scene's fixed strain spacing.
   const std::vector<std::size_t> rows = StageRows(r.ts, k);
   if (rows.size() < 10) {
-    throw SceneError((fs::path(r.dir) / "timeseries.csv").string(), "stage " + std::to_string(k),
+    throw InputError((fs::path(r.dir) / "timeseries.csv").string(), "stage " + std::to_string(k),
                      std::to_string(rows.size()) + " rows", "at least 10 rows of the stage (an unfinished run?)");
   }
   std::vector<double> tau, sigma_n, mu;
@@ -449,11 +449,11 @@ void CheckSameScene(const RunData& a, const RunData& b) {
   x.seed = y.seed = 0;
   x.source = y.source = "";  // the resolved TOML names its source file in a comment
   if (dem::ResolvedSceneToml(x) != dem::ResolvedSceneToml(y)) {
-    throw SceneError("command line", "RUN_DIR", b.dir,
+    throw InputError("command line", "RUN_DIR", b.dir,
                      "run folders of the same scene differing only in scene.seed (" + a.dir + " has another scene)");
   }
   if (a.scene.seed == b.scene.seed) {
-    throw SceneError("command line", "RUN_DIR", b.dir,
+    throw InputError("command line", "RUN_DIR", b.dir,
                      "run folders of different seeds (" + a.dir + " has the same seed " + std::to_string(a.scene.seed) + ")");
   }
 }
@@ -463,7 +463,7 @@ void WriteText(const fs::path& path, const std::string& text) {
   {
     std::ofstream out(tmp);
     out << text;
-    if (!out) throw SceneError(path.string(), "", "", "a writable path");
+    if (!out) throw InputError(path.string(), "", "", "a writable path");
   }
   fs::rename(tmp, path);
 }
@@ -473,20 +473,20 @@ int Run(const Options& o) {
   for (std::size_t i = 0; i < o.run_dirs.size(); ++i) {
     // Validate every folder and the stage before the long work.
     if (!fs::is_directory(o.run_dirs[i])) {
-      throw SceneError("command line", "RUN_DIR", o.run_dirs[i], "an existing run folder written by `gouge run --out`");
+      throw InputError("command line", "RUN_DIR", o.run_dirs[i], "an existing run folder written by `gouge run --out`");
     }
   }
   // The stage against the first run's scene, before the long work of reading snapshots.
   const fs::path first_scene = fs::path(o.run_dirs.front()) / "scene.toml";
   if (!fs::exists(first_scene)) {
-    throw SceneError(first_scene.string(), "", "", "a run folder with scene.toml (written by `gouge run`)");
+    throw InputError(first_scene.string(), "", "", "a run folder with scene.toml (written by `gouge run`)");
   }
   const dem::Scene scene = dem::ParseSceneFile(first_scene.string());
   std::vector<int> stages;
   if (o.stage >= 0) {
     if (o.stage >= static_cast<int>(scene.stages.size()) ||
         scene.stages[static_cast<std::size_t>(o.stage)].type != dem::StageSpec::Type::kShear) {
-      throw SceneError("command line", "--stage", std::to_string(o.stage),
+      throw InputError("command line", "--stage", std::to_string(o.stage),
                        "the index of a shear stage of the scene: " + StageList(scene));
     }
     stages.push_back(o.stage);
@@ -494,7 +494,7 @@ int Run(const Options& o) {
     for (std::size_t k = 0; k < scene.stages.size(); ++k) {
       if (scene.stages[k].type == dem::StageSpec::Type::kShear) stages.push_back(static_cast<int>(k));
     }
-    if (stages.empty()) throw SceneError(scene.source, "stages", "", "at least one shear stage to homogenize");
+    if (stages.empty()) throw InputError(scene.source, "stages", "", "at least one shear stage to homogenize");
   }
   for (std::size_t i = 0; i < o.run_dirs.size(); ++i) {
     runs.push_back(ReadRun(o.run_dirs[i], o, i, o.run_dirs.size()));

@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "apps/commands.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gouge: sheared granular layers, DEM and Cosserat side by side"};
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     // one line, as every input error (CLI11's own adds a second "Run with --help" line)
     std::fprintf(stderr, "gouge: command line: %s; allowed: see gouge --help\n", e.what());
     return 2;
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     std::fprintf(stderr, "gouge: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -21,7 +21,7 @@
 #include "apps/shell.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/threads.h"
 
 namespace gouge::apps {
@@ -93,21 +93,21 @@ void AddPipelineCommand(CLI::App& app) {
   cmd->callback([] {
     if (threads > 0) dem::SetThreads(threads);
     const std::string path = scene_path.empty() ? std::string(GOUGE_DATA_DIR) + "/scenes/quick.toml" : scene_path;
-    if (!fs::exists(path)) throw SceneError("command line", "scene", path, "an existing scene file (TOML)");
+    if (!fs::exists(path)) throw InputError("command line", "scene", path, "an existing scene file (TOML)");
     const dem::Scene scene = dem::ParseSceneFile(path);
     int last_shear = -1;
     for (std::size_t k = 0; k < scene.stages.size(); ++k) {
       if (scene.stages[k].type == dem::StageSpec::Type::kShear) last_shear = static_cast<int>(k);
     }
-    if (last_shear < 0) throw SceneError(path, "stages", "", "at least one shear stage (the pipeline compares one)");
+    if (last_shear < 0) throw InputError(path, "stages", "", "at least one shear stage (the pipeline compares one)");
     if (!scene.output_hdf5 || scene.snapshot_strain <= 0.0) {
-      throw SceneError(path, "output.snapshot_strain", scene.output_hdf5 ? "0" : "output.hdf5 = false",
+      throw InputError(path, "output.snapshot_strain", scene.output_hdf5 ? "0" : "output.hdf5 = false",
                        "HDF5 snapshots in the shear stages (output.hdf5 = true, output.snapshot_strain > 0): "
                        "homogenize needs them");
     }
     const fs::path dir(out_dir);
     if (fs::exists(dir) && !force) {
-      throw SceneError("command line", "--out", out_dir, "a folder that does not exist yet (or --force)");
+      throw InputError("command line", "--out", out_dir, "a folder that does not exist yet (or --force)");
     }
     const auto t_all = Clock::now();
     const int n = 4;
@@ -177,7 +177,7 @@ void AddPipelineCommand(CLI::App& app) {
     {
       std::ofstream j(dir / "pipeline.json");
       j << info.dump(2) << "\n";
-      if (!j) throw SceneError((dir / "pipeline.json").string(), "", "", "a writable path");
+      if (!j) throw InputError((dir / "pipeline.json").string(), "", "", "a writable path");
     }
     const std::string report = "/usr/bin/python3 " + Quote(std::string(GOUGE_SCRIPTS_DIR) + "/plots/pipeline.py") + " " +
                                Quote(out_dir);

@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "apps/commands.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/writers/vtk_datasets.h"
 #include "dem/writers/vtk_writer.h"
 
@@ -66,12 +66,12 @@ const std::map<std::string, ColorField>& ColorFields() {
 
 template <class Reader>
 auto ReadXml(const fs::path& path) {
-  if (!fs::exists(path)) throw SceneError(path.string(), "", "", "missing (listed in the run's .pvd collection)");
+  if (!fs::exists(path)) throw InputError(path.string(), "", "", "missing (listed in the run's .pvd collection)");
   auto reader = vtkSmartPointer<Reader>::New();
   reader->SetFileName(path.c_str());
   reader->Update();
   auto* out = reader->GetOutput();
-  if (out == nullptr || out->GetNumberOfPoints() == 0) throw SceneError(path.string(), "", "", "not a readable VTK file");
+  if (out == nullptr || out->GetNumberOfPoints() == 0) throw InputError(path.string(), "", "", "not a readable VTK file");
   return vtkSmartPointer<std::remove_pointer_t<decltype(out)>>(out);
 }
 
@@ -80,24 +80,24 @@ void Render(const std::string& run_dir, int snapshot, const std::string& color, 
   const fs::path vtk_dir = fs::path(run_dir) / "vtk";
   const fs::path pvd = vtk_dir / "particles.pvd";
   if (!fs::exists(pvd)) {
-    throw SceneError(pvd.string(), "RUN_DIR", run_dir,
+    throw InputError(pvd.string(), "RUN_DIR", run_dir,
                      "missing: render needs a run folder with VTK snapshots (scene key output.vtk = true)");
   }
   const auto particles_list = dem::ReadPvd(pvd.string());
   const auto plates_list = dem::ReadPvd((vtk_dir / "plates.pvd").string());
   if (particles_list.empty()) {
-    throw SceneError(pvd.string(), "RUN_DIR", run_dir, "lists no snapshot yet: nothing to render");
+    throw InputError(pvd.string(), "RUN_DIR", run_dir, "lists no snapshot yet: nothing to render");
   }
   const int n = static_cast<int>(particles_list.size());
   if (snapshot < -1 || snapshot >= n) {
-    throw SceneError("command line", "--snapshot", std::to_string(snapshot),
+    throw InputError("command line", "--snapshot", std::to_string(snapshot),
                      "allowed 0 to " + std::to_string(n - 1) + " (the run has " + std::to_string(n) +
                          " VTK snapshots), or -1 for the last");
   }
   const int k = snapshot < 0 ? n - 1 : snapshot;
-  if (k >= static_cast<int>(plates_list.size())) throw SceneError((vtk_dir / "plates.pvd").string(), "", "", "shorter than particles.pvd");
+  if (k >= static_cast<int>(plates_list.size())) throw InputError((vtk_dir / "plates.pvd").string(), "", "", "shorter than particles.pvd");
   if (std::getenv("DISPLAY") == nullptr) {
-    throw SceneError("environment", "DISPLAY", "(unset)",
+    throw InputError("environment", "DISPLAY", "(unset)",
                      "VTK on Debian renders offscreen only through an X server: run under xvfb-run -a gouge render ...");
   }
   auto grains = ReadXml<vtkXMLUnstructuredGridReader>(vtk_dir / particles_list[k].file);
@@ -107,7 +107,7 @@ void Render(const std::string& run_dir, int snapshot, const std::string& color, 
   const ColorField& field = ColorFields().at(color);
   vtkDataArray* source = grains->GetPointData()->GetArray(field.array);
   if (source == nullptr) {
-    throw SceneError(particles_list[k].file, "--color", color, std::string("the file has no array ") + field.array);
+    throw InputError(particles_list[k].file, "--color", color, std::string("the file has no array ") + field.array);
   }
   auto scalar = vtkSmartPointer<vtkDoubleArray>::New();
   scalar->SetName("color");
@@ -211,7 +211,7 @@ void Render(const std::string& run_dir, int snapshot, const std::string& color, 
   png->SetFileName(tmp.c_str());
   png->SetInputConnection(grab->GetOutputPort());
   png->Write();
-  if (!fs::exists(tmp) || fs::file_size(tmp) == 0) throw SceneError(out, "--out", out, "cannot be written");
+  if (!fs::exists(tmp) || fs::file_size(tmp) == 0) throw InputError(out, "--out", out, "cannot be written");
   fs::rename(tmp, out);
   std::printf("%s: snapshot %d of %d (t = %.6g s), %d grains coloured by %s, %dx%d\n", out.c_str(), k, n,
               particles_list[k].time, static_cast<int>(grains->GetNumberOfPoints()), color.c_str(), width, height);

@@ -8,7 +8,7 @@
 #include "dem/resume.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/threads.h"
 
 namespace gouge::apps {
@@ -34,11 +34,11 @@ void AddRunCommand(CLI::App& app) {
     if (threads > 0) dem::SetThreads(threads);
     const bool resume = !resume_dir.empty();
     if (resume && (!scene_path.empty() || !out_dir.empty() || force)) {
-      throw SceneError("command line", "--resume", resume_dir,
+      throw InputError("command line", "--resume", resume_dir,
                        "give either --resume DIR (the scene is DIR/scene.toml) or SCENE --out DIR, not both");
     }
     if (!resume && (scene_path.empty() || out_dir.empty())) {
-      throw SceneError("command line", scene_path.empty() ? "scene" : "--out", "(missing)",
+      throw InputError("command line", scene_path.empty() ? "scene" : "--out", "(missing)",
                        "gouge run SCENE --out DIR, or gouge run --resume DIR");
     }
     const dem::Scene scene = resume ? dem::ReadResumeScene(resume_dir) : dem::ParseSceneFile(scene_path);

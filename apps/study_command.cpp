@@ -18,7 +18,7 @@
 #include "apps/shell.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "study/aggregate.h"
 #include "study/executor.h"
 #include "study/study_file.h"
@@ -46,7 +46,7 @@ void WriteFile(const fs::path& path, const std::string& text, bool executable = 
   {
     std::ofstream out(path);
     out << text;
-    if (!out) throw SceneError(path.string(), "", "", "a writable path");
+    if (!out) throw InputError(path.string(), "", "", "a writable path");
   }
   if (executable) fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                                   fs::perm_options::add);
@@ -168,7 +168,7 @@ std::size_t Aggregate(const Options& o, const st::Study& study, const st::StudyP
     try {
       for (auto& rec : st::ReadRunRecords(plan.jobs[j].dir, r)) records.push_back(rec);
       ++used;
-    } catch (const SceneError& e) {
+    } catch (const InputError& e) {
       *notes += "  not aggregated: " + plan.jobs[j].id + ": " + e.what() + "\n";
     }
   }
@@ -183,7 +183,7 @@ int Run(const Options& o) {
   const st::Study study = st::ParseStudyFile(o.study_path);
   const st::StudyPlan plan = st::MakePlan(study, o.out_dir);
   if (o.only_run >= static_cast<int>(plan.jobs.size())) {
-    throw SceneError("command line", "--only-run", std::to_string(o.only_run),
+    throw InputError("command line", "--only-run", std::to_string(o.only_run),
                      "a run index 0.." + std::to_string(plan.jobs.size() - 1) + " (see --dry-run)");
   }
   if (o.dry_run) {
@@ -296,9 +296,9 @@ void AddStudyCommand(CLI::App& app) {
   cmd->add_flag("--no-plots", o.no_plots, "do not run scripts/plots/study.py");
   cmd->add_flag("--quiet", o.quiet, "no progress lines");
   cmd->callback([] {
-    if (o.slurm && o.dry_run) throw SceneError("command line", "--slurm", "", "either --slurm or --dry-run");
+    if (o.slurm && o.dry_run) throw InputError("command line", "--slurm", "", "either --slurm or --dry-run");
     if (o.only_run >= 0 && o.aggregate_only) {
-      throw SceneError("command line", "--only-run", std::to_string(o.only_run), "either --only-run or --aggregate-only");
+      throw InputError("command line", "--only-run", std::to_string(o.only_run), "either --only-run or --aggregate-only");
     }
     const int code = Run(o);
     if (code != 0) SetExitCode(code);

@@ -1,12 +1,12 @@
 # 1D Cosserat shear layer on PETSc (SCIENCE.md section 3). Sources are added as they land.
 file(GLOB GOUGE_COSSERAT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GOUGE_COSSERAT_SOURCES)
-  # gouge_error gives gouge::SceneError without depending on the DEM engine (ARCHITECTURE.md:
+  # gouge_common gives gouge::InputError without depending on the DEM engine (ARCHITECTURE.md:
   # cosserat/ knows only the parameter record).
   add_library(gouge_cosserat ${GOUGE_COSSERAT_SOURCES})
   target_include_directories(gouge_cosserat PUBLIC ${PROJECT_SOURCE_DIR})
   target_include_directories(gouge_cosserat SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(gouge_cosserat PUBLIC gouge_error PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
+  target_link_libraries(gouge_cosserat PUBLIC gouge_common PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
                         nlohmann_json::nlohmann_json
                         PRIVATE toml11::toml11 ${HDF5_C_LIBRARIES} VTK::CommonCore VTK::CommonDataModel
                                 VTK::IOXML gouge_flags)

@@ -27,7 +27,7 @@ void CheckPetsc(PetscErrorCode ierr, const char* what) {
 
 void ThrowInput(const std::string& source, const std::string& key, const std::string& value,
                 const std::string& allowed) {
-  throw gouge::SceneError(source, key, value, allowed);
+  throw gouge::InputError(source, key, value, allowed);
 }
 
 std::string FormatValue(double v) {

@@ -1,4 +1,4 @@
-// Errors leaving cosserat/ (STYLE.md section 7): input errors as gouge::SceneError, PETSc error codes
+// Errors leaving cosserat/ (STYLE.md section 7): input errors as gouge::InputError, PETSc error codes
 // turned into exceptions at the public boundary, and a solver failure that names where and why.
 #pragma once
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::cosserat {
 
@@ -33,7 +33,7 @@ class SolverError : public std::runtime_error {
 /// Throws PetscFailure when ierr is non-zero; `what` says what the layer was doing.
 void CheckPetsc(PetscErrorCode ierr, const char* what);
 
-/// Throws gouge::SceneError(source, key, value, allowed).
+/// Throws gouge::InputError(source, key, value, allowed).
 [[noreturn]] void ThrowInput(const std::string& source, const std::string& key, const std::string& value,
                              const std::string& allowed);
 

@@ -1,5 +1,5 @@
 #include "cosserat/params.h"
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 
 #include <algorithm>
 #include <cmath>

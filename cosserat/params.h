@@ -1,6 +1,6 @@
 // Inputs of `gouge cosserat`: params.json (SCIENCE.md section 2 schema, each entry with value,
 // standard error, unit, window) and solver settings (TOML file and command line), resolved into a
-// LayerSetup. Every problem is a gouge::SceneError naming file, key, value and allowed range.
+// LayerSetup. Every problem is a gouge::InputError naming file, key, value and allowed range.
 #pragma once
 
 #include <map>

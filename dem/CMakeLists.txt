@@ -1,18 +1,10 @@
-# The one error type (SceneError) is its own small library: dem, homogenize and cosserat all throw it,
-# and homogenize/cosserat must not link the engine to do so (ARCHITECTURE.md).
-# The shared TOML reader (toml_input.cpp) lives with it for the same reason.
-add_library(gouge_error scene_error.cpp toml_input.cpp)
-target_include_directories(gouge_error PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gouge_error PUBLIC toml11::toml11 PRIVATE gouge_flags)
-
 file(GLOB GOUGE_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
                                               ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
-list(REMOVE_ITEM GOUGE_DEM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scene_error.cpp ${CMAKE_CURRENT_SOURCE_DIR}/toml_input.cpp)
 add_library(gouge_dem ${GOUGE_DEM_SOURCES})
 target_include_directories(gouge_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(gouge_dem SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 # VTK's imported targets carry their include folders as SYSTEM, so its warnings do not meet -Werror.
-target_link_libraries(gouge_dem PUBLIC gouge_error Eigen3::Eigen toml11::toml11 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
+target_link_libraries(gouge_dem PUBLIC gouge_common Eigen3::Eigen toml11::toml11 OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                       PRIVATE gouge_flags)
 target_compile_definitions(gouge_dem PRIVATE GOUGE_VERSION_STRING="${PROJECT_VERSION}")

@@ -125,7 +125,7 @@ class ForceKernel {
 using KernelFactory =
     std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
 
-/// The kernel for the scene's effects. Throws SceneError if the combination is not registered.
+/// The kernel for the scene's effects. Throws InputError if the combination is not registered.
 std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& scene, const PlateSurface& bottom,
                                              const PlateSurface& top);
 /// The registered combinations, one per line (for error messages and `gouge check`).

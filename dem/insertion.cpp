@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -81,7 +81,7 @@ InsertedLayer InsertGrains(const Scene& s) {
         }
       }
       if (!ok) {
-        throw SceneError(s.source, "particles.count", std::to_string(s.count),
+        throw InputError(s.source, "particles.count", std::to_string(s.count),
                          "could not insert grain " + std::to_string(placed + 1) + " (radius " +
                              std::to_string(r) + " m) without overlap after " + std::to_string(kMaxAttempts) +
                              " attempts: allowed fewer grains or a larger box.ly");

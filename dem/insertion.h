@@ -37,7 +37,7 @@ struct InsertedLayer {
 };
 
 /// Places scene.count grains (per-class counts from the mass fractions) with no overlap, at rest, in
-/// the gap of height box.ly between the tooth tips. Throws SceneError if they do not fit.
+/// the gap of height box.ly between the tooth tips. Throws InputError if they do not fit.
 InsertedLayer InsertGrains(const Scene& scene);
 
 }  // namespace gouge::dem

@@ -10,7 +10,7 @@
 
 #include "dem/contact/effective.h"
 #include "dem/force_kernel_impl.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -119,7 +119,7 @@ std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface&
                 s.rotation_scheme == RotationScheme::kStable};
   const auto it = Registry().find(key);
   if (it == Registry().end()) {
-    throw SceneError(s.source, "effects", "(this combination)",
+    throw InputError(s.source, "effects", "(this combination)",
                      "not a supported combination of effects; supported:\n" + RegisteredKernels());
   }
   return it->second(s, bottom, top);

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -63,7 +63,7 @@ class Reader {
   }
   void V3(Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) Pod(v[k]); }
   [[noreturn]] void Fail(const std::string& why) {
-    throw SceneError(path_, "restart", "", "not a usable restart file: " + why);
+    throw InputError(path_, "restart", "", "not a usable restart file: " + why);
   }
 
  private:
@@ -206,12 +206,12 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
 void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, EngineState& s,
                  RunProgress& progress) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "restart", "", "cannot be read");
+  if (!in) throw InputError(path, "restart", "", "cannot be read");
   Reader r(in, path);
   std::int64_t header_step = 0;
   Header(r, path, header_step, progress, in);
   if (progress.scene_hash != expected_scene_hash) {
-    throw SceneError(path, "restart", "", "written for another scene (the resolved scene differs); "
+    throw InputError(path, "restart", "", "written for another scene (the resolved scene differs); "
                                           "resume only with the scene.toml of the same run folder");
   }
   Particles& p = s.particles;
@@ -263,7 +263,7 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
 
 void ReadRestartHeader(const std::string& path, std::int64_t& step, RunProgress& progress) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "restart", "", "cannot be read");
+  if (!in) throw InputError(path, "restart", "", "cannot be read");
   Reader r(in, path);
   Header(r, path, step, progress, in);
 }

@@ -50,7 +50,7 @@ std::uint64_t HashText(const std::string& text);
 
 /// Writes state and progress to path atomically (path.tmp, then rename).
 void WriteRestart(const std::string& path, const EngineState& state, const RunProgress& progress);
-/// Reads a restart file; throws SceneError if it is not one, is truncated, or belongs to another scene.
+/// Reads a restart file; throws InputError if it is not one, is truncated, or belongs to another scene.
 void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, EngineState& state,
                  RunProgress& progress);
 /// Reads only the step and progress of a restart file (to choose which one to resume from).

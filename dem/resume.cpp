@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -16,11 +16,11 @@ namespace fs = std::filesystem;
 Scene ReadResumeScene(const std::string& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) {
-    throw SceneError("command line", "--resume", run_dir, "no such folder: give a run folder written by gouge run");
+    throw InputError("command line", "--resume", run_dir, "no such folder: give a run folder written by gouge run");
   }
   const fs::path scene = fs::path(run_dir) / "scene.toml";
   if (!fs::exists(scene, ec)) {
-    throw SceneError(scene.string(), "--resume", run_dir,
+    throw InputError(scene.string(), "--resume", run_dir,
                      "missing: --resume needs a run folder written by gouge run (scene.toml, restart/)");
   }
   return ParseSceneFile(scene.string());
@@ -47,7 +47,7 @@ std::string ChooseRestart(const std::string& run_dir) {
     }
   }
   if (best.empty()) {
-    throw SceneError(dir.string(), "--resume", run_dir,
+    throw InputError(dir.string(), "--resume", run_dir,
                      "no restart file (stage_K.restart or latest.restart) to continue from");
   }
   return best;
@@ -56,14 +56,14 @@ std::string ChooseRestart(const std::string& run_dir) {
 std::vector<std::array<double, kTimeseriesColumnCount>> TruncateTimeseriesCsv(const std::string& path,
                                                                              std::int64_t last_step) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "--resume", "", "missing or unreadable: cannot continue the time series");
+  if (!in) throw InputError(path, "--resume", "", "missing or unreadable: cannot continue the time series");
   std::stringstream buf;
   buf << in.rdbuf();
   const std::string text = buf.str();
   std::string header;
   for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) header += std::string(k ? "," : "") + kTimeseriesColumns[k];
   if (text.compare(0, header.size() + 1, header + "\n") != 0) {
-    throw SceneError(path, "--resume", "", "not a gouge time series (header differs)");
+    throw InputError(path, "--resume", "", "not a gouge time series (header differs)");
   }
   std::vector<std::array<double, kTimeseriesColumnCount>> rows;
   std::string kept = header + "\n";
@@ -93,7 +93,7 @@ std::vector<std::array<double, kTimeseriesColumnCount>> TruncateTimeseriesCsv(co
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << kept;
-    if (!out) throw SceneError(tmp, "--resume", "", "cannot be written");
+    if (!out) throw InputError(tmp, "--resume", "", "cannot be written");
   }
   fs::rename(tmp, path);
   return rows;

@@ -16,7 +16,7 @@
 #include "dem/insertion.h"
 #include "dem/restart.h"
 #include "dem/resume.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/servo.h"
 #include "dem/stop_signal.h"
 #include "dem/time_step.h"
@@ -67,9 +67,9 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
   std::error_code ec;
   const fs::path dir(o.out_dir);
   if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw SceneError("command line", "--out", o.out_dir, "exists and is not a folder");
+    if (!fs::is_directory(dir, ec)) throw InputError("command line", "--out", o.out_dir, "exists and is not a folder");
     if (!fs::is_empty(dir, ec) && !o.force) {
-      throw SceneError("command line", "--out", o.out_dir,
+      throw InputError("command line", "--out", o.out_dir,
                        "run folder exists and is not empty: choose another folder or pass --force to overwrite");
     }
     if (o.force) {
@@ -80,11 +80,11 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
     }
   }
   fs::create_directories(dir / "restart", ec);
-  if (ec) throw SceneError("command line", "--out", o.out_dir, "cannot create the run folder: " + ec.message());
+  if (ec) throw InputError("command line", "--out", o.out_dir, "cannot create the run folder: " + ec.message());
   const fs::path probe = dir / ".gouge-write-test";
   {
     std::ofstream t(probe);
-    if (!t) throw SceneError("command line", "--out", o.out_dir, "run folder is not writable");
+    if (!t) throw InputError("command line", "--out", o.out_dir, "run folder is not writable");
   }
   fs::remove(probe, ec);
   (void)scene;
@@ -214,12 +214,12 @@ class StageRunner {
     EngineState state;
     ReadRestart(restart, HashText(scene_text_), state, progress_);
     if (progress_.stage >= static_cast<int>(scene_.stages.size())) {
-      throw SceneError(restart, "--resume", dir_.string(),
+      throw InputError(restart, "--resume", dir_.string(),
                        "the run is complete (its last stage ended at step " + std::to_string(state.step) +
                            "): nothing to resume");
     }
     if (options_.max_steps > 0 && options_.max_steps <= state.step) {
-      throw SceneError("command line", "--max-steps", std::to_string(options_.max_steps),
+      throw InputError("command line", "--max-steps", std::to_string(options_.max_steps),
                        restart + " is at step " + std::to_string(state.step) + ": allowed more than that, or none");
     }
     resumed_from_step_ = state.step;

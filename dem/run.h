@@ -77,7 +77,7 @@ struct RunSummary {
 
 /// Runs every stage of the scene into options.out_dir (or, with options.resume, continues the run in
 /// it from its newest restart file; the scene must then be that folder's scene.toml, see
-/// ReadResumeScene in resume.h). Throws SceneError for input problems (before anything is written)
+/// ReadResumeScene in resume.h). Throws InputError for input problems (before anything is written)
 /// and std::runtime_error if the state turns non-finite (restart/failed.restart then holds the last
 /// finite output state). The watchdog flags rows (column `watchdog`) and the log; with
 /// guards.stop_on_guard it stops the run like --max-steps, with RunSummary::guard_stop set.

@@ -1,7 +1,7 @@
-// Scene parsing: TOML -> checked key/value map -> resolved Scene. Every problem becomes one SceneError
+// Scene parsing: TOML -> checked key/value map -> resolved Scene. Every problem becomes one InputError
 // naming the file (and line), the key, the value and what is allowed.
 #include "dem/scene.h"
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 
 #include <toml.hpp>
 
@@ -15,7 +15,7 @@
 #include <numeric>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/scene_schema.h"
 #include "dem/time_step.h"
 
@@ -168,7 +168,7 @@ Parsed Convert(const KeyDecl& d, double factor, const toml::value& v, const std:
   p.kind = d.kind;
   p.written = Written(v);
   p.where = Where(source, v);
-  auto fail = [&](const std::string& why) { throw SceneError(p.where, path, p.written, why); };
+  auto fail = [&](const std::string& why) { throw InputError(p.where, path, p.written, why); };
   switch (d.kind) {
     case KeyKind::kBool:
       if (!v.is_boolean()) fail("wrong type: " + RangeText(d));
@@ -248,10 +248,10 @@ void ReadTable(const toml::value& table, const std::string& prefix, std::span<co
       if (!suggestion.empty()) allowed += "; did you mean '" + suggestion + "'?";
       const std::string known = KnownKeysOf(decls, table_name);
       if (!known.empty()) allowed += " Keys of [" + table_name + "]: " + known;
-      throw SceneError(Where(source, value), path, Written(value), allowed);
+      throw InputError(Where(source, value), path, Written(value), allowed);
     }
     if (out.count(d->path) != 0) {
-      throw SceneError(Where(source, value), path, Written(value),
+      throw InputError(Where(source, value), path, Written(value),
                        std::string("given twice (also as ") + out.at(d->path).written +
                            "); give one spelling of " + d->path);
     }
@@ -267,7 +267,7 @@ std::int64_t Int(const KeyMap& m, const char* k, std::int64_t dflt) {
 bool Bool(const KeyMap& m, const char* k, bool dflt) { return Has(m, k) ? m.at(k).boolean : dflt; }
 
 void Require(const KeyMap& m, const char* k, const std::string& source, const std::string& why) {
-  if (!Has(m, k)) throw SceneError(source, k, "(missing)", "required" + why);
+  if (!Has(m, k)) throw InputError(source, k, "(missing)", "required" + why);
 }
 
 // Effect gating: a key that belongs to an effect the scene did not enable is an error.
@@ -283,7 +283,7 @@ void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
                                                       : true;
     if (!on) {
       const Parsed& p = m.at(d.path);
-      throw SceneError(p.where, d.path, p.written,
+      throw InputError(p.where, d.path, p.written,
                        "belongs to an effect the scene does not enable; set effects." + effect +
                            " = true or remove the key");
     }
@@ -293,14 +293,14 @@ void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
 StageSpec ReadStage(const toml::value& entry, std::size_t k, const std::string& source,
                     double previous_stress, double dt_guess) {
   if (!entry.is_table()) {
-    throw SceneError(Where(source, entry), "stages[" + std::to_string(k) + "]", Written(entry),
+    throw InputError(Where(source, entry), "stages[" + std::to_string(k) + "]", Written(entry),
                      "each [[stages]] entry must be a table");
   }
   KeyMap m;
   ReadTable(entry, "stages", StageKeys(), source, m);
   const std::string name = "stages[" + std::to_string(k) + "]";
   if (!Has(m, "stages.type")) {
-    throw SceneError(Where(source, entry), name + ".type", "(missing)", "required: compress or shear");
+    throw InputError(Where(source, entry), name + ".type", "(missing)", "required: compress or shear");
   }
   StageSpec s;
   const std::string type = m.at("stages.type").text;
@@ -310,13 +310,13 @@ StageSpec ReadStage(const toml::value& entry, std::size_t k, const std::string& 
     if (gate.empty() || !Has(m, d.path)) continue;
     if (gate != type) {
       const Parsed& p = m.at(d.path);
-      throw SceneError(p.where, name + std::string(d.path).substr(6), p.written,
+      throw InputError(p.where, name + std::string(d.path).substr(6), p.written,
                        "only allowed in a " + gate + " stage");
     }
   }
   if (s.type == StageSpec::Type::kCompress) {
     if (!Has(m, "stages.normal_stress")) {
-      throw SceneError(Where(source, entry), name + ".normal_stress", "(missing)",
+      throw InputError(Where(source, entry), name + ".normal_stress", "(missing)",
                        "required in a compress stage (Pa, or normal_stress_mpa)");
     }
     s.normal_stress = m.at("stages.normal_stress").number;
@@ -325,12 +325,12 @@ StageSpec ReadStage(const toml::value& entry, std::size_t k, const std::string& 
     s.max_time = Num(m, "stages.max_time", 4.0e5 * dt_guess);
   } else {
     if (previous_stress <= 0.0) {
-      throw SceneError(Where(source, entry), name + ".type", "\"shear\"",
+      throw InputError(Where(source, entry), name + ".type", "\"shear\"",
                        "a shear stage needs a compress stage before it (the servo target comes from it)");
     }
     for (const char* req : {"stages.velocity", "stages.strain"}) {
       if (!Has(m, req)) {
-        throw SceneError(Where(source, entry), name + std::string(req).substr(6), "(missing)",
+        throw InputError(Where(source, entry), name + std::string(req).substr(6), "(missing)",
                          "required in a shear stage");
       }
     }
@@ -383,14 +383,14 @@ std::vector<int> GrainsPerClass(const Scene& scene) {
 
 Scene ParseSceneText(const std::string& text, const std::string& source) {
   const toml::value root = ParseTomlText(text, source);
-  if (!root.is_table()) throw SceneError(source, "(document)", "", "a TOML table is expected");
+  if (!root.is_table()) throw InputError(source, "(document)", "", "a TOML table is expected");
 
   KeyMap m;
   const toml::value* stages = nullptr;
   for (const auto& [key, value] : root.as_table()) {
     if (key == "stages") {
       if (!value.is_array()) {
-        throw SceneError(Where(source, value), "stages", Written(value),
+        throw InputError(Where(source, value), "stages", Written(value),
                          "must be an array of tables ([[stages]] entries)");
       }
       stages = &value;
@@ -398,7 +398,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     }
     if (!value.is_table()) {
       const std::string s = Suggest(SceneKeys(), key);
-      throw SceneError(Where(source, value), key, Written(value),
+      throw InputError(Where(source, value), key, Written(value),
                        "keys belong in tables ([scene], [effects], [box], [particles], [material], "
                        "[gravity], [plates], [servo], [time], [guards], [neighbor], [output], [[stages]])" +
                            (s.empty() ? std::string() : "; did you mean '" + s + "'?"));
@@ -417,7 +417,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.effects.rolling_damping = Bool(m, "effects.rolling_damping", false);
   s.effects.gravity = Bool(m, "effects.gravity", false);
   if (s.effects.rolling_damping && !s.effects.rolling_resistance) {
-    throw SceneError(m.at("effects.rolling_damping").where, "effects.rolling_damping", "true",
+    throw InputError(m.at("effects.rolling_damping").where, "effects.rolling_damping", "true",
                      "the rolling dashpot belongs to the rolling spring: needs effects.rolling_resistance = true");
   }
   CheckGates(m, s.effects, source);
@@ -434,13 +434,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.radii = m.at("particles.radii").list;
   s.mass_fractions = m.at("particles.mass_fractions").list;
   if (s.radii.size() != s.mass_fractions.size()) {
-    throw SceneError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
+    throw InputError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
                      m.at("particles.mass_fractions").written,
                      "needs one entry per radius (" + std::to_string(s.radii.size()) + " radii given)");
   }
   const double fsum = std::accumulate(s.mass_fractions.begin(), s.mass_fractions.end(), 0.0);
   if (std::abs(fsum - 1.0) > 1e-6) {
-    throw SceneError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
+    throw InputError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
                      m.at("particles.mass_fractions").written,
                      "must sum to 1 (they sum to " + FormatNumber(fsum) + ")");
   }
@@ -467,7 +467,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   if (s.effects.gravity && Has(m, "gravity.acceleration")) {
     const auto& g = m.at("gravity.acceleration");
     if (g.list.size() != 3) {
-      throw SceneError(g.where, "gravity.acceleration", g.written, "needs three components [gx, gy, gz]");
+      throw InputError(g.where, "gravity.acceleration", g.written, "needs three components [gx, gy, gz]");
     }
     s.gravity = Eigen::Vector3d(g.list[0], g.list[1], g.list[2]);
   }
@@ -478,7 +478,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   if (s.roughness == Roughness::kFlat) {
     for (const char* k : {"plates.tooth_width", "plates.tooth_height"}) {
       if (Has(m, k)) {
-        throw SceneError(m.at(k).where, k, m.at(k).written, "only for plates.roughness = \"sawtooth\"");
+        throw InputError(m.at(k).where, k, m.at(k).written, "only for plates.roughness = \"sawtooth\"");
       }
     }
   } else {
@@ -487,13 +487,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     s.tooth_width = Num(m, "plates.tooth_width", s.lx / n_default);
     const double n_teeth = s.lx / s.tooth_width;
     if (std::abs(n_teeth - std::round(n_teeth)) > 1e-6 * n_teeth || std::round(n_teeth) < 1) {
-      throw SceneError(m.at("plates.tooth_width").where, "plates.tooth_width", m.at("plates.tooth_width").written,
+      throw InputError(m.at("plates.tooth_width").where, "plates.tooth_width", m.at("plates.tooth_width").written,
                        "the teeth must tile box.lx = " + FormatNumber(s.lx) + " m: allowed lx / n, e.g. " +
                            FormatNumber(s.lx / std::max(1.0, std::round(n_teeth))) + " m");
     }
     s.tooth_height = Num(m, "plates.tooth_height", s.tooth_width * std::sqrt(3.0) / 2.0);
     if (s.tooth_height > 0.5 * s.ly) {
-      throw SceneError(m.count("plates.tooth_height") ? m.at("plates.tooth_height").where : source,
+      throw InputError(m.count("plates.tooth_height") ? m.at("plates.tooth_height").where : source,
                        "plates.tooth_height", FormatNumber(s.tooth_height),
                        "allowed: at most half of box.ly (" + FormatNumber(0.5 * s.ly) + " m)");
     }
@@ -509,7 +509,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   // time step
   const bool has_dt = Has(m, "time.dt"), has_frac = Has(m, "time.dt_rayleigh_fraction");
   if (has_dt == has_frac) {
-    throw SceneError(source, "time.dt", has_dt ? m.at("time.dt").written : "(missing)",
+    throw InputError(source, "time.dt", has_dt ? m.at("time.dt").written : "(missing)",
                      "give exactly one of time.dt (s) and time.dt_rayleigh_fraction");
   }
   const double dt_r = RayleighTimeStep(s.r_min(), s.material);
@@ -526,12 +526,12 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
                              : TranslationScheme::kExplicit;
   if (s.translation_scheme == TranslationScheme::kStable && s.rotation_scheme != RotationScheme::kStable) {
     // the stable-rotation kernels sum the translational stiffness too (dem/force_kernel_impl.h)
-    throw SceneError(m.at("time.translation").where, "time.translation", m.at("time.translation").written,
+    throw InputError(m.at("time.translation").where, "time.translation", m.at("time.translation").written,
                      "\"stable\" needs time.rotation = \"stable\" (set it too, or time.translation = \"explicit\")");
   }
   if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
     const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
-    throw SceneError(m.at(key).where, key, m.at(key).written,
+    throw InputError(m.at(key).where, key, m.at(key).written,
                      "the step is " + FormatNumber(s.dt_rayleigh_fraction) +
                          " of the Rayleigh step (" + FormatNumber(dt_r) + " s); allowed at most " +
                          FormatNumber(kRayleighHardLimit) + " of it (" + FormatNumber(kRayleighHardLimit * dt_r) +
@@ -548,13 +548,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.output_hdf5 = Bool(m, "output.hdf5", true);
   s.snapshot_strain = Num(m, "output.snapshot_strain", 0.05);
   if (!s.output_hdf5 && Has(m, "output.snapshot_strain") && s.snapshot_strain > 0.0) {
-    throw SceneError(m.at("output.snapshot_strain").where, "output.snapshot_strain",
+    throw InputError(m.at("output.snapshot_strain").where, "output.snapshot_strain",
                      m.at("output.snapshot_strain").written, "snapshots go to run.h5: needs output.hdf5 = true");
   }
   if (!s.output_hdf5) s.snapshot_strain = 0.0;
   s.output_vtk = Bool(m, "output.vtk", false);
   if (!s.output_vtk && Has(m, "output.vtk_strain")) {
-    throw SceneError(m.at("output.vtk_strain").where, "output.vtk_strain", m.at("output.vtk_strain").written,
+    throw InputError(m.at("output.vtk_strain").where, "output.vtk_strain", m.at("output.vtk_strain").written,
                      "VTK spacing needs output.vtk = true");
   }
   s.vtk_strain = s.output_vtk ? Num(m, "output.vtk_strain", s.snapshot_strain > 0.0 ? s.snapshot_strain : 0.05) : 0.0;
@@ -565,13 +565,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   const double cutoff = 2.0 * s.r_max() + s.skin;
   for (auto [key, len] : {std::pair<const char*, double>{"box.lx", s.lx}, {"box.lz", s.lz}}) {
     if (len < 3.0 * cutoff) {
-      throw SceneError(m.at(key).where, key, m.at(key).written,
+      throw InputError(m.at(key).where, key, m.at(key).written,
                        "too small for the grains: the periodic cell needs at least 3 neighbour cells, "
                        "allowed >= " + FormatNumber(3.0 * cutoff) + " m (3 * (2 r_max + skin))");
     }
   }
   if (s.ly < 4.0 * s.r_max()) {
-    throw SceneError(m.at("box.ly").where, "box.ly", m.at("box.ly").written,
+    throw InputError(m.at("box.ly").where, "box.ly", m.at("box.ly").written,
                      "too small for the grains: allowed >= " + FormatNumber(4.0 * s.r_max()) + " m");
   }
   double solid = 0.0;
@@ -580,7 +580,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   const double free_volume = s.lx * s.lz * (s.ly - 2.0 * s.r_max());
   const double fill = solid / free_volume;
   if (fill > kMaxInsertionFraction) {
-    throw SceneError(m.at("particles.count").where, "particles.count", m.at("particles.count").written,
+    throw InputError(m.at("particles.count").where, "particles.count", m.at("particles.count").written,
                      "more grains than fit: they would fill " + FormatNumber(fill) +
                          " of the insertion gap; random insertion allows at most " +
                          FormatNumber(kMaxInsertionFraction) + " (at most about " +
@@ -590,7 +590,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
 
   // stages
   if (stages == nullptr || stages->as_array().empty()) {
-    throw SceneError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
+    throw InputError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
   }
   double previous_stress = 0.0;
   std::size_t k = 0;
@@ -612,13 +612,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
 
 Scene ParseSceneFile(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw SceneError(path, "", "", "no such file");
-  if (std::filesystem::is_directory(path, ec)) throw SceneError(path, "", "", "is a folder, not a scene file");
+  if (!std::filesystem::exists(path, ec)) throw InputError(path, "", "", "no such file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "", "is a folder, not a scene file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "", "", "cannot be read (permissions?)");
+  if (!in) throw InputError(path, "", "", "cannot be read (permissions?)");
   std::stringstream buf;
   buf << in.rdbuf();
-  if (in.bad()) throw SceneError(path, "", "", "cannot be read");
+  if (in.bad()) throw InputError(path, "", "", "cannot be read");
   return ParseSceneText(buf.str(), path);
 }
 

@@ -116,7 +116,7 @@ struct Scene {
   double d50() const;  ///< median diameter by mass, m
 };
 
-/// Reads, validates and resolves a scene file. Throws gouge::SceneError naming file, key, value and
+/// Reads, validates and resolves a scene file. Throws gouge::InputError naming file, key, value and
 /// the allowed range for any problem; nothing is written.
 Scene ParseSceneFile(const std::string& path);
 

@@ -1,5 +1,5 @@
 # Coarse graining and Cosserat parameter export (SCIENCE.md section 1-2). Sources are added as they land.
-# homogenize throws gouge::SceneError (library gouge_error) for bad input and reads dem/'s plain data
+# homogenize throws gouge::InputError (library gouge_common) for bad input and reads dem/'s plain data
 # types (dem/snapshot.h, header only); it never links or calls the engine (ARCHITECTURE.md).
 file(GLOB GOUGE_HOMOGENIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GOUGE_HOMOGENIZE_SOURCES)
@@ -11,7 +11,7 @@ if(GOUGE_HOMOGENIZE_SOURCES)
   target_include_directories(gouge_homogenize PUBLIC ${PROJECT_SOURCE_DIR})
   # HDF5 only for the /profiles group of run.h5 (profile_output.cpp).
   target_include_directories(gouge_homogenize SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(gouge_homogenize PUBLIC gouge_error Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+  target_link_libraries(gouge_homogenize PUBLIC gouge_common Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
                         VTK::CommonCore VTK::CommonDataModel VTK::IOXML
                         PRIVATE gouge_flags)
 endif()

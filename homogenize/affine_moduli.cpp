@@ -2,14 +2,14 @@
 
 #include <cmath>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "homogenize/coordinates.h"
 
 namespace gouge::homogenize {
 
 ContactStiffness HertzMindlinStiffness(const HertzMindlinMaterial& m, double r_p, double r_q, double distance) {
   if (!(m.young > 0.0) || !(m.poisson > -1.0 && m.poisson < 0.5)) {
-    throw SceneError("material", "young, poisson", std::to_string(m.young) + ", " + std::to_string(m.poisson),
+    throw InputError("material", "young, poisson", std::to_string(m.young) + ", " + std::to_string(m.poisson),
                      "young > 0, -1 < poisson < 0.5");
   }
   ContactStiffness c;

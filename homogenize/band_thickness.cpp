@@ -8,7 +8,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::homogenize {
 
@@ -117,7 +117,7 @@ void Guess(const std::vector<double>& y, const std::vector<double>& v, double& v
 
 void CheckInput(const std::vector<double>& y, const std::vector<double>& v) {
   if (y.size() != v.size() || y.size() < 8) {
-    throw SceneError("band fit", "particles", std::to_string(y.size()) + " heights, " + std::to_string(v.size()) + " velocities",
+    throw InputError("band fit", "particles", std::to_string(y.size()) + " heights, " + std::to_string(v.size()) + " velocities",
                      "equal counts, at least 8");
   }
 }

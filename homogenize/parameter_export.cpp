@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::homogenize {
 
@@ -87,13 +87,13 @@ const ParameterSpec* FindSpec(const std::string& key) {
 
 void ParameterSet::Set(const std::string& key, double value, double se, const Provenance& prov) {
   const ParameterSpec* spec = FindSpec(key);
-  if (!spec) throw SceneError("params", key, Num(value), "a key of SCIENCE.md section 2 (see ParameterTable)");
+  if (!spec) throw InputError("params", key, Num(value), "a key of SCIENCE.md section 2 (see ParameterTable)");
   entries_[key] = Parameter{value, se, spec->unit, prov};
 }
 
 const Parameter& ParameterSet::Get(const std::string& key) const {
   const auto it = entries_.find(key);
-  if (it == entries_.end()) throw SceneError("params", key, "", "present");
+  if (it == entries_.end()) throw InputError("params", key, "", "present");
   return it->second;
 }
 
@@ -119,12 +119,12 @@ nlohmann::json ToJson(const ParameterSet& p) {
 }
 
 ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_object()) throw SceneError(source, "", "", "a JSON object");
+  if (!j.is_object()) throw InputError(source, "", "", "a JSON object");
   if (!j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>() != kParamsSchema) {
-    throw SceneError(source, "schema", j.contains("schema") ? j["schema"].dump() : "(missing)", kParamsSchema);
+    throw InputError(source, "schema", j.contains("schema") ? j["schema"].dump() : "(missing)", kParamsSchema);
   }
   if (!j.contains("parameters") || !j["parameters"].is_object()) {
-    throw SceneError(source, "parameters", j.contains("parameters") ? j["parameters"].dump() : "(missing)",
+    throw InputError(source, "parameters", j.contains("parameters") ? j["parameters"].dump() : "(missing)",
                      "an object of key: {value, standard_error, unit, window, provenance}");
   }
   ParameterSet p;
@@ -132,24 +132,24 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
   for (const auto& [key, o] : j["parameters"].items()) {
     const ParameterSpec* spec = FindSpec(key);
     const std::string where = "parameters." + key;
-    if (!spec) throw SceneError(source, where, "", "a key of SCIENCE.md section 2");
-    if (!o.is_object()) throw SceneError(source, where, o.dump(), "an object");
+    if (!spec) throw InputError(source, where, "", "a key of SCIENCE.md section 2");
+    if (!o.is_object()) throw InputError(source, where, o.dump(), "an object");
     if (!o.contains("value") || !o["value"].is_number()) {
-      throw SceneError(source, where + ".value", o.contains("value") ? o["value"].dump() : "(missing)",
+      throw InputError(source, where + ".value", o.contains("value") ? o["value"].dump() : "(missing)",
                        "a number in " + Range(*spec));
     }
     const double v = o["value"].get<double>();
     if (!std::isfinite(v) || v < spec->min || v > spec->max) {
-      throw SceneError(source, where + ".value", Num(v), Range(*spec));
+      throw InputError(source, where + ".value", Num(v), Range(*spec));
     }
     if (!o.contains("unit") || !o["unit"].is_string() || o["unit"].get<std::string>() != spec->unit) {
-      throw SceneError(source, where + ".unit", o.contains("unit") ? o["unit"].dump() : "(missing)",
+      throw InputError(source, where + ".unit", o.contains("unit") ? o["unit"].dump() : "(missing)",
                        std::string("\"") + spec->unit + "\"");
     }
     double se = kNaN;
     if (o.contains("standard_error") && !o["standard_error"].is_null()) {
       if (!o["standard_error"].is_number() || o["standard_error"].get<double>() < 0.0) {
-        throw SceneError(source, where + ".standard_error", o["standard_error"].dump(), ">= 0 or null");
+        throw InputError(source, where + ".standard_error", o["standard_error"].dump(), ">= 0 or null");
       }
       se = o["standard_error"].get<double>();
     }
@@ -160,7 +160,7 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
       if (w.contains("strain_begin") && w["strain_begin"].is_number()) prov.strain_begin = w["strain_begin"].get<double>();
       if (w.contains("strain_end") && w["strain_end"].is_number()) prov.strain_end = w["strain_end"].get<double>();
       if (prov.strain_end < prov.strain_begin) {
-        throw SceneError(source, where + ".window", w.dump(), "strain_end >= strain_begin");
+        throw InputError(source, where + ".window", w.dump(), "strain_end >= strain_begin");
       }
     }
     if (o.contains("provenance") && o["provenance"].is_object()) {
@@ -173,7 +173,7 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
   }
   for (const auto& spec : ParameterTable()) {
     if (spec.required && !p.Has(spec.key)) {
-      throw SceneError(source, std::string("parameters.") + spec.key, "(missing)", std::string("required: ") + spec.help);
+      throw InputError(source, std::string("parameters.") + spec.key, "(missing)", std::string("required: ") + spec.help);
     }
   }
   return p;
@@ -183,21 +183,21 @@ void WriteParams(const std::string& path, const ParameterSet& p) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    if (!out) throw SceneError(path, "", "", "a writable path");
+    if (!out) throw InputError(path, "", "", "a writable path");
     out << ToJson(p).dump(2) << "\n";
-    if (!out) throw SceneError(path, "", "", "a writable path (write failed)");
+    if (!out) throw InputError(path, "", "", "a writable path (write failed)");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SceneError(path, "", "", "rename from " + tmp + " failed");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path, "", "", "rename from " + tmp + " failed");
 }
 
 ParameterSet ReadParams(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw SceneError(path, "", "", "an existing, readable params.json");
+  if (!in) throw InputError(path, "", "", "an existing, readable params.json");
   nlohmann::json j;
   try {
     in >> j;
   } catch (const nlohmann::json::parse_error& e) {
-    throw SceneError(path, "", "", std::string("valid JSON: ") + e.what());
+    throw InputError(path, "", "", std::string("valid JSON: ") + e.what());
   }
   return FromJson(j, path);
 }

@@ -1,6 +1,6 @@
 // params.json: the homogenized parameter record that cosserat/ reads (SCIENCE.md section 2). Every
 // entry carries value, standard error, unit, strain window and provenance; the reader validates
-// against the one table of keys below and throws gouge::SceneError naming file, key and range.
+// against the one table of keys below and throws gouge::InputError naming file, key and range.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -51,10 +51,10 @@ inline constexpr const char* kParamsSchema = "gouge.params/1";
 /// The record.
 class ParameterSet {
  public:
-  /// Sets key (must be in the table; the unit comes from it). Throws SceneError for an unknown key.
+  /// Sets key (must be in the table; the unit comes from it). Throws InputError for an unknown key.
   void Set(const std::string& key, double value, double standard_error, const Provenance& provenance);
   bool Has(const std::string& key) const { return entries_.count(key) > 0; }
-  /// Throws SceneError if absent.
+  /// Throws InputError if absent.
   const Parameter& Get(const std::string& key) const;
   const std::map<std::string, Parameter>& entries() const { return entries_; }
   /// Free-form description of the source (scene, code version), written as "source".

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <vector>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::homogenize {
 
@@ -28,7 +28,7 @@ struct Handle {
 };
 
 void Fail(const std::string& file, const std::string& what) {
-  throw SceneError(file, what, "", "an HDF5 file gouge can write (HDF5 call failed)");
+  throw InputError(file, what, "", "an HDF5 file gouge can write (HDF5 call failed)");
 }
 
 void StringAttribute(const std::string& file, hid_t obj, const char* name, const std::string& value) {
@@ -89,7 +89,7 @@ void WriteProfilesH5(const std::string& run_h5, const ProfileGroupInfo& info, co
                      const WindowProfile* window) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   Handle file(H5Fopen(run_h5.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
-  if (file.id < 0) throw SceneError(run_h5, "", "", "an existing run.h5 that gouge can open for writing");
+  if (file.id < 0) throw InputError(run_h5, "", "", "an existing run.h5 that gouge can open for writing");
   if (H5Lexists(file.id, "profiles", H5P_DEFAULT) <= 0) {
     Handle g(H5Gcreate2(file.id, "profiles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (g.id < 0) Fail(run_h5, "/profiles");
@@ -157,7 +157,7 @@ void WriteWindowProfileCsv(const std::string& path, const WindowProfile& w) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    if (!out) throw SceneError(path, "", "", "a writable path");
+    if (!out) throw InputError(path, "", "", "a writable path");
     out << "y";
     for (const auto& c : names) out << ',' << c;
     out << "\nm";
@@ -171,11 +171,11 @@ void WriteWindowProfileCsv(const std::string& path, const WindowProfile& w) {
       }
       out << '\n';
     }
-    if (!out) throw SceneError(path, "", "", "a writable path (write failed)");
+    if (!out) throw InputError(path, "", "", "a writable path (write failed)");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw SceneError(path, "", "", "a writable path (rename failed: " + ec.message() + ")");
+  if (ec) throw InputError(path, "", "", "a writable path (rename failed: " + ec.message() + ")");
 }
 
 }  // namespace gouge::homogenize

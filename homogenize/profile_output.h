@@ -23,7 +23,7 @@ struct ProfileGroupInfo {
 /// Replaces /profiles/stage_K in the HDF5 file at run_h5 (created if absent): datasets y (m),
 /// near_plate, one per field of Profile (components x points, force-first tensors as 9 rows, `unit`
 /// attribute) and <field>_se, and, if `window` is given, window/<field> for its fields. Throws
-/// gouge::SceneError naming the file if it cannot be opened for writing.
+/// gouge::InputError naming the file if it cannot be opened for writing.
 void WriteProfilesH5(const std::string& run_h5, const ProfileGroupInfo& info, const ProfileStatistics& stats,
                      const WindowProfile* window);
 

@@ -11,7 +11,7 @@
 #include <map>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::homogenize {
 
@@ -88,7 +88,7 @@ void WriteProfileVtr(const std::string& run_dir, const ProfileGroupInfo& info, c
   w->SetInputData(grid);
   w->SetDataModeToBinary();
   w->SetCompressorTypeToZLib();
-  if (w->Write() != 1) throw SceneError(path.string(), "", "", "cannot be written");
+  if (w->Write() != 1) throw InputError(path.string(), "", "", "cannot be written");
   fs::rename(tmp, path);
   UpdatePvd(vtk_dir, info.stage, info.strain_end, file);
 }

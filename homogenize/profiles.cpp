@@ -6,7 +6,7 @@
 #include <fstream>
 #include <limits>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "homogenize/coarse_grain.h"
 
 namespace gouge::homogenize {
@@ -22,7 +22,7 @@ auto WithKernel(KernelKind kind, double w, Fn&& fn) {
     case KernelKind::kLucy: return fn(LucyKernel(w));
     case KernelKind::kHeaviside: return fn(HeavisideKernel(w));
   }
-  throw SceneError("options", "kernel", std::to_string(static_cast<int>(kind)), "gaussian, lucy, heaviside");
+  throw InputError("options", "kernel", std::to_string(static_cast<int>(kind)), "gaussian, lucy, heaviside");
 }
 }  // namespace
 
@@ -30,7 +30,7 @@ KernelKind ParseKernel(std::string_view name, const std::string& source) {
   if (name == GaussianKernel::kName) return KernelKind::kGaussian;
   if (name == LucyKernel::kName) return KernelKind::kLucy;
   if (name == HeavisideKernel::kName) return KernelKind::kHeaviside;
-  throw SceneError(source, "kernel", std::string(name), "one of gaussian, lucy, heaviside");
+  throw InputError(source, "kernel", std::string(name), "one of gaussian, lucy, heaviside");
 }
 
 double MedianDiameter(const dem::ParticleSnapshot& p) {
@@ -49,7 +49,7 @@ double ResolveWidth(const dem::Snapshot& s, const CgOptions& o) {
   // Section 1.2: the default w = d50 / 2 removes grain layering (0.7 % left) and biases bands of
   // s >= 2.5 d50 by < 2 %, a bias the band fit removes exactly.
   const double w = o.width > 0.0 ? o.width : 0.5 * MedianDiameter(s.particles);
-  if (!(w > 0.0)) throw SceneError("options", "width", std::to_string(w), "> 0 (or grains to take d50 from)");
+  if (!(w > 0.0)) throw InputError("options", "width", std::to_string(w), "> 0 (or grains to take d50 from)");
   return w;
 }
 
@@ -141,7 +141,7 @@ Profile MeanProfile(const std::vector<Profile>& profiles) {
   });
   for (std::size_t k = 1; k < profiles.size(); ++k) {
     if (profiles[k].size() != sum.size()) {
-      throw SceneError("profiles", "grid", std::to_string(profiles[k].size()),
+      throw InputError("profiles", "grid", std::to_string(profiles[k].size()),
                        "all profiles of an average must share one grid of " + std::to_string(sum.size()) + " points");
     }
     ZipFields(sum, profiles[k], [](Eigen::Ref<Eigen::ArrayXXd> a, const Eigen::ArrayXXd& b) {
@@ -273,7 +273,7 @@ void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* s
   add(p, "");
   if (se) {
     if (se->size() != p.size()) {
-      throw SceneError(path, "standard_error", std::to_string(se->size()), "a profile on the same grid");
+      throw InputError(path, "standard_error", std::to_string(se->size()), "a profile on the same grid");
     }
     add(*se, "_se");
   }
@@ -296,7 +296,7 @@ void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* s
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    if (!out) throw SceneError(path, "", "", "a writable path");
+    if (!out) throw InputError(path, "", "", "a writable path");
     out << "y,near_plate";
     for (std::size_t i : order) out << ',' << names[i];
     out << "\nm,1";
@@ -311,9 +311,9 @@ void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* s
       }
       out << '\n';
     }
-    if (!out) throw SceneError(path, "", "", "a writable path (write failed)");
+    if (!out) throw InputError(path, "", "", "a writable path (write failed)");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw SceneError(path, "", "", "rename from " + tmp + " failed");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path, "", "", "rename from " + tmp + " failed");
 }
 
 SteadyProfileCheck CheckSteadyProfile(const ProfileStatistics& stats) {

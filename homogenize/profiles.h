@@ -19,7 +19,7 @@ struct CgOptions {
   double spacing = 0.0;  ///< grid spacing, m; <= 0 selects w/4
 };
 
-/// Kernel keyword ("gaussian", "lucy", "heaviside") to kind; throws gouge::SceneError otherwise.
+/// Kernel keyword ("gaussian", "lucy", "heaviside") to kind; throws gouge::InputError otherwise.
 KernelKind ParseKernel(std::string_view name, const std::string& source = "command line");
 
 /// Median diameter d50 of the grains (by number), m.

@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::homogenize {
 
@@ -146,7 +146,7 @@ SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
   }
   for (const auto& x : series) {
     if (x.size() != strain.size()) {
-      throw SceneError("time series", "length", std::to_string(x.size()),
+      throw InputError("time series", "length", std::to_string(x.size()),
                        "every series must have one sample per strain (" + std::to_string(strain.size()) + ")");
     }
   }
@@ -225,7 +225,7 @@ EnsembleResult CombineSeeds(const std::vector<double>& values, const std::vector
   EnsembleResult r;
   r.seeds = static_cast<int>(values.size());
   if (values.size() != se.size()) {
-    throw SceneError("ensemble", "standard_errors", std::to_string(se.size()),
+    throw InputError("ensemble", "standard_errors", std::to_string(se.size()),
                      "one standard error per seed (" + std::to_string(values.size()) + ")");
   }
   if (values.empty()) return r;

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/writers/timeseries_reader.h"
 
 namespace gouge::study {
@@ -25,11 +25,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 nlohmann::json ReadJsonFile(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) throw SceneError(path.string(), "", "", "a file written by gouge homogenize (is the run homogenized?)");
+  if (!in) throw InputError(path.string(), "", "", "a file written by gouge homogenize (is the run homogenized?)");
   try {
     return nlohmann::json::parse(in);
   } catch (const std::exception& e) {
-    throw SceneError(path.string(), "(json)", "", std::string("valid JSON: ") + e.what());
+    throw InputError(path.string(), "(json)", "", std::string("valid JSON: ") + e.what());
   }
 }
 
@@ -142,7 +142,7 @@ std::vector<StageRecord> ReadRunRecords(const std::string& run_dir, std::size_t 
   const dem::TimeseriesTable ts = dem::ReadTimeseries((dir / "timeseries.csv").string());
   const nlohmann::json checks = ReadJsonFile(dir / "homogenize_checks.json");
   if (!checks.contains("stages") || !checks.at("stages").is_array()) {
-    throw SceneError((dir / "homogenize_checks.json").string(), "stages", "", "an array of stage checks");
+    throw InputError((dir / "homogenize_checks.json").string(), "stages", "", "an array of stage checks");
   }
   std::vector<StageRecord> out;
   for (const auto& c : checks.at("stages")) {
@@ -150,7 +150,7 @@ std::vector<StageRecord> ReadRunRecords(const std::string& run_dir, std::size_t 
     r.run = run_index;
     r.stage = c.value("stage", -1);
     if (r.stage < 0 || r.stage >= static_cast<int>(scene.stages.size())) {
-      throw SceneError((dir / "homogenize_checks.json").string(), "stage", std::to_string(r.stage), "a stage of the run's scene");
+      throw InputError((dir / "homogenize_checks.json").string(), "stage", std::to_string(r.stage), "a stage of the run's scene");
     }
     const dem::StageSpec& spec = scene.stages[static_cast<std::size_t>(r.stage)];
     r.velocity = spec.velocity;
@@ -334,14 +334,14 @@ void WriteResults(const Study& study, const StudyPlan& plan, const std::vector<S
   {
     std::ofstream out(csv_path.string() + ".tmp");
     out << csv.str();
-    if (!out) throw SceneError(csv_path.string(), "", "", "a writable path");
+    if (!out) throw InputError(csv_path.string(), "", "", "a writable path");
   }
   fs::rename(csv_path.string() + ".tmp", csv_path);
 
   const fs::path h5_path = fs::path(out_dir) / "results.h5";
   const std::string tmp = h5_path.string() + ".tmp";
   const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw SceneError(h5_path.string(), "", "", "a writable path");
+  if (file < 0) throw InputError(h5_path.string(), "", "", "a writable path");
   WriteH5Group(file, "/runs", rc);
   WriteH5Group(file, "/ensemble", ec);
   H5Fclose(file);

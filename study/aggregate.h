@@ -58,7 +58,7 @@ struct EnsembleRecord {
   std::map<std::string, EnsembleValue> q;
 };
 
-/// Reads one finished run folder: a record per shear stage. Throws SceneError naming the file if a
+/// Reads one finished run folder: a record per shear stage. Throws InputError naming the file if a
 /// homogenize output is missing or malformed.
 std::vector<StageRecord> ReadRunRecords(const std::string& run_dir, std::size_t run_index);
 

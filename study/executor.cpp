@@ -29,7 +29,7 @@
 #include "dem/resume.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/stop_signal.h"
 #include "dem/threads.h"
 
@@ -119,7 +119,7 @@ bool SameResolvedScene(const RunJob& job, const fs::path& dir) {
   }
 }
 
-// The state of a job's folder; throws SceneError if a marker names another scene.
+// The state of a job's folder; throws InputError if a marker names another scene.
 int Inspect(const RunJob& job) {
   const fs::path dir(job.dir);
   std::error_code ec;
@@ -129,7 +129,7 @@ int Inspect(const RunJob& job) {
     nlohmann::json j;
     if (!ReadJson(dir / marker, &j)) continue;
     if (j.value("scene_hash", std::string()) != hash && !SameResolvedScene(job, dir)) {
-      throw SceneError((dir / marker).string(), "scene_hash", j.value("scene_hash", std::string("?")),
+      throw InputError((dir / marker).string(), "scene_hash", j.value("scene_hash", std::string("?")),
                        "the run folder of " + job.id + " holds another scene than the study now asks for (" + hash +
                            "): remove the folder to recompute it, or write the study to another --out");
     }
@@ -355,7 +355,7 @@ JobOutcome RunOne(const RunJob& job, const dem::Scene& parsed, int initial, cons
       if (initial == kPartial) {
         try {
           restart = dem::ChooseRestart(job.dir);
-        } catch (const SceneError&) {
+        } catch (const InputError&) {
           restart.clear();  // killed before its first restart file: start afresh
         }
       }
@@ -480,11 +480,11 @@ std::vector<JobOutcome> ExecuteJobs(const std::vector<RunJob>& jobs, const Execu
   std::vector<dem::Scene> scenes;
   for (const RunJob& job : jobs) {
     if (job.id.empty() || job.id.find('/') != std::string::npos) {
-      throw SceneError(job.source, "id", job.id, "a non-empty run id without '/'");
+      throw InputError(job.source, "id", job.id, "a non-empty run id without '/'");
     }
-    if (!ids.insert(job.id).second) throw SceneError(job.source, "id", job.id, "a run id used by one job only");
+    if (!ids.insert(job.id).second) throw InputError(job.source, "id", job.id, "a run id used by one job only");
     const std::string d = fs::weakly_canonical(fs::path(job.dir)).string();
-    if (!dirs.insert(d).second) throw SceneError(job.source, "dir", job.dir, "a run folder used by one job only");
+    if (!dirs.insert(d).second) throw InputError(job.source, "dir", job.dir, "a run folder used by one job only");
     scenes.push_back(dem::ParseSceneText(job.scene_text, job.source));
   }
   std::vector<int> initial;

@@ -54,7 +54,7 @@ struct JobOutcome {
 
 /// Runs every job that is not finished yet, resumes interrupted ones, distributes whole runs over the
 /// ranks of MPI_COMM_WORLD, prints study-wide progress (done/running/left, ETA) on rank 0, and returns
-/// the outcome of every job, in job order, on every rank. Throws SceneError before running anything if
+/// the outcome of every job, in job order, on every rank. Throws InputError before running anything if
 /// two jobs share an id or a folder, a scene text does not parse, or a finished folder holds another
 /// scene. A run stopped by SIGINT/SIGTERM is kFailed ("interrupted") and the rank takes no more jobs.
 std::vector<JobOutcome> ExecuteJobs(const std::vector<RunJob>& jobs, const ExecuteOptions& options);

@@ -1,5 +1,5 @@
 #include "study/overrides.h"
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 
 #include <charconv>
 #include <map>
@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/scene_schema.h"
 
 namespace gouge::study {
@@ -55,7 +55,7 @@ Target Resolve(const std::string& key, const std::string& source) {
                           std::from_chars(parts[1].data(), parts[1].data() + parts[1].size(), idx).ptr ==
                               parts[1].data() + parts[1].size();
     if (!index_ok) {
-      throw SceneError(source, key, "", "a stage key is addressed as stages.INDEX.KEY with a 0-based INDEX of "
+      throw InputError(source, key, "", "a stage key is addressed as stages.INDEX.KEY with a 0-based INDEX of "
                                         "the base scene's [[stages]], e.g. stages.1.velocity_um_per_s");
     }
     t.stage = true;
@@ -66,7 +66,7 @@ Target Resolve(const std::string& key, const std::string& source) {
     decls = dem::StageKeys();
   } else {
     if (parts.size() != 2 || parts[0].empty() || parts[1].empty()) {
-      throw SceneError(source, key, "", "a dotted scene key TABLE.KEY: " + KnownTables());
+      throw InputError(source, key, "", "a dotted scene key TABLE.KEY: " + KnownTables());
     }
     t.table = parts[0];
     t.leaf = parts[1];
@@ -84,7 +84,7 @@ Target Resolve(const std::string& key, const std::string& source) {
     for (const char* alias : dem::UnitAliases(d.unit)) t.spellings.push_back(canonical + alias);
     return t;
   }
-  throw SceneError(source, key, "", "not a scene key: " + KnownTables());
+  throw InputError(source, key, "", "not a scene key: " + KnownTables());
 }
 
 bool IsNumber(const toml::value& v) { return v.is_integer() || v.is_floating(); }
@@ -146,7 +146,7 @@ std::string ApplyOverrides(const std::string& base_text, const std::string& base
                            const std::vector<Override>& overrides, const std::string& override_source) {
   const std::string osource = override_source.empty() ? base_source : override_source;
   toml::value root = ParseTomlText(base_text, base_source);
-  if (!root.is_table()) throw SceneError(base_source, "(document)", "", "a TOML table is expected");
+  if (!root.is_table()) throw InputError(base_source, "(document)", "", "a TOML table is expected");
 
   // Values first, effects after, so that the order of the overrides does not matter for the effects.
   std::vector<std::pair<std::string, bool>> effect_states;  // (effect, on)
@@ -156,7 +156,7 @@ std::string ApplyOverrides(const std::string& base_text, const std::string& base
       auto& top = root.as_table();
       const std::size_t n = top.count("stages") && top.at("stages").is_array() ? top.at("stages").as_array().size() : 0;
       if (t.stage_index >= n) {
-        throw SceneError(osource, key, ValueText(value),
+        throw InputError(osource, key, ValueText(value),
                          "a stage index of the base scene " + base_source + " (0.." +
                              (n == 0 ? std::string("none: it has no [[stages]]") : std::to_string(n - 1)) + ")");
       }

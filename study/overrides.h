@@ -23,13 +23,13 @@ namespace gouge::study {
 using Override = std::pair<std::string, toml::value>;
 
 /// The base scene text with the overrides applied (in order), validated by dem::ParseSceneText.
-/// Throws gouge::SceneError naming override_source (default base_source) and the key for an unknown
+/// Throws gouge::InputError naming override_source (default base_source) and the key for an unknown
 /// key or bad stage index, and the scene parser's error (file, key, value, range) for a bad value.
 std::string ApplyOverrides(const std::string& base_text, const std::string& base_source,
                            const std::vector<Override>& overrides, const std::string& override_source = "");
 
 /// Checks that `key` addresses a scene key (without a base scene: stage indices are not checked).
-/// Throws SceneError(source, key, ...) otherwise.
+/// Throws InputError(source, key, ...) otherwise.
 void CheckOverrideKey(const std::string& key, const std::string& source);
 
 /// A value as it reads in a run id or a table cell: 0.5, 1e+07, true, "flat", [0.2, 0.1].

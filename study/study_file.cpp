@@ -1,5 +1,5 @@
 #include "study/study_file.h"
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 
 #include <filesystem>
 #include <fstream>
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::study {
 
@@ -27,7 +27,7 @@ void OnlyKeys(const toml::value& table, const std::string& source, const std::st
     if (allowed.count(k)) continue;
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    throw SceneError(Where(source, v), prefix + k, ValueText(v), "unknown key; keys here: " + list);
+    throw InputError(Where(source, v), prefix + k, ValueText(v), "unknown key; keys here: " + list);
   }
 }
 
@@ -41,24 +41,24 @@ std::string String(const toml::value& table, const std::string& key, const std::
                    const std::string& prefix, bool required, const std::string& dflt = "") {
   const toml::value* v = Find(table, key);
   if (v == nullptr) {
-    if (required) throw SceneError(source, prefix + key, "(missing)", "required: a string");
+    if (required) throw InputError(source, prefix + key, "(missing)", "required: a string");
     return dflt;
   }
   if (!v->is_string() || v->as_string().str.empty()) {
-    throw SceneError(Where(source, *v), prefix + key, ValueText(*v), "a non-empty string");
+    throw InputError(Where(source, *v), prefix + key, ValueText(*v), "a non-empty string");
   }
   return v->as_string().str;
 }
 
 std::vector<std::int64_t> Seeds(const toml::value& v, const std::string& source, const std::string& key) {
   if (!v.is_array() || v.as_array().empty()) {
-    throw SceneError(Where(source, v), key, ValueText(v), "a non-empty array of distinct integers >= 0");
+    throw InputError(Where(source, v), key, ValueText(v), "a non-empty array of distinct integers >= 0");
   }
   std::vector<std::int64_t> seeds;
   std::set<std::int64_t> seen;
   for (const auto& e : v.as_array()) {
     if (!e.is_integer() || e.as_integer() < 0 || !seen.insert(e.as_integer()).second) {
-      throw SceneError(Where(source, e), key, ValueText(v), "a non-empty array of distinct integers >= 0");
+      throw InputError(Where(source, e), key, ValueText(v), "a non-empty array of distinct integers >= 0");
     }
     seeds.push_back(e.as_integer());
   }
@@ -66,15 +66,15 @@ std::vector<std::int64_t> Seeds(const toml::value& v, const std::string& source,
 }
 
 std::vector<Override> Overrides(const toml::value& v, const std::string& source, const std::string& key) {
-  if (!v.is_table()) throw SceneError(Where(source, v), key, ValueText(v), "a table of \"scene.key\" = value");
+  if (!v.is_table()) throw InputError(Where(source, v), key, ValueText(v), "a table of \"scene.key\" = value");
   std::vector<Override> out;
   for (const auto& [k, x] : v.as_table()) {
     if (x.is_table()) {
-      throw SceneError(Where(source, x), key + ".\"" + k + "\"", ValueText(x),
+      throw InputError(Where(source, x), key + ".\"" + k + "\"", ValueText(x),
                        "a value; write dotted scene keys in quotes: \"material.friction\" = 0.5");
     }
     if (k == "scene.seed") {
-      throw SceneError(Where(source, x), key + ".\"" + k + "\"", ValueText(x), "seeds are given by [study] seeds");
+      throw InputError(Where(source, x), key + ".\"" + k + "\"", ValueText(x), "seeds are given by [study] seeds");
     }
     CheckOverrideKey(k, Where(source, x) + ": " + key);
     out.push_back({k, x});
@@ -96,7 +96,7 @@ std::string Safe(const std::string& s) {
 }
 
 Axis ReadAxis(const toml::value& v, const std::string& source, const std::string& prefix) {
-  if (!v.is_table()) throw SceneError(Where(source, v), prefix, ValueText(v), "a table with label and key/values or points");
+  if (!v.is_table()) throw InputError(Where(source, v), prefix, ValueText(v), "a table with label and key/values or points");
   OnlyKeys(v, source, prefix + ".", {"label", "key", "values", "names", "points"});
   Axis a;
   a.label = Safe(String(v, "label", source, prefix + ".", true));
@@ -104,26 +104,26 @@ Axis ReadAxis(const toml::value& v, const std::string& source, const std::string
   const toml::value* values = Find(v, "values");
   const toml::value* points = Find(v, "points");
   if ((key != nullptr || values != nullptr) == (points != nullptr)) {
-    throw SceneError(Where(source, v), prefix, a.label, "either key = \"...\" with values = [...], or points = [...]");
+    throw InputError(Where(source, v), prefix, a.label, "either key = \"...\" with values = [...], or points = [...]");
   }
   if (points == nullptr) {
     if (key == nullptr || values == nullptr) {
-      throw SceneError(Where(source, v), prefix + (key == nullptr ? ".key" : ".values"), "(missing)",
+      throw InputError(Where(source, v), prefix + (key == nullptr ? ".key" : ".values"), "(missing)",
                        "an axis needs both key and values");
     }
     const std::string k = String(v, "key", source, prefix + ".", true);
-    if (k == "scene.seed") throw SceneError(Where(source, *key), prefix + ".key", k, "seeds are given by [study] seeds");
+    if (k == "scene.seed") throw InputError(Where(source, *key), prefix + ".key", k, "seeds are given by [study] seeds");
     CheckOverrideKey(k, Where(source, *key) + ": " + prefix + ".key");
     if (!values->is_array() || values->as_array().empty()) {
-      throw SceneError(Where(source, *values), prefix + ".values", ValueText(*values), "a non-empty array");
+      throw InputError(Where(source, *values), prefix + ".values", ValueText(*values), "a non-empty array");
     }
     std::vector<std::string> names;
     if (const toml::value* n = Find(v, "names")) {
       if (!n->is_array() || n->as_array().size() != values->as_array().size()) {
-        throw SceneError(Where(source, *n), prefix + ".names", ValueText(*n), "one string per value");
+        throw InputError(Where(source, *n), prefix + ".names", ValueText(*n), "one string per value");
       }
       for (const auto& e : n->as_array()) {
-        if (!e.is_string()) throw SceneError(Where(source, e), prefix + ".names", ValueText(e), "strings");
+        if (!e.is_string()) throw InputError(Where(source, e), prefix + ".names", ValueText(e), "strings");
         names.push_back(e.as_string().str);
       }
     }
@@ -138,21 +138,21 @@ Axis ReadAxis(const toml::value& v, const std::string& source, const std::string
       a.points.push_back(p);
     }
   } else {
-    if (Find(v, "names")) throw SceneError(Where(source, v), prefix + ".names", "", "points carry their own name");
+    if (Find(v, "names")) throw InputError(Where(source, v), prefix + ".names", "", "points carry their own name");
     if (!points->is_array() || points->as_array().empty()) {
-      throw SceneError(Where(source, *points), prefix + ".points", ValueText(*points), "a non-empty array of tables");
+      throw InputError(Where(source, *points), prefix + ".points", ValueText(*points), "a non-empty array of tables");
     }
     std::set<std::string> keys;
     for (std::size_t i = 0; i < points->as_array().size(); ++i) {
       const toml::value& pt = points->as_array()[i];
       const std::string pp = prefix + ".points[" + std::to_string(i) + "]";
-      if (!pt.is_table()) throw SceneError(Where(source, pt), pp, ValueText(pt), "a table { name = ..., \"key\" = value }");
+      if (!pt.is_table()) throw InputError(Where(source, pt), pp, ValueText(pt), "a table { name = ..., \"key\" = value }");
       AxisPoint p;
       p.name = Safe(String(pt, "name", source, pp + ".", true));
       toml::value rest = pt;
       rest.as_table().erase("name");
       p.overrides = Overrides(rest, source, pp);
-      if (p.overrides.empty()) throw SceneError(Where(source, pt), pp, p.name, "at least one \"scene.key\" = value");
+      if (p.overrides.empty()) throw InputError(Where(source, pt), pp, p.name, "at least one \"scene.key\" = value");
       for (const auto& o : p.overrides) keys.insert(o.first);
       a.points.push_back(p);
     }
@@ -161,25 +161,25 @@ Axis ReadAxis(const toml::value& v, const std::string& source, const std::string
   std::set<std::string> names;
   for (const auto& p : a.points) {
     if (!names.insert(p.name).second) {
-      throw SceneError(Where(source, v), prefix, p.name, "distinct point names (values) on one axis");
+      throw InputError(Where(source, v), prefix, p.name, "distinct point names (values) on one axis");
     }
   }
   return a;
 }
 
 std::vector<Axis> ReadAxes(const toml::value& v, const std::string& source, const std::string& prefix) {
-  if (!v.is_array()) throw SceneError(Where(source, v), prefix, ValueText(v), "an array of tables ([[axes]])");
+  if (!v.is_array()) throw InputError(Where(source, v), prefix, ValueText(v), "an array of tables ([[axes]])");
   std::vector<Axis> axes;
   std::set<std::string> labels, keys;
   for (std::size_t i = 0; i < v.as_array().size(); ++i) {
     axes.push_back(ReadAxis(v.as_array()[i], source, prefix + "[" + std::to_string(i) + "]"));
     if (!labels.insert(axes.back().label).second) {
-      throw SceneError(Where(source, v.as_array()[i]), prefix + "[" + std::to_string(i) + "].label", axes.back().label,
+      throw InputError(Where(source, v.as_array()[i]), prefix + "[" + std::to_string(i) + "].label", axes.back().label,
                        "a label used by one axis only");
     }
     for (const auto& k : axes.back().keys) {
       if (!keys.insert(k).second) {
-        throw SceneError(Where(source, v.as_array()[i]), prefix + "[" + std::to_string(i) + "]", k,
+        throw InputError(Where(source, v.as_array()[i]), prefix + "[" + std::to_string(i) + "]", k,
                          "a scene key swept by one axis only");
       }
     }
@@ -192,11 +192,11 @@ std::vector<Axis> ReadAxes(const toml::value& v, const std::string& source, cons
 Study ParseStudyFile(const std::string& path) {
   Study s;
   s.source = path;
-  if (!fs::is_regular_file(path)) throw SceneError(path, "", "", "an existing study file (TOML)");
+  if (!fs::is_regular_file(path)) throw InputError(path, "", "", "an existing study file (TOML)");
   const toml::value root = ParseTomlFile(path);
   OnlyKeys(root, path, "", {"study", "overrides", "axes", "sets"});
   const toml::value* st = Find(root, "study");
-  if (st == nullptr || !st->is_table()) throw SceneError(path, "study", "(missing)", "a [study] table with base = \"scene.toml\"");
+  if (st == nullptr || !st->is_table()) throw InputError(path, "study", "(missing)", "a [study] table with base = \"scene.toml\"");
   OnlyKeys(*st, path, "study.", {"name", "description", "base", "seeds", "homogenize"});
   s.name = Safe(String(*st, "name", path, "study.", false, fs::path(path).stem().string()));
   s.description = String(*st, "description", path, "study.", false);
@@ -205,14 +205,14 @@ Study ParseStudyFile(const std::string& path) {
   s.base_path = base_path.lexically_normal().string();
   {
     std::ifstream in(s.base_path, std::ios::binary);
-    if (!in) throw SceneError(Where(path, *Find(*st, "base")), "study.base", base, "an existing scene file (relative to the study file)");
+    if (!in) throw InputError(Where(path, *Find(*st, "base")), "study.base", base, "an existing scene file (relative to the study file)");
     std::stringstream ss;
     ss << in.rdbuf();
     s.base_text = ss.str();
   }
   const dem::Scene base_scene = dem::ParseSceneText(s.base_text, s.base_path);
   if (const toml::value* h = Find(*st, "homogenize")) {
-    if (!h->is_boolean()) throw SceneError(Where(path, *h), "study.homogenize", ValueText(*h), "true or false");
+    if (!h->is_boolean()) throw InputError(Where(path, *h), "study.homogenize", ValueText(*h), "true or false");
     s.homogenize = h->as_boolean();
   }
   std::vector<std::int64_t> seeds = {static_cast<std::int64_t>(base_scene.seed)};
@@ -223,7 +223,7 @@ Study ParseStudyFile(const std::string& path) {
   const toml::value* axes = Find(root, "axes");
   const toml::value* sets = Find(root, "sets");
   if (axes != nullptr && sets != nullptr) {
-    throw SceneError(Where(path, *axes), "axes", "", "either top-level [[axes]] (one set) or [[sets]] with [[sets.axes]], not both");
+    throw InputError(Where(path, *axes), "axes", "", "either top-level [[axes]] (one set) or [[sets]] with [[sets.axes]], not both");
   }
   if (sets == nullptr) {
     ParameterSet p;
@@ -234,17 +234,17 @@ Study ParseStudyFile(const std::string& path) {
     s.sets.push_back(p);
   } else {
     if (!sets->is_array() || sets->as_array().empty()) {
-      throw SceneError(Where(path, *sets), "sets", ValueText(*sets), "a non-empty array of tables ([[sets]])");
+      throw InputError(Where(path, *sets), "sets", ValueText(*sets), "a non-empty array of tables ([[sets]])");
     }
     std::set<std::string> names;
     for (std::size_t i = 0; i < sets->as_array().size(); ++i) {
       const toml::value& t = sets->as_array()[i];
       const std::string prefix = "sets[" + std::to_string(i) + "]";
-      if (!t.is_table()) throw SceneError(Where(path, t), prefix, ValueText(t), "a table");
+      if (!t.is_table()) throw InputError(Where(path, t), prefix, ValueText(t), "a table");
       OnlyKeys(t, path, prefix + ".", {"name", "overrides", "axes", "seeds"});
       ParameterSet p;
       p.name = Safe(String(t, "name", path, prefix + ".", true));
-      if (!names.insert(p.name).second) throw SceneError(Where(path, t), prefix + ".name", p.name, "a set name used once");
+      if (!names.insert(p.name).second) throw InputError(Where(path, t), prefix + ".name", p.name, "a set name used once");
       p.overrides = common;
       if (const toml::value* v = Find(t, "overrides")) {
         for (auto& o : Overrides(*v, path, prefix + ".overrides")) p.overrides.push_back(o);

@@ -78,7 +78,7 @@ struct StudyPlan {
   std::vector<RunJob> jobs;
 };
 
-/// Reads and validates a study file (and its base scene, and every run's scene). Throws SceneError
+/// Reads and validates a study file (and its base scene, and every run's scene). Throws InputError
 /// naming the file and the key for any problem; nothing is written.
 Study ParseStudyFile(const std::string& path);
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -150,7 +150,7 @@ RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_to
   const std::string path = (fs::path(dir_) / "run.h5").string();
   if (append && fs::exists(path)) {
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0) throw SceneError(path, "", "", "not a readable HDF5 file: cannot resume its time series");
+    if (f < 0) throw InputError(path, "", "", "not a readable HDF5 file: cannot resume its time series");
     try {
       scene_toml_ = ReadStringAttribute(f, "scene");
       command_line_ = ReadStringAttribute(f, "command_line");
@@ -166,7 +166,7 @@ RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_to
       H5Gclose(g);
     } catch (const std::exception& e) {
       H5Fclose(f);
-      throw SceneError(path, "", "", std::string("incomplete run.h5: ") + e.what());
+      throw InputError(path, "", "", std::string("incomplete run.h5: ") + e.what());
     }
     H5Fclose(f);
     snapshot_names_ = ListSnapshots(dir_);
@@ -316,7 +316,7 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const std::string path = (fs::path(run_dir) / "snapshots" / (name + ".h5")).string();
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw SceneError(path, "", "", "not a readable snapshot file");
+  if (f < 0) throw InputError(path, "", "", "not a readable snapshot file");
   Snapshot s;
   try {
     s.step = ReadScalarAttribute<std::int64_t>(f, "step", H5T_NATIVE_INT64);
@@ -363,7 +363,7 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
     H5Gclose(cg);
   } catch (const std::exception& e) {
     H5Fclose(f);
-    throw SceneError(path, "", "", std::string("incomplete snapshot: ") + e.what());
+    throw InputError(path, "", "", std::string("incomplete snapshot: ") + e.what());
   }
   H5Fclose(f);
   return s;

@@ -51,7 +51,7 @@ class RunH5Writer {
 
 /// Names (NNNNNN) of the snapshots of a run folder, in order.
 std::vector<std::string> ListSnapshots(const std::string& run_dir);
-/// Reads snapshots/NAME.h5 of a run folder. Throws SceneError naming the file if it is unreadable.
+/// Reads snapshots/NAME.h5 of a run folder. Throws InputError naming the file if it is unreadable.
 Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name);
 
 }  // namespace gouge::dem

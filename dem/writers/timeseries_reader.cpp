@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -36,13 +36,13 @@ int TimeseriesTable::Find(std::string_view name) const {
 
 const std::vector<double>& TimeseriesTable::Column(std::string_view name) const {
   const int k = Find(name);
-  if (k < 0) throw SceneError(source_, std::string(name), "", "a column of timeseries.csv (not in its header)");
+  if (k < 0) throw InputError(source_, std::string(name), "", "a column of timeseries.csv (not in its header)");
   return columns_[static_cast<std::size_t>(k)];
 }
 
 TimeseriesTable ReadTimeseries(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "", "", "a readable timeseries.csv (file missing or unreadable)");
+  if (!in) throw InputError(path, "", "", "a readable timeseries.csv (file missing or unreadable)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
@@ -66,7 +66,7 @@ TimeseriesTable ReadTimeseries(const std::string& path) {
     }
     if (fields.size() != t.names_.size()) {
       if (!complete) break;  // the run was killed while writing this line
-      throw SceneError(path + ":" + std::to_string(line_no), "row", std::to_string(fields.size()) + " fields",
+      throw InputError(path + ":" + std::to_string(line_no), "row", std::to_string(fields.size()) + " fields",
                        std::to_string(t.names_.size()) + " fields, as in the header");
     }
     std::vector<double> row(fields.size());
@@ -78,14 +78,14 @@ TimeseriesTable ReadTimeseries(const std::string& path) {
       row[k] = std::strtod(s, &stop);
       ok = stop != s && *stop == '\0';
       if (!ok && complete) {
-        throw SceneError(path + ":" + std::to_string(line_no), t.names_[k], fields[k], "a number");
+        throw InputError(path + ":" + std::to_string(line_no), t.names_[k], fields[k], "a number");
       }
     }
     if (!ok) break;
     for (std::size_t k = 0; k < row.size(); ++k) t.columns_[k].push_back(row[k]);
     ++t.rows_;
   }
-  if (header) throw SceneError(path, "", "", "a timeseries.csv with a header line (file is empty)");
+  if (header) throw InputError(path, "", "", "a timeseries.csv with a header line (file is empty)");
   return t;
 }
 

@@ -18,7 +18,7 @@ class TimeseriesTable {
   std::size_t rows() const { return rows_; }
   /// Column index of a name, -1 if absent.
   int Find(std::string_view name) const;
-  /// Values of a column. Throws gouge::SceneError naming the file and the column if it is absent.
+  /// Values of a column. Throws gouge::InputError naming the file and the column if it is absent.
   const std::vector<double>& Column(std::string_view name) const;
   bool Has(std::string_view name) const { return Find(name) >= 0; }
   /// The file it came from.
@@ -32,7 +32,7 @@ class TimeseriesTable {
   std::size_t rows_ = 0;
 };
 
-/// Reads a timeseries.csv. Throws gouge::SceneError naming the file (and line) if it is missing,
+/// Reads a timeseries.csv. Throws gouge::InputError naming the file (and line) if it is missing,
 /// has no header, a row with the wrong number of fields, or a field that is not a number. A last
 /// line without its newline (a run killed while writing) is dropped if it is incomplete.
 TimeseriesTable ReadTimeseries(const std::string& path);

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::dem {
 
@@ -43,27 +43,27 @@ int FileIndex(const std::string& name, bool& temporary) {
 
 std::vector<PvdEntry> ReadPvd(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw SceneError(path, "", "", "cannot be read (a .pvd collection of the run's vtk/ folder)");
+  if (!in) throw InputError(path, "", "", "cannot be read (a .pvd collection of the run's vtk/ folder)");
   std::vector<PvdEntry> out;
   std::string line, time, file;
   bool closed = false;
   while (std::getline(in, line)) {
     if (line.find("<DataSet") != std::string::npos) {
       if (!Attribute(line, "timestep", time) || !Attribute(line, "file", file)) {
-        throw SceneError(path, "DataSet", line, "needs timestep=\"...\" and file=\"...\"");
+        throw InputError(path, "DataSet", line, "needs timestep=\"...\" and file=\"...\"");
       }
       PvdEntry e;
       try {
         e.time = std::stod(time);
       } catch (const std::exception&) {
-        throw SceneError(path, "timestep", time, "not a number");
+        throw InputError(path, "timestep", time, "not a number");
       }
       e.file = file;
       out.push_back(e);
     }
     if (line.find("</VTKFile>") != std::string::npos) closed = true;
   }
-  if (!closed) throw SceneError(path, "", "", "incomplete .pvd (no </VTKFile>)");
+  if (!closed) throw InputError(path, "", "", "incomplete .pvd (no </VTKFile>)");
   return out;
 }
 

@@ -20,7 +20,7 @@ struct PvdEntry {
 };
 
 /// Reads a .pvd collection written by gouge (or any with one DataSet element per line). Throws
-/// SceneError naming the file if it cannot be read.
+/// InputError naming the file if it cannot be read.
 std::vector<PvdEntry> ReadPvd(const std::string& path);
 /// Writes a .pvd collection atomically.
 void WritePvd(const std::string& path, const std::vector<PvdEntry>& entries);

@@ -1,4 +1,4 @@
-// Bad input gives gouge::SceneError naming file, key, value and allowed range (STYLE.md section 7).
+// Bad input gives gouge::InputError naming file, key, value and allowed range (STYLE.md section 7).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "cosserat/params.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge::cosserat {
 namespace {
@@ -28,7 +28,7 @@ void ExpectError(const std::string& path, const std::string& key, const std::str
   try {
     LoadParams(path, nullptr);
     FAIL() << "no error for " << key;
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     EXPECT_EQ(e.source(), path);
     EXPECT_EQ(e.key(), key);
     EXPECT_EQ(e.value(), value);
@@ -65,7 +65,7 @@ TEST(CosseratInput, NanInTheFileIsRejected) {
   try {
     LoadParams(path, nullptr);
     FAIL();
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     EXPECT_EQ(e.source(), path);
   }
 }
@@ -76,7 +76,7 @@ TEST(CosseratInput, SolverSettingsRejectUnknownKeysAndBadValues) {
   try {
     LoadSolverSettings(path);
     FAIL();
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     EXPECT_EQ(e.key(), "loading.dgamma");
     EXPECT_EQ(e.value(), "0.5");
   }
@@ -84,7 +84,7 @@ TEST(CosseratInput, SolverSettingsRejectUnknownKeysAndBadValues) {
   try {
     LoadSolverSettings(path);
     FAIL();
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     EXPECT_EQ(e.key(), "loading.dgama");
   }
   const SolverSettings ok = LoadSolverSettings(std::string(GOUGE_SOURCE_DIR) + "/data/cosserat/solver.toml");

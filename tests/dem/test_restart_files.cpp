@@ -1,5 +1,5 @@
 // Restart files and the pieces of resume: the run progress round-trips with the state, a truncated or
-// foreign restart is a SceneError, the newest restart is chosen, timeseries.csv is cut back to a step
+// foreign restart is a InputError, the newest restart is chosen, timeseries.csv is cut back to a step
 // (dropping a row cut by a kill), and the resolved scene reads back to the same numbers, bit for bit.
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 
 #include "dem/restart.h"
 #include "dem/resume.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "scene_fixture.h"
 
 namespace gouge::dem {
@@ -84,13 +84,13 @@ TEST(Restart, ProgressAndStateRoundTrip) {
   EXPECT_EQ(q.finished[1].strain_reached, 0.3);
   EXPECT_EQ(q.finished[0].completed, 1);
   // another scene, or a cut file, is refused with the file named
-  EXPECT_THROW(ReadRestart((dir / "restart" / "latest.restart").string(), 98, b, q), SceneError);
+  EXPECT_THROW(ReadRestart((dir / "restart" / "latest.restart").string(), 98, b, q), InputError);
   const std::string bytes = Slurp(dir / "restart" / "latest.restart");
   std::ofstream(dir / "restart" / "cut.restart", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   try {
     ReadRestart((dir / "restart" / "cut.restart").string(), 99, b, q);
     ADD_FAILURE() << "a truncated restart was read";
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cut.restart"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
@@ -133,7 +133,7 @@ TEST(Restart, PlateSlotsStoredPerGrainAreReadAsTheNearGrainsSlots) {
   try {
     ReadRestart(path, 1, b, q);
     ADD_FAILURE() << "plate slots for 3 of 2 grains were read";
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("old.restart"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("plate contact slots"), std::string::npos) << e.what();
   }
@@ -142,7 +142,7 @@ TEST(Restart, PlateSlotsStoredPerGrainAreReadAsTheNearGrainsSlots) {
 
 TEST(Restart, TheNewestRestartIsChosenAndAStageEndWinsATie) {
   const fs::path dir = TempDir("gouge_restart_choose");
-  EXPECT_THROW(ChooseRestart(dir.string()), SceneError);
+  EXPECT_THROW(ChooseRestart(dir.string()), InputError);
   RunProgress p;
   p.stage = 1;
   WriteRestart((dir / "restart" / "stage_0.restart").string(), SomeState(1000), p);
@@ -177,7 +177,7 @@ TEST(Resume, TimeseriesIsCutBackToTheRestartStep) {
   std::ofstream(csv) << header << "\n" << row(100) << row(200).substr(0, 30);
   EXPECT_EQ(TruncateTimeseriesCsv(csv.string(), 1000).size(), 1u);
   std::ofstream(csv) << "not,a,gouge,file\n";
-  EXPECT_THROW(TruncateTimeseriesCsv(csv.string(), 1000), SceneError);
+  EXPECT_THROW(TruncateTimeseriesCsv(csv.string(), 1000), InputError);
   fs::remove_all(dir);
 }
 
@@ -206,11 +206,11 @@ TEST(OutputKeys, VtkSpacingWithoutVtkIsAnError) {
   try {
     ParseSceneText(base + "\n[output]\nvtk_strain = 0.02\n", "x.toml");
     ADD_FAILURE() << "accepted";
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("output.vtk_strain"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("output.vtk = true"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ParseSceneText(base + "\n[output]\nvtk = true\nvtk_strain = 0.0\n", "x"), SceneError);
+  EXPECT_THROW(ParseSceneText(base + "\n[output]\nvtk = true\nvtk_strain = 0.0\n", "x"), InputError);
 }
 
 }  // namespace

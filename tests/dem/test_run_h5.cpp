@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/writers/run_h5.h"
 
 namespace gouge::dem {
@@ -88,7 +88,7 @@ TEST(RunH5, UnreadableSnapshotIsASceneError) {
   const fs::path dir = fs::temp_directory_path() / ("gouge_h5_bad_" + std::to_string(::getpid()));
   fs::create_directories(dir / "snapshots");
   std::ofstream(dir / "snapshots" / "000000.h5") << "not hdf5";
-  EXPECT_THROW(ReadSnapshot(dir.string(), "000000"), SceneError);
+  EXPECT_THROW(ReadSnapshot(dir.string(), "000000"), InputError);
   fs::remove_all(dir);
 }
 

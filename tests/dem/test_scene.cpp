@@ -1,12 +1,12 @@
 // Scene parsing and validation: the shipped scenes parse to the paper's numbers; every kind of bad
-// input gives one SceneError naming the key and what is allowed.
+// input gives one InputError naming the key and what is allowed.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/time_step.h"
 #include "tests/dem/scene_fixture.h"
 
@@ -80,7 +80,7 @@ TEST(Scene, RotationSchemeNeedsTheTangentialSpring) {
   try {
     ParseSceneText(text, "bad.toml");
     FAIL() << "accepted time.rotation without effects.tangential_friction";
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "time.rotation") << e.what();
     EXPECT_NE(std::string(e.what()).find("effects.tangential_friction"), std::string::npos) << e.what();
   }
@@ -101,7 +101,7 @@ TEST(Scene, StableTranslationNeedsTheStableRotation) {
   try {
     ParseSceneText(Replace(both, "rotation = \"stable\"", "rotation = \"explicit\""), "bad.toml");
     FAIL() << "accepted time.translation = stable with the explicit rotation";
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "time.translation") << e.what();
     EXPECT_NE(std::string(e.what()).find("time.rotation"), std::string::npos) << e.what();
   }
@@ -123,7 +123,7 @@ TEST_P(BadScene, GivesOneClearError) {
   try {
     ParseSceneText(text, "bad.toml");
     FAIL() << "accepted: " << c.name;
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("bad.toml"), std::string::npos) << what;
     EXPECT_NE(e.key().find(c.key), std::string::npos) << what;
@@ -205,7 +205,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Scene, MissingFileIsASceneError) {
-  EXPECT_THROW(ParseSceneFile("/nonexistent/scene.toml"), SceneError);
+  EXPECT_THROW(ParseSceneFile("/nonexistent/scene.toml"), InputError);
 }
 
 }  // namespace

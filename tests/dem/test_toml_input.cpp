@@ -1,11 +1,11 @@
-// The shared TOML reader (dem/toml_input.h): UTF-8 is checked before toml11 sees the text, and every
-// failure is a SceneError naming the file.
+// The shared TOML reader (common/toml_input.h): UTF-8 is checked before toml11 sees the text, and every
+// failure is a InputError naming the file.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "dem/scene_error.h"
-#include "dem/toml_input.h"
+#include "common/input_error.h"
+#include "common/toml_input.h"
 
 namespace {
 
@@ -37,13 +37,13 @@ TEST(TomlInput, InvalidUtf8AndInvalidTomlAreSceneErrorsNamingTheFile) {
   try {
     gouge::ParseTomlText("[box]\nname = 'ab\xFF'\n", "layer.toml");
     FAIL() << "no error";
-  } catch (const gouge::SceneError& e) {
+  } catch (const gouge::InputError& e) {
     EXPECT_EQ(e.source(), "layer.toml");
     EXPECT_EQ(e.key(), "(syntax)");
     EXPECT_NE(e.allowed().find("line 2, column 11"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(gouge::ParseTomlText("[box", "layer.toml"), gouge::SceneError);
-  EXPECT_THROW(gouge::ParseTomlFile("/nonexistent/layer.toml"), gouge::SceneError);
+  EXPECT_THROW(gouge::ParseTomlText("[box", "layer.toml"), gouge::InputError);
+  EXPECT_THROW(gouge::ParseTomlFile("/nonexistent/layer.toml"), gouge::InputError);
   EXPECT_EQ(gouge::ParseTomlText("[box]\nlx = 0.01\n", "layer.toml").at("box").at("lx").as_floating(), 0.01);
 }
 

@@ -18,7 +18,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/writers/vtk_writer.h"
 
 namespace gouge::dem {
@@ -229,7 +229,7 @@ TEST(VtkFiles, PvdRoundTripsAndAResumedWriterKeepsOnlyEarlierSnapshots) {
   EXPECT_FALSE(fs::exists(dir / "vtk" / "particles_000003.vtu.tmp"));
   EXPECT_TRUE(fs::exists(dir / "vtk" / "plates_000002.vtp"));
   std::ofstream(dir / "vtk" / "broken.pvd") << "<VTKFile>\n<DataSet timestep=\"1\" file=\"x.vtu\"/>\n";
-  EXPECT_THROW(ReadPvd((dir / "vtk" / "broken.pvd").string()), SceneError);
+  EXPECT_THROW(ReadPvd((dir / "vtk" / "broken.pvd").string()), InputError);
   fs::remove_all(dir);
 }
 

@@ -11,8 +11,8 @@ set(fuzz_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene_schema.cpp
-    ${PROJECT_SOURCE_DIR}/dem/scene_error.cpp
-    ${PROJECT_SOURCE_DIR}/dem/toml_input.cpp
+    ${PROJECT_SOURCE_DIR}/common/input_error.cpp
+    ${PROJECT_SOURCE_DIR}/common/toml_input.cpp
     ${PROJECT_SOURCE_DIR}/dem/time_step.cpp)
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 get_target_property(toml_includes toml11::toml11 INTERFACE_INCLUDE_DIRECTORIES)
@@ -30,8 +30,8 @@ add_custom_command(
           -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
           -Wall -Wextra -Werror -Wno-unused-parameter ${fuzz_includes} ${fuzz_sources} -o ${fuzz_binary}
   DEPENDS ${fuzz_sources} ${PROJECT_SOURCE_DIR}/dem/scene.h ${PROJECT_SOURCE_DIR}/dem/scene_schema.h
-          ${PROJECT_SOURCE_DIR}/dem/scene_error.h ${PROJECT_SOURCE_DIR}/dem/time_step.h
-          ${PROJECT_SOURCE_DIR}/dem/toml_input.h
+          ${PROJECT_SOURCE_DIR}/common/input_error.h ${PROJECT_SOURCE_DIR}/dem/time_step.h
+          ${PROJECT_SOURCE_DIR}/common/toml_input.h
   COMMENT "clang++ libFuzzer target for the scene parser"
   VERBATIM)
 add_custom_target(fuzz_scene_target ALL DEPENDS ${fuzz_binary})

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "homogenize/affine_moduli.h"
 #include "homogenize/dissipation.h"
 #include "homogenize/parameter_export.h"
@@ -98,7 +98,7 @@ TEST(ParameterExport, RoundTripThroughParamsJson) {
   std::remove(path.c_str());
 }
 
-// Mutates one field of a valid record and expects a SceneError naming file, key and the allowed range.
+// Mutates one field of a valid record and expects a InputError naming file, key and the allowed range.
 void ExpectRejected(const std::function<void(nlohmann::json&)>& mutate, const std::string& key,
                     const std::string& allowed_part) {
   nlohmann::json j = ToJson(Sample());
@@ -106,7 +106,7 @@ void ExpectRejected(const std::function<void(nlohmann::json&)>& mutate, const st
   try {
     FromJson(j, "run/params.json");
     ADD_FAILURE() << "accepted a record with a bad " << key;
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "run/params.json");
     EXPECT_EQ(e.key(), key);
     EXPECT_NE(e.allowed().find(allowed_part), std::string::npos) << e.what();
@@ -124,8 +124,8 @@ TEST(ParameterExport, ReaderValidatesAndNamesFileKeyRange) {
                  "parameters.friction", "SCIENCE.md");
   ExpectRejected([](nlohmann::json& j) { j["schema"] = "other/2"; }, "schema", kParamsSchema);
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["d50"]["value"] = -1e-3; }, "parameters.d50.value", "m");
-  EXPECT_THROW(ReadParams(::testing::TempDir() + "/does_not_exist.json"), SceneError);
-  EXPECT_THROW(ParameterSet().Set("not_a_key", 1.0, 0.0, {}), SceneError);
+  EXPECT_THROW(ReadParams(::testing::TempDir() + "/does_not_exist.json"), InputError);
+  EXPECT_THROW(ParameterSet().Set("not_a_key", 1.0, 0.0, {}), InputError);
 }
 
 TEST(ParameterExport, DualCoefficientsOfTheDefaults) {

@@ -8,7 +8,7 @@
 #include <random>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "homogenize/balance_checks.h"
 #include "homogenize/profiles.h"
 #include "homogenize/stage_summary.h"
@@ -28,7 +28,7 @@ TEST(Profiles, KernelKeywordsAndDefaultWidth) {
   try {
     ParseKernel("cubic", "scene.toml");
     ADD_FAILURE();
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.source(), "scene.toml");
     EXPECT_EQ(e.key(), "kernel");
     EXPECT_EQ(e.value(), "cubic");

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/timeseries.h"
 #include "dem/writers/timeseries_reader.h"
 
@@ -44,7 +44,7 @@ TEST(TimeseriesReader, ReadsWhatTheWriterWritesByColumnName) {
   try {
     t.Column("no_such_column");
     ADD_FAILURE();
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_EQ(e.source(), p.string());
     EXPECT_EQ(e.key(), "no_such_column");
   }
@@ -58,14 +58,14 @@ TEST(TimeseriesReader, RejectsBadRowsNamingTheLineAndDropsATruncatedLastLine) {
   try {
     ReadTimeseries(Write("bad.csv", "a,b\n1,2\n3,x\n4,5\n").string());
     ADD_FAILURE();
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(e.source().find(":3"), std::string::npos) << e.what();
     EXPECT_EQ(e.key(), "b");
     EXPECT_EQ(e.value(), "x");
   }
-  EXPECT_THROW(ReadTimeseries(Write("short.csv", "a,b\n1\n2,3\n").string()), SceneError);
-  EXPECT_THROW(ReadTimeseries(Write("empty.csv", "").string()), SceneError);
-  EXPECT_THROW(ReadTimeseries("/nonexistent/timeseries.csv"), SceneError);
+  EXPECT_THROW(ReadTimeseries(Write("short.csv", "a,b\n1\n2,3\n").string()), InputError);
+  EXPECT_THROW(ReadTimeseries(Write("empty.csv", "").string()), InputError);
+  EXPECT_THROW(ReadTimeseries("/nonexistent/timeseries.csv"), InputError);
 }
 
 }  // namespace

@@ -9,14 +9,14 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/scene.h"
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 #include "dem/timeseries.h"
 #include "study/aggregate.h"
 #include "study/overrides.h"
 #include "study/study_file.h"
 
 namespace fs = std::filesystem;
-using gouge::SceneError;
+using gouge::InputError;
 namespace st = gouge::study;
 
 namespace {
@@ -34,12 +34,12 @@ gouge::dem::Scene Apply(const std::vector<st::Override>& o) {
   return gouge::dem::ParseSceneText(st::ApplyOverrides(ReadText(kTiny), kTiny, o), "test");
 }
 
-// The SceneError's key, or "" if f does not throw one.
+// The InputError's key, or "" if f does not throw one.
 template <class F>
 std::string ErrorKey(F f, std::string* source = nullptr) {
   try {
     f();
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     if (source) *source = e.source();
     return e.key();
   }

@@ -1,4 +1,5 @@
-// The one exception type for scene, input and setup errors (STYLE.md section 7, tier a).
+// The one exception type for input and setup errors: a scene, a study, a params.json, a run folder, the
+// command line.
 // It names where the problem came from (file), the key or argument, the offending value and what is
 // allowed; `gouge` prints it on one line and exits with code 2.
 #pragma once
@@ -8,11 +9,11 @@
 
 namespace gouge {
 
-class SceneError : public std::runtime_error {
+class InputError : public std::runtime_error {
  public:
   /// source: file or command line; key: dotted scene key or argument; value: as the user wrote it;
   /// allowed: the allowed range or set, or what to change.
-  SceneError(std::string source, std::string key, std::string value, std::string allowed);
+  InputError(std::string source, std::string key, std::string value, std::string allowed);
 
   const std::string& source() const { return source_; }
   const std::string& key() const { return key_; }

@@ -1,4 +1,4 @@
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge {
 
@@ -13,7 +13,7 @@ std::string Compose(const std::string& source, const std::string& key, const std
 }
 }  // namespace
 
-SceneError::SceneError(std::string source, std::string key, std::string value, std::string allowed)
+InputError::InputError(std::string source, std::string key, std::string value, std::string allowed)
     : std::runtime_error(Compose(source, key, value, allowed)),
       source_(std::move(source)),
       key_(std::move(key)),

@@ -1,9 +1,9 @@
-#include "dem/toml_input.h"
+#include "common/toml_input.h"
 
 #include <fstream>
 #include <sstream>
 
-#include "dem/scene_error.h"
+#include "common/input_error.h"
 
 namespace gouge {
 
@@ -47,7 +47,7 @@ std::optional<Utf8Fault> FirstInvalidUtf8(std::string_view text) {
 
 toml::value ParseTomlText(const std::string& text, const std::string& source) {
   if (const auto bad = FirstInvalidUtf8(text)) {
-    throw SceneError(source, "(syntax)", "byte " + std::to_string(bad->offset + 1),
+    throw InputError(source, "(syntax)", "byte " + std::to_string(bad->offset + 1),
                      "not valid TOML: line " + std::to_string(bad->line) + ", column " +
                          std::to_string(bad->column) + " is not UTF-8 (TOML files must be UTF-8 text)");
   }
@@ -57,16 +57,16 @@ toml::value ParseTomlText(const std::string& text, const std::string& source) {
   } catch (const std::exception& e) {
     std::string msg = e.what();
     for (char& c : msg) c = c == '\n' ? ' ' : c;
-    throw SceneError(source, "(syntax)", "", "not valid TOML: " + msg);
+    throw InputError(source, "(syntax)", "", "not valid TOML: " + msg);
   }
 }
 
 toml::value ParseTomlFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "", "", "a readable TOML file (it cannot be opened)");
+  if (!in) throw InputError(path, "", "", "a readable TOML file (it cannot be opened)");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw SceneError(path, "", "", "a readable TOML file (reading it failed)");
+  if (in.bad()) throw InputError(path, "", "", "a readable TOML file (reading it failed)");
   return ParseTomlText(text.str(), path);
 }
 

@@ -1,5 +1,5 @@
 // Reading a TOML document for every input file of gouge (scene, study, solver settings), so that each
-// refuses a bad file the same way: one SceneError naming the file, "(syntax)" and what is wrong.
+// refuses a bad file the same way: one InputError naming the file, "(syntax)" and what is wrong.
 //
 // The text is checked to be UTF-8 before toml11 sees it. TOML requires UTF-8, and toml11 3.7.1 (Debian 12)
 // reads past its buffer when a literal string ('...') holds an invalid byte sequence: its error path
@@ -24,11 +24,11 @@ struct Utf8Fault {
 };
 std::optional<Utf8Fault> FirstInvalidUtf8(std::string_view text);
 
-/// Parses `text` (read from `source`, a file name or "command line") as TOML. Throws SceneError with
+/// Parses `text` (read from `source`, a file name or "command line") as TOML. Throws InputError with
 /// key "(syntax)" for invalid UTF-8 or invalid TOML; never anything else.
 toml::value ParseTomlText(const std::string& text, const std::string& source);
 
-/// Reads the file at `path` and parses it as ParseTomlText does; an unreadable file is a SceneError too.
+/// Reads the file at `path` and parses it as ParseTomlText does; an unreadable file is a InputError too.
 toml::value ParseTomlFile(const std::string& path);
 
 }  // namespace gouge
