@@ -558,6 +558,13 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
                      "VTK spacing needs output.vtk = true");
   }
   s.vtk_strain = s.output_vtk ? Num(m, "output.vtk_strain", s.snapshot_strain > 0.0 ? s.snapshot_strain : 0.05) : 0.0;
+  if (!s.output_vtk && Has(m, "output.vtk_data_mode")) {
+    throw InputError(m.at("output.vtk_data_mode").where, "output.vtk_data_mode",
+                     m.at("output.vtk_data_mode").written, "the VTK data mode needs output.vtk = true");
+  }
+  s.vtk_data_mode = Has(m, "output.vtk_data_mode") && m.at("output.vtk_data_mode").text == "appended"
+                        ? VtkDataMode::kAppended
+                        : VtkDataMode::kBinary;
   s.restart_every_steps = Int(m, "output.restart_every_steps", 0);
   s.progress_seconds = Num(m, "output.progress_seconds", 5.0);
 
@@ -677,7 +684,10 @@ std::string ResolvedSceneToml(const Scene& s) {
     << "\nstop_on_guard = " << b(s.guards.stop_on_guard) << "\n\n";
   o << "[output]\ntimeseries_strain = " << s.timeseries_strain << "\nhdf5 = " << b(s.output_hdf5)
     << "\nsnapshot_strain = " << s.snapshot_strain << "\nvtk = " << b(s.output_vtk);
-  if (s.output_vtk) o << "\nvtk_strain = " << s.vtk_strain;
+  if (s.output_vtk) {
+    o << "\nvtk_strain = " << s.vtk_strain
+      << "\nvtk_data_mode = \"" << (s.vtk_data_mode == VtkDataMode::kAppended ? "appended" : "binary") << "\"";
+  }
   o << "\ncompress_every_steps = "
     << s.compress_output_steps << "\nrestart_every_steps = " << s.restart_every_steps
     << "\nprogress_seconds = " << s.progress_seconds << "  # s\n";

@@ -21,6 +21,11 @@ struct Effects {
 
 enum class Roughness { kSawtooth, kFlat };
 
+/// How the VTK files of vtk/ hold their arrays (output.vtk_data_mode): binary = inline, base64-encoded
+/// in each DataArray element, zlib-compressed; appended = raw bytes after the XML, zlib-compressed
+/// (smaller and faster to write, but Debian 12's ParaView 5.11 with its current expat cannot parse it).
+enum class VtkDataMode { kBinary, kAppended };
+
 /// How the rolling dashpot is integrated (time.rolling_dashpot; dem/contact/rolling.h, docs/STABILITY.md):
 /// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient.
 enum class RollingDashpotScheme { kExplicit, kStable };
@@ -106,6 +111,7 @@ struct Scene {
   double snapshot_strain = 0.0;         ///< snapshot spacing in shear stages (strain); 0: none
   bool output_vtk = false;              ///< write vtk/ (particles, contacts, plates, .pvd)
   double vtk_strain = 0.0;              ///< VTK spacing in shear stages (strain), when output_vtk
+  VtkDataMode vtk_data_mode = VtkDataMode::kBinary;  ///< layout of the VTK files, when output_vtk
   std::int64_t compress_output_steps = 0;  ///< output spacing in compress stages (steps)
   std::int64_t restart_every_steps = 0;    ///< 0: restart files at stage ends only
   double progress_seconds = 0.0;           ///< wall time between progress lines

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <vector>
 
+#include "common/h5_string_attribute.h"
 #include "common/input_error.h"
 
 namespace gouge::homogenize {
@@ -32,12 +33,7 @@ void Fail(const std::string& file, const std::string& what) {
 }
 
 void StringAttribute(const std::string& file, hid_t obj, const char* name, const std::string& value) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.id, std::max<std::size_t>(1, value.size()));
-  H5Tset_strpad(type.id, H5T_STR_NULLTERM);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(obj, name, type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (attr.id < 0 || H5Awrite(attr.id, type.id, value.c_str()) < 0) Fail(file, name);
+  if (!WriteStringAttribute(obj, name, value)) Fail(file, name);
 }
 
 template <class T>

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "common/h5_string_attribute.h"
 #include "common/input_error.h"
 
 namespace gouge::dem {
@@ -24,15 +25,7 @@ hid_t CheckId(hid_t id, const char* what) {
 }
 
 void StringAttribute(hid_t obj, const char* name, const std::string& value) {
-  const hid_t type = CheckId(H5Tcopy(H5T_C_S1), "type");
-  H5Tset_size(type, std::max<std::size_t>(1, value.size()));
-  H5Tset_strpad(type, H5T_STR_NULLTERM);
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr = CheckId(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name);
-  Check(H5Awrite(attr, type, value.c_str()), name);
-  H5Aclose(attr);
-  H5Sclose(space);
-  H5Tclose(type);
+  if (!WriteStringAttribute(obj, name, value)) throw std::runtime_error(std::string("HDF5: ") + name + " failed");
 }
 
 template <class T>
@@ -113,20 +106,9 @@ Eigen::Vector3d ReadVector3(hid_t g, const char* name) {
   return {v[0], v[1], v[2]};
 }
 
-std::string ReadStringAttribute(hid_t obj, const char* name) {
-  const hid_t attr = CheckId(H5Aopen(obj, name, H5P_DEFAULT), name);
-  const hid_t type = H5Aget_type(attr);
-  // one byte more than stored, so that the conversion keeps the last character and adds the null
-  std::string value(H5Tget_size(type) + 1, '\0');
-  const hid_t mem = H5Tcopy(H5T_C_S1);
-  H5Tset_size(mem, value.size());
-  H5Tset_strpad(mem, H5T_STR_NULLTERM);
-  const herr_t status = H5Aread(attr, mem, value.data());
-  H5Tclose(mem);
-  H5Tclose(type);
-  H5Aclose(attr);
-  Check(status, name);
-  value.resize(std::strlen(value.c_str()));
+std::string ReadString(hid_t obj, const char* name) {
+  std::string value;
+  if (!ReadStringAttribute(obj, name, value)) throw std::runtime_error(std::string("HDF5: ") + name + " failed");
   return value;
 }
 
@@ -152,9 +134,9 @@ RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_to
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (f < 0) throw InputError(path, "", "", "not a readable HDF5 file: cannot resume its time series");
     try {
-      scene_toml_ = ReadStringAttribute(f, "scene");
-      command_line_ = ReadStringAttribute(f, "command_line");
-      version_ = ReadStringAttribute(f, "gouge_version");
+      scene_toml_ = ReadString(f, "scene");
+      command_line_ = ReadString(f, "command_line");
+      version_ = ReadString(f, "gouge_version");
       const hid_t g = CheckId(H5Gopen2(f, "timeseries", H5P_DEFAULT), "open /timeseries");
       for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
         std::vector<double> column;

@@ -241,15 +241,22 @@ vtkSmartPointer<vtkPolyData> PlatesDataSet(const PlateView& bottom, const PlateV
   return poly;
 }
 
-void WriteVtkXml(vtkDataObject* data, const std::string& path) {
+void WriteVtkXml(vtkDataObject* data, const std::string& path, VtkDataMode mode) {
   const std::string tmp = path + ".tmp";
   vtkSmartPointer<vtkXMLWriter> writer;
   if (vtkUnstructuredGrid::SafeDownCast(data) != nullptr) writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
   else writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   writer->SetInputDataObject(data);
   writer->SetFileName(tmp.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();  // raw binary, not base64
+  // Inline binary by default: ParaView 5.11 (Debian 12) fails to parse any appended section, raw or
+  // base64, once its expat defers reparsing (bookworm's security updates); bench/vtk_data_modes.sh
+  // measures what each mode costs and which ones ParaView reads.
+  if (mode == VtkDataMode::kAppended) {
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();  // raw bytes, not base64
+  } else {
+    writer->SetDataModeToBinary();
+  }
   writer->SetCompressorTypeToZLib();
   writer->SetHeaderTypeToUInt64();
   if (writer->Write() != 1) throw std::runtime_error("VTK: cannot write " + tmp);

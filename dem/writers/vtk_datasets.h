@@ -53,7 +53,8 @@ vtkSmartPointer<vtkPolyData> ContactsDataSet(const Snapshot& s);
 /// Both plates over the box, x in [0, lx] and z in [0, lz], sawtooth profile at its current shift.
 vtkSmartPointer<vtkPolyData> PlatesDataSet(const PlateView& bottom, const PlateView& top, double lx, double lz);
 
-/// Writes a data set as VTK XML (appended raw binary, zlib), atomically (path.tmp, then rename).
-void WriteVtkXml(vtkDataObject* data, const std::string& path);
+/// Writes a data set as VTK XML, zlib-compressed, its arrays laid out as `mode` says, atomically
+/// (path.tmp, then rename).
+void WriteVtkXml(vtkDataObject* data, const std::string& path, VtkDataMode mode = VtkDataMode::kBinary);
 
 }  // namespace gouge::dem

@@ -86,9 +86,9 @@ void WritePvd(const std::string& path, const std::vector<PvdEntry>& entries) {
   fs::rename(tmp, path);
 }
 
-VtkRunWriter::VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, bool resume,
+VtkRunWriter::VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, VtkDataMode mode, bool resume,
                            double keep_until_time)
-    : dir_((fs::path(run_dir) / "vtk").string()), class_radii_(std::move(class_radii)) {
+    : dir_((fs::path(run_dir) / "vtk").string()), class_radii_(std::move(class_radii)), mode_(mode) {
   fs::create_directories(dir_);
   if (resume) {
     // the particles collection decides; a snapshot counts only if all three of its files are listed
@@ -126,9 +126,9 @@ std::string VtkRunWriter::FileName(int kind, int index) const {
 int VtkRunWriter::Write(const Snapshot& s, const PlateView& bottom, const PlateView& top) {
   const int index = snapshots();
   const fs::path dir(dir_);
-  WriteVtkXml(ParticlesDataSet(s, class_radii_), (dir / FileName(0, index)).string());
-  WriteVtkXml(ContactsDataSet(s), (dir / FileName(1, index)).string());
-  WriteVtkXml(PlatesDataSet(bottom, top, s.lx, s.lz), (dir / FileName(2, index)).string());
+  WriteVtkXml(ParticlesDataSet(s, class_radii_), (dir / FileName(0, index)).string(), mode_);
+  WriteVtkXml(ContactsDataSet(s), (dir / FileName(1, index)).string(), mode_);
+  WriteVtkXml(PlatesDataSet(bottom, top, s.lx, s.lz), (dir / FileName(2, index)).string(), mode_);
   times_.push_back(s.time);
   WriteCollections();
   return index;

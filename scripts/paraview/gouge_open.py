@@ -83,13 +83,31 @@ def check(run_dir):
     return problems
 
 
-def open_in_paraview(run_dir, screenshot=None):
+def step_through(pv, source):
+    """Plays the run through the time controls, first to last snapshot, as the VCR buttons do; returns
+    the times visited (the reader's data time at each)."""
+    scene = pv.GetAnimationScene()
+    scene.UpdateAnimationUsingDataTimeSteps()
+    scene.GoToFirst()
+    visited = []
+    while True:
+        t = scene.AnimationTime
+        source.UpdatePipeline(t)
+        visited.append(t)
+        if t >= scene.EndTime or len(visited) > len(source.TimestepValues):
+            return visited
+        scene.GoToNext()
+
+
+def open_in_paraview(run_dir, screenshot=None, size=(1200, 900)):
     from paraview import simple as pv
     found = collections(run_dir)
     view = pv.GetActiveViewOrCreate("RenderView")
+    view.ViewSize = list(size)
+    view.OrientationAxesVisibility = 0
     view.Background = [1.0, 1.0, 1.0]
     try:
-        view.UseColorPaletteForBackground = 0
+        view.UseColorPaletteForBackground = 0  # ParaView 5.10 and later: the white above, not the palette's
     except AttributeError:
         pass
 
@@ -108,8 +126,16 @@ def open_in_paraview(run_dir, screenshot=None):
     lut.VectorMode = "Component"
     lut.VectorComponent = component
     lut.ApplyPreset("Cool to Warm", True)
-    grain_display.RescaleTransferFunctionToDataRange(True, False)
     grain_display.SetScalarBarVisibility(view, True)
+    bar = pv.GetScalarBar(lut, view)
+    bar.Title = "rotation rate w_z (rad/s)"
+    bar.ComponentTitle = ""
+    # dark text on the white background (the palette's default text is light, unreadable on white)
+    bar.TitleColor = [0.0, 0.0, 0.0]
+    bar.LabelColor = [0.0, 0.0, 0.0]
+    bar.TitleFontSize = 18
+    bar.LabelFontSize = 16
+    bar.RangeLabelFormat = "%-#6.3g"
 
     contacts = pv.PVDReader(registrationName="contacts", FileName=found["contacts"][0])
     contact_display = pv.Show(contacts, view)
@@ -119,10 +145,15 @@ def open_in_paraview(run_dir, screenshot=None):
 
     plates = pv.PVDReader(registrationName="plates", FileName=found["plates"][0])
     plate_display = pv.Show(plates, view)
-    pv.ColorBy(plate_display, None)
+    # a solid colour: no array (ColorBy(display, None) fails in ParaView 5.11 with 'NONE')
+    plate_display.ColorArrayName = ["POINTS", ""]
     plate_display.DiffuseColor = [0.6, 0.6, 0.62]
+    plate_display.AmbientColor = [0.6, 0.6, 0.62]
 
-    pv.GetAnimationScene().UpdateAnimationUsingDataTimeSteps()
+    times = step_through(pv, particles)
+    print(f"gouge_open: {len(times)} time steps, {times[0]:.6g} to {times[-1]:.6g} s")
+    # the colours span the rotation rates of the snapshot shown (the last one)
+    grain_display.RescaleTransferFunctionToDataRange(False, True)
     view.CameraPosition = [0.0, 0.0, 1.0]
     view.CameraFocalPoint = [0.0, 0.0, 0.0]
     view.CameraViewUp = [0.0, 1.0, 0.0]
@@ -130,7 +161,8 @@ def open_in_paraview(run_dir, screenshot=None):
     pv.ResetCamera(view)
     pv.Render(view)
     if screenshot:
-        pv.SaveScreenshot(screenshot, view, ImageResolution=[1200, 900])
+        pv.SaveScreenshot(screenshot, view, ImageResolution=list(size))
+        print(f"gouge_open: {screenshot} written, snapshot at t = {times[-1]:.6g} s")
     elif hasattr(pv, "Interact"):
         pv.Interact(view)
 
@@ -139,14 +171,16 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", help="a gouge run folder with vtk/ (scene key output.vtk = true)")
     parser.add_argument("--check", action="store_true", help="check the files with VTK's readers, no ParaView")
-    parser.add_argument("--screenshot", help="save a picture instead of opening a window (pvbatch)")
+    parser.add_argument("--screenshot", help="save a picture of the last snapshot instead of opening a window (pvbatch)")
+    parser.add_argument("--size", type=int, nargs=2, default=[1200, 900], metavar=("WIDTH", "HEIGHT"),
+                        help="the picture's size in pixels (default 1200 900)")
     args = parser.parse_args()
     if args.check:
         problems = check(args.run_dir)
         for p in problems:
             print(p, file=sys.stderr)
         return 1 if problems else 0
-    open_in_paraview(args.run_dir, args.screenshot)
+    open_in_paraview(args.run_dir, args.screenshot, tuple(args.size))
     return 0
 
 

@@ -3,7 +3,8 @@
 every /timeseries column equals the same column of timeseries.csv (to the CSV's 9 digits) with a unit
 attribute; every /snapshots/NNNNNN link resolves, holds the scene's number of grains (ids 0..N-1) and
 contacts that index those grains, at increasing steps; the root carries scene, version and command
-line. Prints one line per problem and exits 1, or prints a summary and exits 0.
+line, and the string attributes (scene, units) read as str (variable-length UTF-8), not bytes. Prints
+one line per problem and exits 1, or prints a summary and exits 0.
 
     /usr/bin/python3 tests/dem/check_run_h5.py RUN_DIR
 """
@@ -22,6 +23,8 @@ def main(run_dir):
         for attr in ("scene", "gouge_version", "command_line"):
             if attr not in f.attrs:
                 problems.append(f"run.h5: no root attribute {attr}")
+            elif not isinstance(f.attrs[attr], str):
+                problems.append(f"run.h5: root attribute {attr} reads as {type(f.attrs[attr]).__name__}, not str")
         scene = f.attrs["scene"]
         scene = scene.decode() if isinstance(scene, bytes) else str(scene)
         count = int(re.search(r"^count\s*=\s*(\d+)", scene, re.M).group(1))
@@ -34,6 +37,8 @@ def main(run_dir):
             h5 = ts[name][...]
             if "unit" not in ts[name].attrs:
                 problems.append(f"/timeseries/{name}: no unit attribute")
+            elif not isinstance(ts[name].attrs["unit"], str):
+                problems.append(f"/timeseries/{name}: unit reads as {type(ts[name].attrs['unit']).__name__}, not str")
             if h5.shape != csv[name].shape:
                 problems.append(f"/timeseries/{name}: {h5.shape[0]} rows, timeseries.csv {csv[name].shape[0]}")
             elif not np.allclose(h5, csv[name], rtol=1e-8, atol=0.0):
@@ -52,6 +57,9 @@ def main(run_dir):
             snap = f["snapshots"][name]  # follows the external link to snapshots/NNNNNN.h5
             x = snap["particles/x"][...]
             ids = snap["particles/id"][...]
+            unit = snap["particles/x"].attrs.get("unit")
+            if not isinstance(unit, str):
+                problems.append(f"/snapshots/{name}/particles/x: unit {unit!r} is not a str")
             if x.shape != (count, 3):
                 problems.append(f"/snapshots/{name}/particles/x: shape {x.shape}, scene has {count} grains")
             if sorted(ids.tolist()) != list(range(count)):

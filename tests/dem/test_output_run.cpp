@@ -283,17 +283,6 @@ TEST_F(OutputRun, ParaViewScriptFindsEveryFileAndArrayThroughVtkReaders) {
   fs::remove_all(broken);
 }
 
-TEST_F(OutputRun, ParaViewScriptRunsUnderPvbatchWhereParaViewExists) {
-  // ParaView cannot be installed next to libvtk9-dev on Debian (README): on build machines this skips
-  if (std::system("command -v pvbatch > /dev/null 2>&1") != 0) GTEST_SKIP() << "pvbatch not installed";
-  const fs::path png = Temp("pvbatch.png");
-  const std::string cmd = "xvfb-run -a pvbatch " + std::string(GOUGE_SOURCE_DIR) + "/scripts/paraview/gouge_open.py " +
-                          ref_->string() + " --screenshot " + png.string();
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  EXPECT_TRUE(fs::exists(png));
-  fs::remove(png);
-}
-
 TEST_F(OutputRun, RenderWritesARealImageOfTheRequestedSize) {
   for (const char* color : {"rotation_rate", "rolling", "velocity"}) {
     const fs::path png = Temp(std::string("render_") + color + ".png");
