@@ -114,9 +114,9 @@ constexpr KeyDecl kSceneKeys[] = {
      "default output.snapshot_strain, or 0.05; needs output.vtk = true"},
     {"output.vtk_data_mode", K::kString, "", 0, 0, kClosed, kClosed, "binary|appended", "",
      "layout of the VTK files: binary (arrays inline, base64, zlib; read by every ParaView, Debian 12's 5.11 "
-     "included) or appended (raw arrays after the XML, zlib: about a quarter smaller and faster to write, "
-     "for ParaView 5.12 and later; Debian 12's ParaView 5.11 cannot parse it); default binary; needs "
-     "output.vtk = true"},
+     "included) or appended (raw arrays after the XML, zlib: a quarter smaller, as fast to write; only for "
+     "a ParaView that parses it: Debian 12's 5.11 does not, nor a VTK 9.1 or 9.2 on an updated expat); "
+     "default binary; needs output.vtk = true"},
     {"output.compress_every_steps", K::kInteger, "", 1, 1.0e12, kClosed, kClosed, "", "",
      "time-series spacing in compress stages, in steps"},
     {"output.restart_every_steps", K::kInteger, "", 0, 1.0e15, kClosed, kClosed, "", "",

@@ -7,6 +7,7 @@
 #   bash scripts/paraview/debian_root.sh            # prints the root's path, creating it if missing
 #   bash scripts/paraview/debian_root.sh --run CMD  # runs CMD inside the root (chroot), /proc mounted
 #                                                   # for the command and unmounted after it
+#   bash scripts/paraview/debian_root.sh --run-x CMD  # the same with an X server (Xvfb) for CMD
 #
 # The root lives in $GOUGE_PARAVIEW_ROOT (default /var/cache/gouge/paraview-bookworm). It is built in a
 # sibling folder and renamed into place once complete, so an interrupted build is never used; a lock
@@ -35,13 +36,20 @@ host_mirror() {
   echo "http://deb.debian.org/debian"
 }
 
-# Runs "$2..." chrooted into $1 with /proc mounted. The mount is made in a private mount namespace
+# Runs "$3..." chrooted into $2 with /proc mounted. The mount is made in a private mount namespace
 # (unshare), so the host never sees it and it goes when the command ends, whatever way it ends; the trap
-# unmounts it explicitly as well. apt's maintainer scripts and pvbatch's Python read /proc.
+# unmounts it explicitly as well. apt's maintainer scripts and pvbatch's Python read /proc. $1 = net:
+# the host's network (apt); nonet: a network namespace of its own, without network, whose X server
+# sockets cannot meet the host's (xvfb-run -a picks a display free inside the root only).
 in_root() {
-  local dir="$1"; shift
-  unshare --mount --propagation private /bin/bash -c '
+  local net="$1" dir="$2"; shift 2
+  local isolate=()
+  [ "$net" = nonet ] && isolate=(--net)
+  GOUGE_ROOT_NONET=$([ "$net" = nonet ] && echo 1 || echo 0) \
+    unshare --mount --propagation private "${isolate[@]}" /bin/bash -c '
     dir="$1"; shift
+    # in a network namespace of its own: its loopback up, which pvbatch'"'"'s MPI start-up needs
+    if [ "$GOUGE_ROOT_NONET" = 1 ]; then ip link set lo up; fi
     mount -t proc proc "$dir/proc"
     trap "umount \"$dir/proc\" 2>/dev/null || true" EXIT
     status=0
@@ -70,11 +78,11 @@ build_root() {
   if [ -f /etc/apt/sources.list ] && grep -q '^deb .* bookworm' /etc/apt/sources.list; then
     grep '^deb .* bookworm' /etc/apt/sources.list > "$tmp/etc/apt/sources.list"
   fi
-  in_root "$tmp" apt-get update -qq >&2
-  in_root "$tmp" /usr/bin/env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+  in_root net "$tmp" apt-get update -qq >&2
+  in_root net "$tmp" /usr/bin/env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
     "${packages[@]}" >&2
-  in_root "$tmp" apt-get clean
-  in_root "$tmp" pvbatch --version >&2
+  in_root net "$tmp" apt-get clean
+  in_root net "$tmp" pvbatch --version >&2
   mv "$tmp" "$root"
   trap - EXIT
 }
@@ -91,9 +99,30 @@ ensure_root() {
 }
 
 ensure_root
-if [ "${1:-}" = "--run" ]; then
-  shift
-  in_root "$root" "$@"
-  exit
-fi
+# Inside the root: starts Xvfb on a display it picks itself (-displayfd: it writes the number once it
+# accepts clients, so there is neither a race for a display number nor a wait on a fixed delay), runs
+# "$@" with DISPLAY set, stops the server. -noreset: pvbatch probes the display, closes, and connects
+# again; a server that resets when its last client leaves (Xvfb's default, and so xvfb-run's) refuses
+# that second connection now and then ("bad X server connection").
+with_x='
+  x=$(mktemp -d /tmp/gouge-x.XXXXXX)
+  Xvfb -displayfd 3 -screen 0 "${GOUGE_XVFB_SCREEN:-1600x1200x24}" -nolisten tcp -noreset 3> "$x/display" 2> "$x/log" &
+  server=$!
+  for _ in $(seq 300); do
+    [ -s "$x/display" ] && break
+    kill -0 "$server" 2> /dev/null || break
+    sleep 0.1
+  done
+  if [ ! -s "$x/display" ]; then echo "debian_root: Xvfb did not start:" >&2; cat "$x/log" >&2; exit 2; fi
+  status=0
+  DISPLAY=":$(cat "$x/display")" "$@" || status=$?
+  kill "$server"; wait "$server" 2> /dev/null
+  rm -rf "$x"
+  exit "$status"'
+
+case "${1:-}" in
+  --run) shift; in_root nonet "$root" "$@"; exit ;;
+  --run-x) shift; in_root nonet "$root" /usr/bin/env GOUGE_XVFB_SCREEN="${GOUGE_XVFB_SCREEN:-1600x1200x24}" \
+    /bin/bash -c "$with_x" with_x "$@"; exit ;;
+esac
 echo "$root"

@@ -85,18 +85,31 @@ def check(run_dir):
 
 def step_through(pv, source):
     """Plays the run through the time controls, first to last snapshot, as the VCR buttons do; returns
-    the times visited (the reader's data time at each)."""
+    the times visited (the time keeper's, which the views and readers follow)."""
     scene = pv.GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
+    keeper = pv.GetTimeKeeper()
     scene.GoToFirst()
-    visited = []
-    while True:
-        t = scene.AnimationTime
-        source.UpdatePipeline(t)
-        visited.append(t)
-        if t >= scene.EndTime or len(visited) > len(source.TimestepValues):
-            return visited
+    visited = [keeper.Time]
+    source.UpdatePipeline(keeper.Time)
+    while keeper.Time < scene.EndTime and len(visited) <= len(source.TimestepValues):
         scene.GoToNext()
+        visited.append(keeper.Time)
+        source.UpdatePipeline(keeper.Time)
+    return visited
+
+
+def spin_limit(pv, source, component, percentile=90.0):
+    """The percentile of |angular_velocity[component]| over the grains of the source's current data."""
+    from paraview import servermanager
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    import numpy as np
+    data = servermanager.Fetch(source)
+    if data.IsA("vtkMultiBlockDataSet"):
+        data = data.GetBlock(0)
+    w = np.abs(vtk_to_numpy(data.GetPointData().GetArray(GRAIN_COLOR[0]))[:, component])
+    limit = float(np.percentile(w, percentile)) if w.size else 0.0
+    return limit if limit > 0.0 else 1.0
 
 
 def open_in_paraview(run_dir, screenshot=None, size=(1200, 900)):
@@ -152,8 +165,11 @@ def open_in_paraview(run_dir, screenshot=None, size=(1200, 900)):
 
     times = step_through(pv, particles)
     print(f"gouge_open: {len(times)} time steps, {times[0]:.6g} to {times[-1]:.6g} s")
-    # the colours span the rotation rates of the snapshot shown (the last one)
-    grain_display.RescaleTransferFunctionToDataRange(False, True)
+    # the colours of the snapshot shown (the last one): symmetric about zero, so that white is no spin,
+    # out to the 90th percentile of |w_z|: the common spins are told apart, the few fastest saturate
+    limit = spin_limit(pv, particles, component)
+    lut.RescaleTransferFunction(-limit, limit)
+    lut.AutomaticRescaleRangeMode = "Never"
     view.CameraPosition = [0.0, 0.0, 1.0]
     view.CameraFocalPoint = [0.0, 0.0, 0.0]
     view.CameraViewUp = [0.0, 1.0, 0.0]
@@ -185,4 +201,8 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # only on failure: pvbatch 5.11 crashes (SIGSEGV, exit 139) in its teardown after sys.exit(), while a
+    # script that runs to its end exits 0
+    if status:
+        sys.exit(status)

@@ -6,7 +6,7 @@
 # layer's profiles .vtr, and their .pvd collections); a copy goes into the root, and there
 #   1. pvbatch reads every file and collection with ParaView's readers and must find what VTK's
 #      readers find on the host (points, cells, arrays, time steps), tests/paraview/pv_read_all.py;
-#   2. `xvfb-run pvbatch scripts/paraview/gouge_open.py RUN --screenshot` must exit 0, step its time
+#   2. `pvbatch scripts/paraview/gouge_open.py RUN --screenshot` under Xvfb must exit 0, step its time
 #      controls through every snapshot of the run, and save a picture that shows the grains in the
 #      colours of their rotation rate with a labelled colour bar (tests/paraview/check_screenshot.py).
 # Usage: GOUGE SOURCE_DIR WORK_DIR. The picture is left at WORK_DIR/gouge_open.png.
@@ -38,10 +38,10 @@ trap 'rm -rf --one-file-system "$inside"' EXIT
 cp -r "$work/run" "$inside/run"
 cp "$work/manifest.json" "$src/tests/paraview/pv_read_all.py" "$src/scripts/paraview/gouge_open.py" "$inside/"
 at=${inside#"$root"}
-run_in_root() { bash "$src/scripts/paraview/debian_root.sh" --run "$@"; }
+run_in_root() { bash "$src/scripts/paraview/debian_root.sh" --run-x "$@"; }
 
 t=$(seconds)
-run_in_root xvfb-run -a pvbatch "$at/pv_read_all.py" "$at/run" "$at/manifest.json" > "$work/read_all.txt" 2>&1 ||
+run_in_root pvbatch "$at/pv_read_all.py" "$at/run" "$at/manifest.json" > "$work/read_all.txt" 2>&1 ||
   { cat "$work/read_all.txt" >&2; fail "ParaView does not read every file as VTK does"; }
 grep -E '^[0-9]+ passed, 0 failed$' "$work/read_all.txt" || { cat "$work/read_all.txt" >&2; fail "no result line"; }
 phase "every file read by ParaView's readers" "$t"
@@ -49,7 +49,7 @@ phase "every file read by ParaView's readers" "$t"
 t=$(seconds)
 snapshots=$(grep -c '<DataSet' "$work/run/vtk/particles.pvd")
 status=0
-run_in_root xvfb-run -a -s "-screen 0 ${width}x${height}x24" pvbatch "$at/gouge_open.py" "$at/run" \
+run_in_root pvbatch "$at/gouge_open.py" "$at/run" \
   --screenshot "$at/gouge_open.png" --size "$width" "$height" > "$work/gouge_open.txt" 2>&1 || status=$?
 cat "$work/gouge_open.txt"
 [ "$status" -eq 0 ] || fail "pvbatch gouge_open.py exited $status"
