@@ -197,7 +197,7 @@ class StageRunner {
     auto engine = std::make_unique<Engine>(scene_, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
     ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), false);
     if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, false);
-    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, scene_.vtk_data_mode);
+    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, false, 0.0, scene_.vtk_data_mode);
     progress_.scene_hash = HashText(scene_text_);
     rows_.resize(scene_.stages.size());
     return engine;
@@ -241,7 +241,7 @@ class StageRunner {
                                  ": the run folder was changed by hand; cannot resume it consistently");
       }
     }
-    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, scene_.vtk_data_mode, true, state.time);
+    if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, true, state.time, scene_.vtk_data_mode);
     std::fprintf(stderr, "resuming %s from %s (step %lld, stage %d)\n", dir_.c_str(), restart.c_str(),
                  static_cast<long long>(state.step), progress_.stage);
     return std::make_unique<Engine>(scene_, std::move(state));

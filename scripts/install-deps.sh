@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything gouge needs to build, test and plot on Debian 12, non-interactively.
 # Idempotent: running it again installs nothing new. Needs root (or sudo).
-# Never installs ParaView: Debian's paraview package removes libvtk9-dev (see docs/INSTALL notes).
+# Never installs ParaView here: Debian's paraview package removes libvtk9-dev. The ParaView test builds
+# a Debian 12 root of its own with debootstrap (scripts/paraview/debian_root.sh) and runs ParaView there.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -12,6 +13,7 @@ packages=(
   openmpi-bin libopenmpi-dev
   python3-numpy python3-matplotlib python3-h5py
   xvfb xauth
+  debootstrap iproute2
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -86,8 +86,8 @@ void WritePvd(const std::string& path, const std::vector<PvdEntry>& entries) {
   fs::rename(tmp, path);
 }
 
-VtkRunWriter::VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, VtkDataMode mode, bool resume,
-                           double keep_until_time)
+VtkRunWriter::VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, bool resume,
+                           double keep_until_time, VtkDataMode mode)
     : dir_((fs::path(run_dir) / "vtk").string()), class_radii_(std::move(class_radii)), mode_(mode) {
   fs::create_directories(dir_);
   if (resume) {

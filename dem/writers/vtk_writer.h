@@ -32,8 +32,9 @@ class VtkRunWriter {
 
   /// Creates run_dir/vtk. With resume, keeps the snapshots of times <= keep_until_time (s) and
   /// deletes every later or incomplete file.
-  VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, VtkDataMode mode = VtkDataMode::kBinary,
-               bool resume = false, double keep_until_time = 0.0);
+  /// The files' arrays are laid out as `mode` says (scene key output.vtk_data_mode).
+  VtkRunWriter(const std::string& run_dir, std::vector<double> class_radii, bool resume = false,
+               double keep_until_time = 0.0, VtkDataMode mode = VtkDataMode::kBinary);
 
   /// Writes the three files of one snapshot and updates the collections; returns its number.
   int Write(const Snapshot& snapshot, const PlateView& bottom, const PlateView& top);

@@ -76,6 +76,12 @@ def main(run_dir):
             if step > steps[-1]:
                 problems.append(f"/snapshots/{name}: step {step} after the last time-series row {steps[-1]}")
             last_step = step
+        # homogenize's /profiles (a pipeline's run.h5): the string attributes of each stage and field
+        for stage in f.get("profiles", {}).values():
+            for owner in [stage] + [stage[k] for k in stage.keys()]:
+                for key, value in owner.attrs.items():
+                    if isinstance(value, bytes):
+                        problems.append(f"{owner.name}: attribute {key} reads as bytes, not str")
     for p in problems:
         print(p, file=sys.stderr)
     if not problems:

@@ -213,5 +213,21 @@ TEST(OutputKeys, VtkSpacingWithoutVtkIsAnError) {
   EXPECT_THROW(ParseSceneText(base + "\n[output]\nvtk = true\nvtk_strain = 0.0\n", "x"), InputError);
 }
 
+TEST(OutputKeys, VtkDataModeDefaultsToInlineBinaryAndNeedsVtk) {
+  const std::string base = testing::BaseSceneText();
+  EXPECT_EQ(ParseSceneText(base + "\n[output]\nvtk = true\n", "x").vtk_data_mode, VtkDataMode::kBinary);
+  const Scene appended = ParseSceneText(base + "\n[output]\nvtk = true\nvtk_data_mode = \"appended\"\n", "x");
+  EXPECT_EQ(appended.vtk_data_mode, VtkDataMode::kAppended);
+  EXPECT_EQ(ParseSceneText(ResolvedSceneToml(appended), "resolved").vtk_data_mode, VtkDataMode::kAppended);
+  EXPECT_THROW(ParseSceneText(base + "\n[output]\nvtk = true\nvtk_data_mode = \"raw\"\n", "x"), InputError);
+  try {
+    ParseSceneText(base + "\n[output]\nvtk_data_mode = \"binary\"\n", "x.toml");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("output.vtk_data_mode"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("output.vtk = true"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace gouge::dem

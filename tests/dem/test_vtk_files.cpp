@@ -17,6 +17,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "common/input_error.h"
 #include "dem/writers/vtk_writer.h"
@@ -117,6 +118,28 @@ TEST(VtkFiles, ParticlesRoundTripExactly) {
   }
   EXPECT_EQ(grid->GetFieldData()->GetArray("TimeValue")->GetComponent(0, 0), s.time);
   EXPECT_EQ(grid->GetFieldData()->GetArray("step")->GetComponent(0, 0), static_cast<double>(s.step));
+  fs::remove_all(dir);
+}
+
+// The layout of the arrays: inline base64 by default (what Debian 12's ParaView 5.11 reads), the raw
+// appended section on request; both zlib-compressed and read back to the same numbers.
+TEST(VtkFiles, DataModeInlineBinaryByDefaultAppendedOnRequest) {
+  const fs::path dir = TempDir("gouge_vtk_modes");
+  const Snapshot s = Sample();
+  WriteVtkXml(ParticlesDataSet(s, {0.1e-3, 0.03e-3}), (dir / "binary.vtu").string());
+  WriteVtkXml(ParticlesDataSet(s, {0.1e-3, 0.03e-3}), (dir / "appended.vtu").string(), VtkDataMode::kAppended);
+  std::ifstream bin(dir / "binary.vtu"), app(dir / "appended.vtu", std::ios::binary);
+  const std::string binary((std::istreambuf_iterator<char>(bin)), {}), appended((std::istreambuf_iterator<char>(app)), {});
+  EXPECT_EQ(binary.find("<AppendedData"), std::string::npos);
+  EXPECT_NE(binary.find("format=\"binary\""), std::string::npos);
+  EXPECT_NE(binary.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  EXPECT_NE(appended.find("<AppendedData encoding=\"raw\">"), std::string::npos);
+  EXPECT_NE(appended.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  for (const char* name : {"binary.vtu", "appended.vtu"}) {
+    auto grid = Read<vtkXMLUnstructuredGridReader>(dir / name);
+    ASSERT_EQ(grid->GetNumberOfPoints(), 3) << name;
+    ExpectVectors(grid->GetPointData()->GetArray(f::kAngularVelocity), s.particles.w);
+  }
   fs::remove_all(dir);
 }
 

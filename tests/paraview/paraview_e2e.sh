@@ -30,6 +30,8 @@ grep -q '^vtk = true$' "$work/tiny_vtk.toml" || fail "could not switch the VTK o
 "$gouge" pipeline "$work/tiny_vtk.toml" --out "$work/run" > "$work/pipeline.txt" 2>&1 ||
   { tail -30 "$work/pipeline.txt" >&2; fail "gouge pipeline"; }
 /usr/bin/python3 "$src/tests/paraview/vtk_manifest.py" "$work/run" "$work/manifest.json" || fail "VTK's readers"
+# run.h5 as h5py reads it, /profiles included: string attributes are str
+/usr/bin/python3 "$src/tests/dem/check_run_h5.py" "$work/run" || fail "run.h5"
 phase "run folder (gouge pipeline, tiny scene)" "$t"
 
 # the copy inside the root, removed on any exit
