@@ -10,7 +10,8 @@ the two plates, all as the .pvd collections of vtk/ so that the time controls pl
 
 The --check mode reads every file the collections list through VTK's XML readers and checks that the
 arrays this script colours by are there, so the script and the files it expects cannot drift apart
-where ParaView is not installed (Debian's paraview package removes libvtk9-dev, see the README).
+where ParaView is not installed (Debian's paraview package removes libvtk9-dev). The test
+paraview_end_to_end runs this script in Debian 12's ParaView 5.11 (docs/howto/paraview.md).
 """
 import argparse
 import os

@@ -4,4 +4,5 @@
 add_test(NAME paraview_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/paraview_work)
-set_tests_properties(paraview_end_to_end PROPERTIES LABELS "paraview" TIMEOUT 2400)
+# COST: started first, so that a first run's root build overlaps the rest of the suite
+set_tests_properties(paraview_end_to_end PROPERTIES LABELS "paraview" TIMEOUT 2400 COST 100000)

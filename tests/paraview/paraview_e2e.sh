@@ -57,7 +57,10 @@ cat "$work/gouge_open.txt"
 [ "$status" -eq 0 ] || fail "pvbatch gouge_open.py exited $status"
 grep -q "^gouge_open: $snapshots time steps" "$work/gouge_open.txt" ||
   fail "the time controls do not step through the run's $snapshots snapshots"
-if grep -q 'ERROR' "$work/gouge_open.txt"; then fail "ParaView reported an error"; fi
+# ParaView logs its errors (a file it cannot parse, among others) as "ERR|" lines and carries on
+for log in read_all gouge_open; do
+  if grep -q 'ERR|' "$work/$log.txt"; then grep 'ERR|' "$work/$log.txt" >&2; fail "ParaView reported errors ($log)"; fi
+done
 cp "$inside/gouge_open.png" "$work/gouge_open.png"
 /usr/bin/python3 "$src/tests/paraview/check_screenshot.py" "$work/gouge_open.png" "$width" "$height" ||
   fail "the picture"

@@ -72,4 +72,6 @@ def main(run_dir, manifest_path):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    # sys.exit only on failure: pvbatch 5.11 can crash in its teardown after sys.exit()
+    if main(sys.argv[1], sys.argv[2]):
+        sys.exit(1)
