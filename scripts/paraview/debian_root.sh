@@ -79,8 +79,10 @@ build_root() {
     grep '^deb .* bookworm' /etc/apt/sources.list > "$tmp/etc/apt/sources.list"
   fi
   in_root net "$tmp" apt-get update -qq >&2
+  # unsafe-io: dpkg skips its fsyncs, which take most of the install on a busy disk; a root cut short
+  # is never renamed into place, so nothing half-written is ever used
   in_root net "$tmp" /usr/bin/env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-    "${packages[@]}" >&2
+    -o Dpkg::Options::=--force-unsafe-io "${packages[@]}" >&2
   in_root net "$tmp" apt-get clean
   in_root net "$tmp" pvbatch --version >&2
   mv "$tmp" "$root"
