@@ -39,8 +39,8 @@ host_mirror() {
 # Runs "$3..." chrooted into $2 with /proc mounted. The mount is made in a private mount namespace
 # (unshare), so the host never sees it and it goes when the command ends, whatever way it ends; the trap
 # unmounts it explicitly as well. apt's maintainer scripts and pvbatch's Python read /proc. $1 = net:
-# the host's network (apt); nonet: a network namespace of its own, without network, whose X server
-# sockets cannot meet the host's (xvfb-run -a picks a display free inside the root only).
+# the host's network (apt); nonet: a network namespace of its own with only a loopback, so that the
+# root's X servers and their abstract sockets never meet the host's.
 in_root() {
   local net="$1" dir="$2"; shift 2
   local isolate=()
@@ -96,6 +96,8 @@ ensure_root() {
   mkdir -p "$(dirname "$root")"
   exec 9> "$root.lock"
   flock 9
+  # what a builder killed outright left (none can be at work while the lock is held)
+  rm -rf --one-file-system "$root".building.*
   [ -x "$root/usr/bin/pvbatch" ] || build_root
   flock -u 9
 }
@@ -103,9 +105,9 @@ ensure_root() {
 ensure_root
 # Inside the root: starts Xvfb on a display it picks itself (-displayfd: it writes the number once it
 # accepts clients, so there is neither a race for a display number nor a wait on a fixed delay), runs
-# "$@" with DISPLAY set, stops the server. -noreset: pvbatch probes the display, closes, and connects
-# again; a server that resets when its last client leaves (Xvfb's default, and so xvfb-run's) refuses
-# that second connection now and then ("bad X server connection").
+# "$@" with DISPLAY set, stops the server. -noreset keeps the server as it is between pvbatch's
+# connections (by default Xvfb resets when its last client leaves); under xvfb-run -a, which does not
+# pass it, pvbatch now and then stopped at start-up with "bad X server connection".
 with_x='
   x=$(mktemp -d /tmp/gouge-x.XXXXXX)
   Xvfb -displayfd 3 -screen 0 "${GOUGE_XVFB_SCREEN:-1600x1200x24}" -nolisten tcp -noreset 3> "$x/display" 2> "$x/log" &
