@@ -224,7 +224,7 @@ std::string ApplyAxis(const std::string& text, const std::string& source, const 
       SetKey(stages[k].as_table(), "velocity", ref.scene.stages[k].velocity * value / ref.velocity);
     }
   } else if (axis == "dashpot") {
-    // issue 5's scene key (helper B's branch): time.rolling_dashpot = "explicit" | "stable"
+    // the scene key time.rolling_dashpot = "explicit" | "stable"
     SetKey(Table(root, "time"), "rolling_dashpot", scheme);
   }
   return Format(root);
@@ -515,9 +515,9 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
           try {
             dem::ParseSceneText(p.scene_text, scene_path + " (" + p.id + ")");
           } catch (const InputError& e) {
-            // the hook for issue 5: the stable scheme's scene key is not in this build yet
+            // a build whose scene schema lacks time.rolling_dashpot skips the axis
             skipped.push_back("dashpot=" + s + ": not available in this build (" + e.what() +
-                              "); the axis runs once time.rolling_dashpot (issue 5) is merged");
+                              "); the axis needs the scene key time.rolling_dashpot");
             continue;
           }
           pts.push_back(p);

@@ -1,7 +1,7 @@
 // `gouge homogenize RUN_DIR... [--stage K]`: continuum profiles, steady-state statistics, dissipation
-// split, band thickness, balance checks and params.json from run folders (SCIENCE.md sections 1-2).
+// split, band thickness, balance checks and params.json from run folders (docs/theory/homogenization.md).
 // Wiring only: it reads what `gouge run` wrote (scene.toml, timeseries.csv, snapshots/) with dem/'s
-// readers and hands plain data to homogenize/ (docs/HOMOGENIZE.md). Exit codes: 0 all checks passed,
+// readers and hands plain data to homogenize/ (docs/theory/homogenization.md). Exit codes: 0 all checks passed,
 // 1 a consistency check failed (outputs are still written, the summary names the failure), 2 bad input.
 #include <cmath>
 #include <cstdio>
@@ -211,7 +211,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   const hz::ProfileGrid grid = hz::MakeCoveringGrid(y_b, y_t, lo, hi, hz::ResolveWidth(snaps.front(), cg),
                                                     hz::ResolveCutoff(snaps.front(), cg));
 
-  // Time series of the stage (section 1.8), at the scene's fixed strain spacing.
+  // Time series of the stage (docs/theory/homogenization.md#steady-state-and-uncertainty), at the scene's fixed strain spacing.
   const std::vector<std::size_t> rows = StageRows(r.ts, k);
   if (rows.size() < 10) {
     throw InputError((fs::path(r.dir) / "timeseries.csv").string(), "stage " + std::to_string(k),
@@ -254,7 +254,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   for (const auto& s : snaps) all_snaps.push_back(&s);
   in.band_fits = hz::BandFitsByWindow(all_snaps, steady_from, o.band_window, grid.y_bottom, grid.y_top);
 
-  // Energy ledger over the steady window and over the whole stage (section 1.9).
+  // Energy ledger over the steady window and over the whole stage (docs/theory/homogenization.md#energy-dissipation-split).
   std::size_t first_steady = rows.front();
   for (std::size_t i : rows) {
     if (r.ts.Column("strain")[i] >= steady_from - 1e-12) {
@@ -350,7 +350,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   params.source()["kernel"] = o.kernel;
   params.source()["width_m"] = grid.spacing * 4.0;
 
-  // Steady-window profile statistics with the summary's block length (section 1.8), to disk.
+  // Steady-window profile statistics with the summary's block length (docs/theory/homogenization.md#steady-state-and-uncertainty), to disk.
   std::vector<hz::Profile> steady_profiles;
   std::vector<double> ps;
   for (std::size_t j = 0; j < in.profiles.size(); ++j) {
@@ -576,7 +576,7 @@ void AddHomogenizeCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--kernel", o.kernel, "coarse-graining function: gaussian (default), lucy, heaviside");
   cmd->add_option("--width", o.width,
-                  "kernel standard deviation w in m; default 0.5 d50 (SCIENCE.md 1.2: removes grain layering, "
+                  "kernel standard deviation w in m; default 0.5 d50 (removes grain layering, "
                   "biases bands of >= 6 d50 by < 2 %)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--band-window", o.band_window,

@@ -1,4 +1,4 @@
-// `gouge study STUDY.toml --out DIR`: a parameter study (issue 7). Every run of the study file is an
+// `gouge study STUDY.toml --out DIR`: a parameter study. Every run of the study file is an
 // ordinary run folder under DIR/runs/, executed by study/executor.h (whole runs over the MPI ranks of
 // `mpirun -np N gouge study ...`, resumable), homogenized, then aggregated on rank 0 into
 // DIR/results.csv and DIR/results.h5 and plotted by scripts/plots/study.py into DIR/figures/.

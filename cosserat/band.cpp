@@ -105,7 +105,7 @@ BandFit FitBand(const std::vector<double>& y_gp, const std::vector<double>& rate
   double s = std::exp(p[3]);
   out.centre = p[2];
   if (p[2] < 2 * s || p[2] > height - 2 * s) {
-    // Wall-attached band: centre at the nearer plate, one-sided profile (1.10).
+    // Wall-attached band: centre at the nearer plate, one-sided profile (docs/theory/homogenization.md#shear-band-thickness).
     model.one_sided = true;
     const bool bottom = p[2] < 0.5 * height;
     const double yc = bottom ? 0.0 : height;

@@ -1,5 +1,5 @@
-// Shear band thickness of the Cosserat layer by the definitions of SCIENCE.md 1.10, applied to the
-// plastic shear-rate profile (3.7) so that t_b compares like for like with the DEM.
+// Shear band thickness of the Cosserat layer by the definitions of docs/theory/homogenization.md#shear-band-thickness, applied to the
+// plastic shear-rate profile (docs/theory/cosserat.md#discretisation-and-solution) so that t_b compares like for like with the DEM.
 #pragma once
 
 #include <vector>

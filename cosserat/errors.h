@@ -1,4 +1,4 @@
-// Errors leaving cosserat/ (STYLE.md section 7): input errors as gouge::InputError, PETSc error codes
+// Errors leaving cosserat/: input errors as gouge::InputError, PETSc error codes
 // turned into exceptions at the public boundary, and a solver failure that names where and why.
 #pragma once
 

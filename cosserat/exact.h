@@ -1,11 +1,11 @@
-// Closed-form solutions of the linear elastic Cosserat layer used by the verification tests (3.8).
+// Closed-form solutions of the linear elastic Cosserat layer used by the verification tests (docs/theory/cosserat.md#closed-form-solutions).
 #pragma once
 
 #include <cmath>
 
 namespace gouge::cosserat::exact {
 
-/// Elastic layer of height H, bottom u_x = U, top u_x = 0, omega_z = 0 at both plates (3.8 item 1).
+/// Elastic layer of height H, bottom u_x = U, top u_x = 0, omega_z = 0 at both plates (docs/theory/cosserat.md#closed-form-solutions, elastic boundary layer).
 struct ElasticBoundaryLayer {
   double G, Gc, M, H, U;  ///< Pa, Pa, N, m, m
 
@@ -36,12 +36,12 @@ struct ElasticBoundaryLayer {
   }
 };
 
-/// Perfect plasticity, K0 = 1, free rotation (3.8 item 4): tau = min(G gamma, mu P).
+/// Perfect plasticity, K0 = 1, free rotation (docs/theory/cosserat.md#closed-form-solutions, perfect plasticity): tau = min(G gamma, mu P).
 inline double PerfectPlasticTau(double G, double mu, double P, double gamma) {
   return std::min(G * gamma, mu * P);
 }
 
-/// Linear hardening mu_f = mu0 + h gamma^p (3.8 item 5): tau after yield, Pa.
+/// Linear hardening mu_f = mu0 + h gamma^p (docs/theory/cosserat.md#closed-form-solutions, linear hardening): tau after yield, Pa.
 inline double LinearHardeningTau(double G, double mu0, double h, double P, double gamma) {
   const double elastic = G * gamma;
   if (elastic <= mu0 * P) return elastic;

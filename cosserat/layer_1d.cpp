@@ -46,7 +46,7 @@ PetscErrorCode Layer1D::Create() {
   PetscCallMPI(MPI_Comm_size(comm_, &size_));
   const int n = setup_.cells;
   h_ = setup_.height / n;
-  // One 1D DMDA, N + 1 nodes, 3 dof, stencil width 1, no periodicity (3.7).
+  // One 1D DMDA, N + 1 nodes, 3 dof, stencil width 1, no periodicity (docs/theory/cosserat.md#discretisation-and-solution).
   PetscCall(DMDACreate1d(comm_, DM_BOUNDARY_NONE, n + 1, kDof, 1, nullptr, &da_));
   PetscCall(DMSetOptionsPrefix(da_, setup_.options_prefix.c_str()));
   PetscCall(DMSetFromOptions(da_));
@@ -67,7 +67,7 @@ PetscErrorCode Layer1D::Create() {
   e_lo_ = std::max(xs_ - 1, 0);
   e_hi_ = std::min(xs_ + xm_, n);
 
-  // Initial state (3.6): sigma_yy = -P, sigma_xx = sigma_zz = -K0 P, mu = 0, gamma^p = 0.
+  // Initial state (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection): sigma_yy = -P, sigma_xx = sigma_zz = -K0 P, mu = 0, gamma^p = 0.
   const double P = setup_.normal_stress;
   PointState initial;
   initial.sigma.setZero();
@@ -119,9 +119,10 @@ PetscErrorCode Layer1D::Create() {
   // The matrix is banded and small: LU on one rank, the same sequential LU replicated on several
   // (PCREDUNDANT), so that 1 and 2 ranks give the same answer.
   PetscCall(PCSetType(pc, size_ == 1 ? PCLU : PCREDUNDANT));
-  // Residual rows of u are in Pa (int sigma N' dy). SCIENCE.md 3.7 asks for 1e-12 P H0, which for a
-  // mm-thick layer lies below the round-off of the assembly (~1e-16 P sqrt(3N)) and makes small cut
-  // steps fail in the line search; 1e-11 P keeps five decades above round-off.
+  // Residual rows of u are in Pa (int sigma N' dy). An absolute tolerance of 1e-12 P H0 would, for a
+  // mm-thick layer, lie below the round-off of the assembly (~1e-16 P sqrt(3N)) and make small cut
+  // steps fail in the line search; 1e-11 P keeps five decades above round-off
+  // (docs/theory/cosserat.md, "Discretisation and solution").
   const double atol = setup_.atol > 0 ? setup_.atol : 1e-11 * P;
   PetscCall(SNESSetTolerances(snes_, atol, setup_.rtol, 1e-14, setup_.max_iterations, 100000));
   PetscCall(SNESSetFromOptions(snes_));
@@ -217,9 +218,9 @@ PetscErrorCode Layer1D::FormFunctionLocal(DMDALocalInfo* info, void* xv, void* f
   self->apex_count_ = apex;
   const auto& s = self->setup_;
   const bool classical = s.material.Classical();
-  // Traction sigma_yy = -P on the top (3.2): the weak form adds +P delta u_y(H0).
+  // Traction sigma_yy = -P on the top (docs/theory/cosserat.md#balance-equations-and-weak-form): the weak form adds +P delta u_y(H0).
   if (n >= xs && n < xe) f[n].uy += s.normal_stress;
-  // Dirichlet rows u - ubar with unit diagonal, rotation rows (3.6, 3.7).
+  // Dirichlet rows u - ubar with unit diagonal, rotation rows (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection, docs/theory/cosserat.md#discretisation-and-solution).
   auto rotation_row = [&](int node, int other, RotationBc bc, double eta, double* row) {
     const double sgn = node == 0 ? 1.0 : -1.0;  // u_x' over the boundary element
     const double dudy = sgn * (x[other].ux - x[node].ux) / self->h_;
@@ -514,7 +515,7 @@ Response Layer1D::Measure() const {
   Response r;
   const Boundary& b = boundary_committed_;
   r.U = U_committed_;
-  // Internal force of the top u_x row = int N' sigma_xy = sigma_xy of the top element (3.7).
+  // Internal force of the top u_x row = int N' sigma_xy = sigma_xy of the top element (docs/theory/cosserat.md#discretisation-and-solution).
   r.tau = -b.fn[0];
   r.sigma_n = -b.fn[1];
   r.height = setup_.height + b.un[1];

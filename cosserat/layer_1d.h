@@ -1,4 +1,4 @@
-// The 1D Cosserat shear layer on a PETSc DMDA (SCIENCE.md 3.1-3.7): P1 elements for u_x, u_y,
+// The 1D Cosserat shear layer on a PETSc DMDA (docs/theory/cosserat.md): P1 elements for u_x, u_y,
 // omega_z, 2-point Gauss quadrature with a full material state per point, residual and consistent
 // Jacobian assembled element by element over ghosted local vectors, SNES Newton with a
 // backtracking line search and LU. PETSc errors become exceptions at the public methods.
@@ -14,7 +14,7 @@
 
 namespace gouge::cosserat {
 
-/// Rotation condition at a plate (3.6).
+/// Rotation condition at a plate (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
 enum class RotationBc {
   kLocked,  ///< omega_z = 0 (grains locked by rough plates)
   kFollow,  ///< omega_z = Omega_z (grains follow the continuum rotation)
@@ -85,7 +85,7 @@ struct Profile {
 
 class Layer1D {
  public:
-  /// Creates the DMDA, the SNES and the initial state (3.6) on `comm`.
+  /// Creates the DMDA, the SNES and the initial state (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection) on `comm`.
   Layer1D(MPI_Comm comm, const LayerSetup& setup);
   ~Layer1D();
   Layer1D(const Layer1D&) = delete;

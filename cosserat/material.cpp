@@ -54,7 +54,7 @@ struct ScalarEval {
 }  // namespace
 
 Eigen::Vector4d Material::GWeights() const {
-  // Duality (3.4): (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1, same for 3, 4.
+  // Duality (docs/theory/cosserat.md#plasticity): (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1, same for 3, 4.
   const double s12 = 1.0 / (h1 + h2), d12 = 1.0 / (h1 - h2);
   const double s34 = 1.0 / (h3 + h4), d34 = 1.0 / (h3 - h4);
   return {0.5 * (s12 + d12), 0.5 * (s12 - d12), 0.5 * (s34 + d34), 0.5 * (s34 - d34)};
@@ -63,7 +63,7 @@ Eigen::Vector4d Material::GWeights() const {
 void Friction(const Material& m, double gp_eq, double imperfection, double* mu_f, double* dmu_f) {
   switch (m.friction_law) {
     case FrictionLaw::kExponential: {
-      // mu_f = mu_ss + (mu_peak - mu_ss) exp(-gp / gamma_s) (3.4); the imperfection lowers mu_peak.
+      // mu_f = mu_ss + (mu_peak - mu_ss) exp(-gp / gamma_s) (docs/theory/cosserat.md#plasticity); the imperfection lowers mu_peak.
       const double peak = m.mu_peak * (1.0 - imperfection);
       const double e = std::exp(-gp_eq / m.gamma_s);
       *mu_f = m.mu_ss + (peak - m.mu_ss) * e;
@@ -113,7 +113,7 @@ Tensor ElasticCouple(const Material& m, const Tensor& kappa) {
 }
 
 double ShearInvariant(const Material& m, const Tensor& sigma, const Tensor& mu) {
-  // Written with h directly (3.4), not with the group split, so that it checks the split.
+  // Written with h directly (docs/theory/cosserat.md#plasticity), not with the group split, so that it checks the split.
   const Tensor s = Dev(sigma);
   double t2 = m.h1 * Dot(s, s) + m.h2 * Dot(s, s.transpose());
   if (!m.Classical()) t2 += (m.h3 * Dot(mu, mu) + m.h4 * Dot(mu, mu.transpose())) / (m.R * m.R);
@@ -213,7 +213,7 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   }
   const double scale = tau_tr + std::abs(res.mu_f * p_tr) + std::abs(m.cohesion);
   if (s_hi.r > 0) {
-    // Apex (e.g. tension): no root with tau > 0. Volumetric return to s = 0, mu = 0 (3.5).
+    // Apex (e.g. tension): no root with tau > 0. Volumetric return to s = 0, mu = 0 (docs/theory/cosserat.md#return-mapping-and-consistent-tangent).
     res.apex = true;
     const double p_apex = res.mu_f > 0 ? -m.cohesion / res.mu_f : 0.0;
     res.state.sigma = -p_apex * Tensor::Identity();
@@ -255,7 +255,7 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   const Tensor s_dev = res.groups[0] + res.groups[1];
   res.state.sigma = s_dev - res.p * Tensor::Identity();
   res.state.mu = res.groups[2] + res.groups[3] + res.groups[4];
-  // Flow rule (3.4): dgamma^p = dlambda [(h1 s + h2 s^T)/tau + beta I/3], dkappa^p likewise.
+  // Flow rule (docs/theory/cosserat.md#plasticity): dgamma^p = dlambda [(h1 s + h2 s^T)/tau + beta I/3], dkappa^p likewise.
   if (res.tau > 0) {
     res.state.gamma_p = n.gamma_p + res.dlambda * ((m.h1 * s_dev + m.h2 * s_dev.transpose()) / res.tau +
                                                    kThird * res.beta * Tensor::Identity());
@@ -326,7 +326,7 @@ Tangent18 FullTangent(const Material& m, const ReturnResult& r) {
 
 Eigen::Matrix4d LayerTangent(const Material& m, const ReturnResult& r) {
   // Components (x=0, y=1, z=2): sigma_xy, sigma_yx, sigma_yy, mu_zy against gamma_xy, gamma_yx,
-  // gamma_yy, kappa_zy (3.1).
+  // gamma_yy, kappa_zy (docs/theory/cosserat.md#unknowns-and-kinematics).
   Eigen::Matrix4d t;
   for (int c = 0; c < 4; ++c) {
     Tensor dg = Tensor::Zero(), dk = Tensor::Zero();

@@ -1,5 +1,5 @@
-// Cosserat elasto-plastic material point: elasticity (SCIENCE.md 3.3), Drucker-Prager plasticity with
-// Muehlhaus-Vardoulakis invariants (3.4), the scaled return map and its consistent tangent (3.5).
+// Cosserat elasto-plastic material point: elasticity (docs/theory/cosserat.md#elasticity), Drucker-Prager plasticity with
+// Muehlhaus-Vardoulakis invariants (docs/theory/cosserat.md#plasticity), the scaled return map and its consistent tangent (docs/theory/cosserat.md#return-mapping-and-consistent-tangent).
 // Pure functions on plain data, no PETSc, so that every piece is unit-testable in isolation.
 #pragma once
 
@@ -11,9 +11,9 @@ using Tensor = Eigen::Matrix3d;
 /// 18x18 tangent d(sigma, mu)/d(gamma, kappa), components ordered sigma(row-major 9), mu(row-major 9).
 using Tangent18 = Eigen::Matrix<double, 18, 18>;
 
-/// Friction law mu_f(gamma^p_eq) of the yield surface (3.4).
+/// Friction law mu_f(gamma^p_eq) of the yield surface (docs/theory/cosserat.md#plasticity).
 enum class FrictionLaw { kExponential, kLinear };
-/// Dilatancy law beta(gamma^p_eq) of the plastic potential (3.4).
+/// Dilatancy law beta(gamma^p_eq) of the plastic potential (docs/theory/cosserat.md#plasticity).
 enum class DilatancyLaw { kExponential, kConstant };
 
 /// Material constants of one run; all SI.
@@ -41,11 +41,11 @@ struct Material {
   bool Classical() const { return R == 0.0; }
   /// 1D bending modulus M = mu_zy / kappa_zy = M0 (L2 + L3) / 2, N.
   double BendingModulus() const { return M0 * (L2 + L3) / 2.0; }
-  /// Plastic-strain weights g1..g4 derived from h by duality (3.4).
+  /// Plastic-strain weights g1..g4 derived from h by duality (docs/theory/cosserat.md#plasticity).
   Eigen::Vector4d GWeights() const;
 };
 
-/// Committed (or trial) state of one integration point. Tensors are full 3x3 (3.1).
+/// Committed (or trial) state of one integration point. Tensors are full 3x3 (docs/theory/cosserat.md#unknowns-and-kinematics).
 struct PointState {
   Tensor sigma = Tensor::Zero();    ///< stress, Pa, force-first, tension positive
   Tensor mu = Tensor::Zero();       ///< couple stress, N/m
@@ -73,14 +73,14 @@ struct ReturnResult {
 };
 
 /// Friction mu_f(gamma^p_eq) and its derivative; `imperfection` reduces the initial friction by that
-/// relative amount (3.6).
+/// relative amount (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
 void Friction(const Material& m, double gp_eq, double imperfection, double* mu_f, double* dmu_f);
 /// Dilatancy beta(gamma^p_eq) and its derivative.
 void Dilatancy(const Material& m, double gp_eq, double* beta, double* dbeta);
 
-/// sigma = C : gamma (3.3), Pa.
+/// sigma = C : gamma (docs/theory/cosserat.md#elasticity), Pa.
 Tensor ElasticStress(const Material& m, const Tensor& gamma);
-/// mu = B : kappa (3.3), N/m.
+/// mu = B : kappa (docs/theory/cosserat.md#elasticity), N/m.
 Tensor ElasticCouple(const Material& m, const Tensor& kappa);
 /// Generalised shear invariant tau(sigma, mu) of 3.4, Pa.
 double ShearInvariant(const Material& m, const Tensor& sigma, const Tensor& mu);
@@ -90,7 +90,7 @@ double YieldFunction(const Material& m, const Tensor& sigma, const Tensor& mu, d
 /// Elastic energy density sum_k |X_k|^2 / (2 E_k) of a stress state, J/m^3.
 double ElasticEnergy(const Material& m, const Tensor& sigma, const Tensor& mu);
 
-/// Backward-Euler return map (3.5) from committed state `n` for strain increments (dgamma, dkappa).
+/// Backward-Euler return map (docs/theory/cosserat.md#return-mapping-and-consistent-tangent) from committed state `n` for strain increments (dgamma, dkappa).
 ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dgamma,
                        const Tensor& dkappa, double imperfection);
 /// Directional derivative of the map: (dsigma, dmu) for increments (dg, dk) of the strain increments.

@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Declared params.json keys: unit, range, and whether the lower end is open (SCIENCE.md section 2).
+// Declared params.json keys: unit, range, and whether the lower end is open (docs/reference/params-json.md).
 struct KeySpec {
   const char* unit;
   double lo, hi;
@@ -280,7 +280,7 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   Material& m = out.material;
   m.K = p.Get("K");
   m.G = p.Get("G");
-  m.Gc = p.Get("Gc", 0.5 * m.G);  // fallback G/2 (SCIENCE.md section 2)
+  m.Gc = p.Get("Gc", 0.5 * m.G);  // fallback G/2 (docs/theory/homogenization.md#parameter-export)
   m.R = s.classical ? 0.0 : p.Get("R");
   m.h1 = p.Get("h1", m.h1);
   m.h2 = p.Get("h2", m.h2);
@@ -296,7 +296,7 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
       if (!p.Has("M_roll")) ThrowInput(p.source, "M_roll", "(missing)", "required with bending = \"roll\"");
       m.M0 = 2.0 * p.Get("M_roll") / (m.L2 + m.L3);  // so that M = M0 (L2 + L3)/2 = M_roll
     } else {
-      m.M0 = m.G * m.R * m.R;  // M = 4 G R^2 (3.3)
+      m.M0 = m.G * m.R * m.R;  // M = 4 G R^2 (docs/theory/cosserat.md#elasticity)
     }
   }
   m.friction_law = s.friction_law == "linear" ? FrictionLaw::kLinear : FrictionLaw::kExponential;
@@ -315,9 +315,9 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   out.normal_stress = s.normal_stress > 0 ? s.normal_stress : p.Get("P", 0.0);
   if (!(out.normal_stress > 0)) ThrowInput(p.source, "P", "(missing)", "normal stress in (0, 1e10] Pa, in params.json or [material] normal_stress");
   out.K0 = p.Get("K0", 1.0);
-  const double h_default = m.Classical() ? p.Get("d50") / 4 : m.R / 4;  // default h = R/4 (3.7)
+  const double h_default = m.Classical() ? p.Get("d50") / 4 : m.R / 4;  // default h = R/4 (docs/theory/cosserat.md#discretisation-and-solution)
   out.cells = s.cells > 0 ? s.cells : std::max(40, static_cast<int>(std::ceil(out.height / h_default)));
-  // Rotation condition from eta_omega (3.6).
+  // Rotation condition from eta_omega (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
   const double eta = p.Get("eta_omega", 0.0);
   RotationBc bc = RotationBc::kLocked;
   double ratio = 0;

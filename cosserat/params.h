@@ -1,4 +1,4 @@
-// Inputs of `gouge cosserat`: params.json (SCIENCE.md section 2 schema, each entry with value,
+// Inputs of `gouge cosserat`: params.json (docs/reference/params-json.md, each entry with value,
 // standard error, unit, window) and solver settings (TOML file and command line), resolved into a
 // LayerSetup. Every problem is a gouge::InputError naming file, key, value and allowed range.
 #pragma once
@@ -37,7 +37,7 @@ struct ParamsFile {
 ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warnings);
 
 /// Solver settings (TOML sections [mesh], [loading], [material], [boundary], [imperfection], [solver],
-/// [output]; see docs/COSSERAT.md). Negative or zero numbers mean "not set" where noted.
+/// [output]; see docs/reference/cosserat-solver.md). Negative or zero numbers mean "not set" where noted.
 struct SolverSettings {
   std::string source = "defaults";  ///< where they came from
   int cells = 0;                     ///< 0: H0 / (R/4), at least 40

@@ -1,4 +1,4 @@
-// Load stepping of the layer (SCIENCE.md 3.7): displacement control in pseudo-time, step halving on
+// Load stepping of the layer (docs/theory/cosserat.md#discretisation-and-solution): displacement control in pseudo-time, step halving on
 // non-convergence down to a minimum, growth after easy steps, state committed only after convergence,
 // profiles and band thickness at requested strains.
 #pragma once

@@ -144,10 +144,10 @@ double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 // Per grain and component: v += (dt/2 / m) f, w += (dt/2 / I) t, x += dt v, theta += dt w, exactly
 // as the Eigen column expressions these loops replaced (half * inv_m[i] * f.col(i) is the scalar
 // half * inv_m[i] times the column; no fused multiply-add in these builds).
-// Issue 6, fifth session: the loops run on raw arrays with the branches hoisted out (kick work,
-// gravity), the wrap's usual case (no crossing) inline, and the rebuild test's displacement of each
-// grain (NeighborList::TwoLargestDisplacements) computed in the same pass, while the grain is in
-// registers: before, Particles::Wrap was a call per grain and the displacements a second pass over x.
+// The loops run on raw arrays with the branches hoisted out (kick work, gravity), the wrap's usual
+// case (no crossing) inline, and the rebuild test's displacement of each grain
+// (NeighborList::TwoLargestDisplacements) computed in the same pass, while the grain is in registers,
+// rather than a call to Particles::Wrap per grain and a second pass over x for the displacements.
 struct KickDriftArgs {
   // references, not data pointers: a rebuild between the two halves re-sorts the grains (Permute
   // swaps every array) and the kernel may resize the stable schemes' 1 / I_eff and 1 / m_eff
@@ -489,12 +489,12 @@ Engine::Verdict Engine::NeedsRebuild(double first, double second) const {
   // The list holds every pair closer than r_i + r_j + skin and every grain within skin of a plate's
   // tips. A missing pair can touch only once the two grains approached by more than the skin, i.e.
   // after first + second > skin (the two largest displacements); a grain missing from the plate list
-  // only after its displacement plus the top plate's exceeds the skin. (Before issue 6 the test was
-  // 2 x first + plate > skin; with the two largest the rebuild waits while a lone rattler moves.)
-  // Sixth session: when first + second fails, the two fastest grains may be far apart (with 40,000
+  // only after its displacement plus the top plate's exceeds the skin. (The cruder test 2 x first + plate > skin
+  // would rebuild whenever a lone rattler moves; with the two largest the rebuild waits.)
+  // When first + second fails, the two fastest grains may be far apart (with 40,000
   // grains they almost always are: the global test rebuilt every ~38 steps against ~100 at 2,500), so
   // the cell-local test (NeighborList::CloseGrainsMayHaveMet) decides, each step until it too fails.
-  // Twelfth session: when first + plate fails, the plate half is decided grain by grain
+  // When first + plate fails, the plate half is decided grain by grain
   // (PlateMayHaveBeenReached): the largest displacement is mostly a rattler far from both plates.
   const double plate_moved = std::abs(state_.top.base_y - state_.top_base_at_build);
   const double reach = RebuildReach();
@@ -621,18 +621,18 @@ void Engine::CloseStep(TimePoint t0, TimePoint t1, TimePoint t2, TimePoint t3) {
   profile_.force += Seconds(t2, t3);
 }
 
-// The whole step in one parallel region (a region costs a fork and a join, 10-15 us on this VM, against
-// a step of about 300 us per thread at 2,500 grains). Every per-grain loop runs over the force kernel's
+// The whole step in one parallel region (a region costs a fork and a join, 10-15 us on a 2-core cloud host
+// by bench/omp_barrier.cpp, against a step of about 300 us per thread at 2,500 grains). Every per-grain loop runs over the force kernel's
 // grain blocks (EngineState::team_blocks, force_kernel_impl.h): each thread kicks the grains whose
 // forces it summed and whose rows it evaluated, so a grain's data stays in one core's cache.
-// (Before, the kicks ran on one thread and the kernel in 64-row chunks: every step moved all positions,
-// velocities and forces between the cores, and 2 threads ran 1.02x one on an idle machine.) The
+// (Kicks on one thread and the kernel in 64-row chunks would move all positions, velocities and
+// forces between the cores every step: 2 threads then ran 1.02x one, by bench/threads.sh.) The
 // arithmetic is StepSerial's, grain by grain, so the trajectory is the same bit for bit.
 // With `next` (StepPlain) the region runs step after step: thread 0 closes each step (it waits for the
 // plates' sums from the thread that adds them last, books the step) and asks next() whether another
 // follows, while the others, once their own kicks are done, wait only for its word. That replaces a
 // join and a fork per step (2.6 us, bench/omp_barrier.cpp); the first thread, which has the least to
-// add after the rows, no longer idles at the join for the last.
+// add after the rows, does not idle at a join waiting for the last.
 void Engine::StepInTeam(const std::function<bool()>* next) {
   EngineState& s = state_;
   Particles& p = s.particles;

@@ -23,9 +23,9 @@ namespace gouge::dem {
 
 /// Contacts of grains with the plates, kept in a few slots per grain keyed by (plate, feature), for the
 /// grains that may touch a plate only (EngineState::near_plates), kSlots per near grain in near_plates'
-/// order. (Until the eighth session they were stored for every grain: at 40,000 grains 7.7 MB of
-/// history of which a tenth was used, a new page and cache line per near grain per step; ReadRestart
-/// converts restart files of that layout.)
+/// order. (Slots for every grain would hold, at 40,000 grains, 7.7 MB of history of which a tenth is
+/// used, and touch a new page and cache line per near grain per step; ReadRestart converts restart
+/// files written with slots for every grain.)
 struct PlateContactSlots {
   static constexpr int kSlots = 4;
   std::vector<std::int32_t> key;  ///< near * kSlots; -1 empty, else plate * 65536 + feature
@@ -71,7 +71,7 @@ struct EngineState {
   std::vector<double> inv_mass_eff;
   /// time.translation = "stable" only (else 0): the kinetic energy the scaled velocity update moves that
   /// the ledger's 1/2 m v^2 does not show, summed over every half kick of grain i: 1/2 (m_eff,i - m_i)
-  /// (v'^2 - v^2), J (docs/STABILITY.md 3c; the ledger books it next to the kinetic energy)
+  /// (v'^2 - v^2), J (docs/theory/time-integration.md, "The stable translation"; the ledger books it next to the kinetic energy)
   double mass_scaling_work = 0.0;
 };
 
@@ -195,8 +195,8 @@ class Engine {
   void set_reorder(bool on) { reorder_ = on; }
   bool reorder() const { return reorder_; }
   /// The cell-local rebuild test after the global one (default on; NeedsRebuild). Off: the list is
-  /// rebuilt as soon as the two largest displacements anywhere sum to the skin (the test before the
-  /// sixth session; tests and benchmarks compare the two).
+  /// rebuilt as soon as the two largest displacements anywhere sum to the skin (the global test alone;
+  /// tests and benchmarks compare the two).
   void set_local_rebuild_test(bool on) { local_rebuild_test_ = on; }
   bool local_rebuild_test() const { return local_rebuild_test_; }
 

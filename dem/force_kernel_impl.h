@@ -1,5 +1,5 @@
-// The force loop, one instantiation per contact law and per recording mode (STYLE.md section 3.6:
-// sampling steps run a second instantiation of the same loop that also records). No allocation,
+// The force loop, one instantiation per contact law and per recording mode (sampling
+// steps run a second instantiation of the same loop that also records). No allocation,
 // no virtual call, no exception in the loop.
 //
 // Threads (OpenMP, EngineState-independent scratch kept in the kernel): with one thread the loop adds
@@ -11,15 +11,15 @@
 // forces, torques and therefore the trajectory are bit-identical for every thread count (TeamPasses).
 // Dissipation is summed per row (per grain for plate contacts) and the partial sums are added in grain
 // order, again the same for every thread count, carried from block to block (ChainLink). What one core
-// writes each step and another reads costs a trip between the cores per cache line (400-500 ns on this
-// project's VM): partners beyond a block are read from packed ghost copies their owner writes once per
+// writes each step and another reads costs a trip between the cores per cache line (a few hundred ns on a
+// 2-core cloud host: bench/core_latency.cpp, run by bench/threads.sh): partners beyond a block are read from packed ghost copies their owner writes once per
 // evaluation, and a block's contributions to grains it reaches first are summed per ghost, not queued per
-// contact (SetGhosts, TeamTarget; issue 6, bench/README.md sixth session). Recording steps (rare)
+// contact (SetGhosts, TeamTarget). Recording steps (rare)
 // run the one-thread loop. The threaded evaluation is split in three parts (TeamPrologue, TeamPasses,
 // TeamEpilogue) so that Engine::StepInTeam can run it inside the step's one parallel region (ComputeInTeam), with the
 // per-grain loops in the same contiguous blocks as the engine's kicks.
 //
-// Batches (issue 6, dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
+// Batches (dem/contact/contact_batch.h): outside recording steps both paths walk the rows,
 // gather the touching pairs into batches of kBatchCap lanes, evaluate geometry and law over a whole
 // batch in one vectorised loop, and hand the results back in list order (Rows/Flush): the one-thread
 // path adds them to the grains as it goes, the threaded path through its team target. The batch loop
@@ -56,7 +56,7 @@ namespace gouge::dem {
 // kStableRotation (time.rotation = "stable", dem/spin_inertia.h): the loop also sums each grain's
 // rotational contact stiffness S_i and fills EngineState::inv_inertia_eff, and (time.translation =
 // "stable", which needs the stable rotation) the translational one S^t_i into EngineState::inv_mass_eff;
-// false compiles as before.
+// false compiles the loop without those sums.
 // Those kernels run the one-contact loop (Pair, PlateGrain), on one thread or in the team passes.
 template <class Law, bool kStableRotation = false>
 class ForceKernelImpl final : public ForceKernel {
@@ -144,7 +144,7 @@ class ForceKernelImpl final : public ForceKernel {
   static constexpr int kPlateSlots = PlateContactSlots::kSlots;
   static constexpr bool kNeedsVRel = Law::kHasTangential || Law::kHasDamping;
   // I + m r^2 per grain (roll_inertia_) enters only the rolling dashpot's coefficient (through i_eff):
-  // a rolling spring without dashpot, the (0.5, 0) case, neither fills nor gathers it (issue 6)
+  // a rolling spring without dashpot, the (0.5, 0) case, neither fills nor gathers it
   static constexpr bool kNeedsRollInertia = Law::RollingPartType::kDashpot;
 
   /// One pair's contribution: force on i (the partner gets minus it) and the torques on i and j.
@@ -484,8 +484,8 @@ class ForceKernelImpl final : public ForceKernel {
   using Deferred = std::conditional_t<kStableRotation, DeferredStiff, DeferredForce>;
   /// A sum carried through the team in block order (TeamPasses, step 4): each thread adds its own grains'
   /// terms to the previous block's link and stores its own, so the total is the one-thread loop's sum
-  /// bit for bit, and no thread reads another's rows (before, the first thread summed every row's
-  /// ledger and every plate contact: the lines of the other block crossed between the cores each step).
+  /// bit for bit, and no thread reads another's rows (one thread summing every row's ledger and every
+  /// plate contact would pull the other block's lines across the cores each step).
   struct alignas(64) ChainLink {
     DissipationLedger ledger;
     Eigen::Vector3d bottom = Eigen::Vector3d::Zero(), top = Eigen::Vector3d::Zero();
@@ -1108,7 +1108,7 @@ class ForceKernelImpl final : public ForceKernel {
     double* sums = ghost_sum_.data();
     const int k_begin = ghost_begin_[t], k_end = ghost_begin_[t + 1];
     // every line of the records at once (the first reacher's core wrote them: each load waits a round
-    // trip, so they must overlap); before, one address per 8 records of 48 bytes left 5 of 6 lines out
+    // trip, so they must overlap); one address per 8 records of 48 bytes would leave 5 of 6 lines out
     const char* at = reinterpret_cast<const char*>(sums + kGhostSumStride * k_begin);
     const char* stop = reinterpret_cast<const char*>(sums + kGhostSumStride * k_end);
     for (; at < stop; at += 64) __builtin_prefetch(at, 1, 3);

@@ -1,5 +1,5 @@
 // The one list of supported contact-law combinations: scene effects -> instantiated kernel, chosen
-// once at setup (STYLE.md section 3.5). The rows' order does not matter; a combination that is not
+// once at setup, so the hot loop has no per-contact dispatch. The rows' order does not matter; a combination that is not
 // listed is a scene error that prints the list.
 #include <functional>
 #include <map>

@@ -255,7 +255,7 @@ void NeighborList::SpatialOrder(const Particles& p, const PeriodicBox& box, doub
   // own about one half each (their blocks are contiguous in this order), and what crosses between
   // their cores each step (ghost copies, their sums) grows with the surface between the blocks: a
   // Morton order alone cut the paper's 4 x 2.7 x 2.4 mm layer along z's top bit and the curve's steps,
-  // twice the ghost copies of this cut (bench/README.md, ninth session).
+  // twice the ghost copies of this cut (bench/threads.sh measures the 2-thread step).
   const double ly = y_hi - y_lo;
   const double cut_y = box.lx * box.lz, cut_x = 2.0 * ly * box.lz, cut_z = 2.0 * box.lx * ly;
   const int axis = cut_y <= std::min(cut_x, cut_z) ? 1 : (cut_x <= cut_z ? 0 : 2);

@@ -5,7 +5,7 @@
 // Each grain's first row (the lowest row that lists it, or its own) tells the threaded force loop which
 // thread adds to a grain first, so that every grain sums its contacts in the one-thread order
 // (force_kernel_impl.h, TeamPasses).
-// Rebuild test (issue 6, sixth session): the list is complete while no two grains that could have come
+// Rebuild test: the list is complete while no two grains that could have come
 // within contact range have together moved the skin since the build. Engine::NeedsRebuild asks the
 // cheap global form first (the two largest displacements anywhere) and only when that fails the
 // cell-local form (CloseGrainsMayHaveMet: the displacements binned by each grain's cell at the build),

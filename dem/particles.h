@@ -1,5 +1,5 @@
-// Grain storage, structure of arrays: one column per grain for vectors, one entry per grain for scalars
-// (STYLE.md section 4). Positions are kept wrapped into the periodic box in x and z; image counters
+// Grain storage, structure of arrays: one column per grain for vectors, one entry per grain for scalars,
+// so that the per-grain loops stream through memory. Positions are kept wrapped into the periodic box in x and z; image counters
 // give the unwrapped positions.
 #pragma once
 

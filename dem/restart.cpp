@@ -123,8 +123,8 @@ void Header(Reader& r, const std::string& path, std::int64_t& step, RunProgress&
   Progress(r, progress);
 }
 
-// The plate slots are stored per near grain (PlateContactSlots); files written before the eighth
-// session hold them for every grain and are converted here (the same contacts, the same numbers).
+// The plate slots are stored per near grain (PlateContactSlots); files of the older layout hold them
+// for every grain and are converted here (the same contacts, the same numbers).
 void PlateSlotsOfNearGrains(Reader& r, int n, const std::vector<int>& near, PlateContactSlots& slots) {
   constexpr std::size_t k = PlateContactSlots::kSlots;
   const std::size_t stored = slots.key.size() / k;

@@ -804,7 +804,7 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   if (s.guard_rows > 0) {
     std::snprintf(buf, sizeof buf,
                   "WARNING: watchdog flagged %d time-series rows (%s%s); largest spin_ratio %.3g, largest "
-                  "|energy_residual_rel| %.3g (column watchdog; docs/STABILITY.md)\n",
+                  "|energy_residual_rel| %.3g (column watchdog; docs/theory/time-integration.md)\n",
                   s.guard_rows, s.guard_bits & kGuardEnergyDrift ? "ledger drift " : "",
                   s.guard_bits & kGuardSpin ? "spin ratio" : "", s.max_spin_ratio, s.max_abs_drift);
   } else {

@@ -58,12 +58,12 @@ struct RunSummary {
   std::int64_t resumed_from_step = -1;  ///< step of the restart this run continued from (-1: fresh run)
   double hdf5_seconds = 0.0;      ///< wall time spent writing run.h5 and its snapshots (this process)
   double vtk_seconds = 0.0;       ///< wall time spent writing vtk/ (this process)
-  // watchdog (scene [guards]; docs/STABILITY.md)
+  // watchdog (scene [guards]; docs/theory/time-integration.md, "The watchdog")
   int guard_rows = 0;             ///< time-series rows of this process with a watchdog flag
   int guard_bits = 0;             ///< OR of every flag seen (kGuardEnergyDrift | kGuardSpin)
   double max_spin_ratio = 0.0;    ///< largest spin_ratio of this process's rows
   double max_abs_drift = 0.0;     ///< largest |energy_residual_rel| of this process's rows
-  // time.translation = "stable" (docs/STABILITY.md 3c): the mass the velocity update adds, over this
+  // time.translation = "stable" (docs/theory/time-integration.md, "The stable translation"): the mass the velocity update adds, over this
   // process's output rows (0 when the scene uses the explicit translation)
   double mass_ratio_max = 0.0;        ///< largest m_eff / m of a grain
   double mass_ratio_mean_max = 0.0;   ///< largest mass-weighted mean m_eff / m of a row

@@ -21,16 +21,19 @@ struct Effects {
 
 enum class Roughness { kSawtooth, kFlat };
 
-/// How the rolling dashpot is integrated (time.rolling_dashpot; dem/contact/rolling.h, docs/STABILITY.md):
+/// How the rolling dashpot is integrated (time.rolling_dashpot; dem/contact/rolling.h,
+/// docs/theory/time-integration.md, "The stable rolling dashpot"):
 /// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient.
 enum class RollingDashpotScheme { kExplicit, kStable };
 
-/// How the spins are advanced (time.rotation; dem/spin_inertia.h, docs/STABILITY.md): explicit = the
+/// How the spins are advanced (time.rotation; dem/spin_inertia.h, docs/theory/time-integration.md,
+/// "The stable rotation"): explicit = the
 /// paper's and LIGGGHTS' w += dt/2 T / I; stable = each grain's spin inertia augmented, for the velocity
 /// update only, by dt^2 / c times the rotational stiffness of its contacts (no spin-mode step limit).
 enum class RotationScheme { kExplicit, kStable };
 
-/// How the velocities are advanced (time.translation; dem/spin_inertia.h, docs/STABILITY.md 3c): explicit =
+/// How the velocities are advanced (time.translation; dem/spin_inertia.h, docs/theory/time-integration.md,
+/// "The stable translation"): explicit =
 /// v += dt/2 F / m; stable = each grain's mass augmented, for the velocity update only, by dt^2 / c_t times
 /// the translational stiffness of its contacts (per-grain density scaling; needs the stable rotation).
 enum class TranslationScheme { kExplicit, kStable };
@@ -45,7 +48,7 @@ struct Material {
   double rolling_damping = 0.0;   ///< eta_r (only with rolling_damping)
 };
 
-/// The run's watchdog (dem/run.cpp; docs/STABILITY.md): thresholds that flag a row of the time series
+/// The run's watchdog (dem/run.cpp; docs/theory/time-integration.md, "The watchdog"): thresholds that flag a row of the time series
 /// (column `watchdog`) and the log; a non-finite state always stops the run.
 struct Guards {
   double max_energy_drift = 0.05;  ///< |energy_residual_rel| above this flags bit 1

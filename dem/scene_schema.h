@@ -1,5 +1,5 @@
 // Every scene key, declared once with its type, SI unit, range, the effect it belongs to and help text
-// (STYLE.md section 7, after deal.II's declare_entry). The parser (scene.cpp) rejects anything else.
+// (in the manner of deal.II's declare_entry). The parser (scene.cpp) rejects anything else.
 #pragma once
 
 #include <span>

@@ -9,7 +9,8 @@
 
 namespace gouge::dem {
 
-/// Who the partner of a contact is (SCIENCE.md section 0: "Plate contacts also carry the plate identity").
+/// Who the partner of a contact is: plate contacts carry the plate they touch, which homogenization
+/// needs (docs/theory/homogenization.md, "Setting and conventions").
 enum class PartnerKind : std::int8_t { kParticle = 0, kBottomPlate = 1, kTopPlate = 2 };
 
 /// Particles, structure of arrays, one column per grain.

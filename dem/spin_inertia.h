@@ -1,4 +1,4 @@
-// The stable rotation update (time.rotation = "stable", docs/STABILITY.md section 3b).
+// The stable rotation update (time.rotation = "stable", docs/theory/time-integration.md, "The stable rotation").
 //
 // Every contact spring of stiffness k acting at a lever l on grain i's spin adds k l^2 to the grain's
 // rotational stiffness sum S_i (tangential spring: k_t l_i^2; rolling spring: k_r; plates included; a
@@ -14,7 +14,8 @@
 // The change is relative O((omega0 dt)^2) (omega0^2 = S_i / I_i) and vanishes as dt -> 0; S_i is taken
 // from the last force evaluation (it serves the second half kick of that step and the first of the next).
 //
-// The stable translation update (time.translation = "stable", docs/STABILITY.md section 3c) is the
+// The stable translation update (time.translation = "stable", docs/theory/time-integration.md, "The stable
+// translation") is the
 // translational twin, the per-grain density (mass) scaling of PFC-type quasi-static codes: each grain's
 // velocity moves with
 //     m_eff,i = m_i + dt^2 S^t_i / c_t,     c_t = kTranslationSafety = 1,

@@ -33,7 +33,7 @@ struct TimeseriesRow {
   double energy_residual = 0;      // J: plate_work - kinetic - elastic - dissipated
   double energy_residual_rel = 0;  // energy_residual / max(|plate_work|, kinetic + elastic + dissipated)
   std::int64_t neighbor_builds = 0;
-  double spin_ratio = 0;           // omega_rms r50 / max(v_rms, shear rate r50) (watchdog; docs/STABILITY.md)
+  double spin_ratio = 0;           // omega_rms r50 / max(v_rms, shear rate r50) (watchdog; docs/theory/time-integration.md)
   int watchdog = 0;                // bit flags: 1 ledger drift, 2 spin ratio, 4 non-finite state
 };
 

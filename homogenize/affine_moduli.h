@@ -1,4 +1,4 @@
-// Affine (Voigt) estimates of the Cosserat moduli from contact data (SCIENCE.md section 2): G_voigt,
+// Affine (Voigt) estimates of the Cosserat moduli from contact data (docs/theory/homogenization.md#parameter-export): G_voigt,
 // Gc_voigt and the rolling bending modulus, with per-contact Hertz-Mindlin tangent stiffnesses
 // computed here from the material constants and the overlap implied by |L| and the radii (the
 // snapshot carries no stiffnesses).
@@ -43,7 +43,7 @@ struct AffineModuli {
   double g_voigt = 0.0;      ///< Pa
   double gc_voigt = 0.0;     ///< Pa
   double rolling_sum = 0.0;  ///< N (= M_roll for G = G_V)
-  /// Gc = G Gc_V / G_V (section 2), from a measured G.
+  /// Gc = G Gc_V / G_V (docs/theory/homogenization.md#parameter-export), from a measured G.
   double Gc(double g_measured) const { return g_voigt > 0.0 ? g_measured * gc_voigt / g_voigt : 0.5 * g_measured; }
   /// M_roll = (G / G_V) rolling_sum.
   double MRoll(double g_measured) const { return g_voigt > 0.0 ? g_measured / g_voigt * rolling_sum : 0.0; }

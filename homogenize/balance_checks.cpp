@@ -19,7 +19,7 @@ double Integrate(const Eigen::ArrayXd& y, const Eigen::ArrayXd& f) {
 }
 
 GlobalStressCheck CheckGlobalStress(const dem::Snapshot& s, const Profile& p, int i) {
-  // Section 1.7, C1: A int sigma^c_iy dy = sum_plate f_i y_c - sum_p F_pi y_p (Love-Weber), and the
+  // docs/theory/homogenization.md#consistency-checks, C1: A int sigma^c_iy dy = sum_plate f_i y_c - sum_p F_pi y_p (Love-Weber), and the
   // plate sums split into F^top_i (y_t - y_b) when the grains are in equilibrium.
   GlobalStressCheck r;
   r.component = i;

@@ -1,4 +1,4 @@
-// Consistency checks C1-C4 of SCIENCE.md section 1.7, per snapshot. C2 and C3 are identities of the
+// Consistency checks C1-C4 (docs/theory/homogenization.md, "Consistency checks"), per snapshot. C2 and C3 are identities of the
 // coarse-graining (they close to round-off whatever the forces); C1 and C4 compare the profile with
 // plate forces and grain masses, and C1 closes exactly only in static equilibrium (otherwise the
 // Love-Weber remainder -sum F_p y_p / (A H_c) is what is left; it averages out in steady state).

@@ -162,7 +162,7 @@ BandFit FitWallBand(const std::vector<double>& y, const std::vector<double>& v, 
   f.y_c = y_wall;
   f.s = lm.p(2);
   f.se_s = lm.se(2);
-  f.t_b = 0.5 * kFwhmOverSigma * f.s;  // half-width 1.177 s (section 1.10)
+  f.t_b = 0.5 * kFwhmOverSigma * f.s;  // half-width 1.177 s (docs/theory/homogenization.md#shear-band-thickness)
   f.se_t_b = 0.5 * kFwhmOverSigma * f.se_s;
   return f;
 }
@@ -195,7 +195,7 @@ BandFit FitErfBand(const std::vector<double>& y, const std::vector<double>& v, d
   f.se_s = lm.se(3);
   f.t_b = kFwhmOverSigma * f.s;
   f.se_t_b = kFwhmOverSigma * f.se_s;
-  // Section 1.10: a centre within 2 s of a plate means the band is attached to it.
+  // docs/theory/homogenization.md#shear-band-thickness: a centre within 2 s of a plate means the band is attached to it.
   if (f.y_c - y_bottom < 2.0 * f.s) return FitWallBand(y, v, y_bottom, -1);
   if (y_top - f.y_c < 2.0 * f.s) return FitWallBand(y, v, y_top, +1);
   return f;
@@ -258,7 +258,7 @@ FwhmBand FwhmThickness(const Eigen::ArrayXd& y, const Eigen::ArrayXd& rate, doub
   b.found = true;
   b.fwhm = hi - lo;
   b.s_w = b.fwhm / kFwhmOverSigma;
-  // Section 1.2: smoothing adds the kernel variance, s_w^2 = s^2 + w^2.
+  // docs/theory/homogenization.md#coarse-graining: smoothing adds the kernel variance, s_w^2 = s^2 + w^2.
   b.s = std::sqrt(std::max(b.s_w * b.s_w - kernel_variance, 0.0));
   b.t_b = kFwhmOverSigma * b.s;
   b.width_5_95 = kWidth5To95OverSigma * b.s;

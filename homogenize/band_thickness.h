@@ -1,4 +1,4 @@
-// Shear band thickness (SCIENCE.md section 1.10): erf fit of particle velocities (primary), the
+// Shear band thickness (docs/theory/homogenization.md#shear-band-thickness): erf fit of particle velocities (primary), the
 // wall-attached one-sided variant, and the secondary measures (FWHM of the CG shear rate corrected for
 // the kernel width, 5-95 % width, tanh fit).
 #pragma once
@@ -42,7 +42,7 @@ BandFit FitWallBand(const std::vector<double>& y, const std::vector<double>& v, 
 BandFit FitTanhBand(const std::vector<double>& y, const std::vector<double>& v);
 
 /// Secondary measure from a coarse-grained shear-rate profile: FWHM of gamma_dot(y) -> s_w =
-/// FWHM / 2.355, corrected s = sqrt(s_w^2 - var_kernel) (section 1.2); t_b = 2.355 s.
+/// FWHM / 2.355, corrected s = sqrt(s_w^2 - var_kernel) (docs/theory/homogenization.md#coarse-graining); t_b = 2.355 s.
 struct FwhmBand {
   bool found = false;        ///< both half-maximum crossings inside the profile
   double peak_y = 0.0;       ///< m
@@ -53,7 +53,7 @@ struct FwhmBand {
 };
 FwhmBand FwhmThickness(const Eigen::ArrayXd& y, const Eigen::ArrayXd& shear_rate, double kernel_variance);
 
-/// Band measured per strain window and then averaged (section 1.10: bands wander).
+/// Band measured per strain window and then averaged (docs/theory/homogenization.md#shear-band-thickness: bands wander).
 struct BandAverage {
   int windows = 0;
   double t_b = 0.0, se_t_b = 0.0;  ///< mean over windows, SE = sd / sqrt(n) (or the fit SE if n = 1)

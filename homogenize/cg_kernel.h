@@ -1,6 +1,6 @@
-// Coarse-graining functions in 1D (SCIENCE.md section 1.1): the kernel policy of CoarseGrain.
+// Coarse-graining functions in 1D (docs/theory/homogenization.md#coarse-graining): the kernel policy of CoarseGrain.
 // Each kernel gives phi, its regular derivative, the CDF Phi and the first-moment primitive Psi in
-// closed form, so that the segment line integrals of section 1.4-1.5 are exact. Kernels are built
+// closed form, so that the segment line integrals of docs/theory/homogenization.md#fields are exact. Kernels are built
 // from their standard deviation w, never from their cutoff, so that they compare at equal w.
 #pragma once
 
@@ -26,7 +26,7 @@ concept CgKernel = requires(const K k, double u) {
   { k.GradientMoment() } -> std::convertible_to<double>;
 };
 
-/// Gaussian of standard deviation w, truncated at c = 3 w and renormalised (the default, section 1.2).
+/// Gaussian of standard deviation w, truncated at c = 3 w and renormalised (the default, docs/theory/homogenization.md#coarse-graining).
 class GaussianKernel {
  public:
   static constexpr std::string_view kName = "gaussian";

@@ -1,6 +1,6 @@
-// The coarse-graining loop: CoarseGrain<Coordinates, Kernel, Fields> (STYLE.md section 5, after
+// The coarse-graining loop: CoarseGrain<Coordinates, Kernel, Fields> (after
 // MercuryCG CG.h / CG.hcc). Geometry lives here: which grid points a particle or a contact segment
-// reaches, and the kernel line integrals along the segment in closed form (SCIENCE.md 1.4-1.5).
+// reaches, and the kernel line integrals along the segment in closed form (docs/theory/homogenization.md#fields).
 // Physics (what is multiplied by those weights) lives in the Fields policy (cosserat_fields.h).
 #pragma once
 
@@ -21,7 +21,7 @@
 
 namespace gouge::homogenize {
 
-/// Below this |L_y|/w a segment is treated as a point: psi -> phi, psi1 -> phi/2 (section 1.4).
+/// Below this |L_y|/w a segment is treated as a point: psi -> phi, psi1 -> phi/2 (docs/theory/homogenization.md#fields).
 inline constexpr double kPointSegment = 1e-9;
 
 /// Closed-form line integrals of the kernel along a segment from the particle (u = y - y_p) to its
@@ -64,7 +64,7 @@ inline void ParticleForcesAndTorques(const dem::Snapshot& s, Eigen::Matrix3Xd& f
     torque.col(p) += arm_p.cross(f) + m;
     if (c.partner[k] == dem::PartnerKind::kParticle) {
       const int q = c.q[k];
-      // x_c - x_q = (x_c - x_p) - L with L the minimum-image segment; m^q = -m^p (section 1.5).
+      // x_c - x_q = (x_c - x_p) - L with L the minimum-image segment; m^q = -m^p (docs/theory/homogenization.md#fields).
       const Eigen::Vector3d arm_q = arm_p - c.branch.col(k);
       force.col(q) -= f;
       torque.col(q) += arm_q.cross(-f) - m;
@@ -122,7 +122,7 @@ class CoarseGrain {
       rec.l = cs.branch.col(k);
       const bool plate = cs.partner[k] != dem::PartnerKind::kParticle;
       const double l2 = rec.l.squaredNorm();
-      // Section 1.5: alpha = (x_c - x_p).L/|L|^2, exactly 1 for plates (L = x_c - x_p).
+      // docs/theory/homogenization.md#fields: alpha = (x_c - x_p).L/|L|^2, exactly 1 for plates (L = x_c - x_p).
       rec.alpha = plate ? 1.0 : (l2 > 0.0 ? (cs.point.col(k) - x_p).dot(rec.l) / l2 : 0.5);
       const double y_p = Coordinates::Resolved(x_p);
       const double l_y = rec.l(Coordinates::kResolved);
@@ -138,7 +138,7 @@ class CoarseGrain {
         f.AddSegment(g, wt, rec);
       }
       if (plate) {
-        // The plate force acts at the contact point y_c = y_p + L_y (section 1.4).
+        // The plate force acts at the contact point y_c = y_p + L_y (docs/theory/homogenization.md#fields).
         const auto [h0, h1] = Range(y_end, y_end);
         for (Eigen::Index g = h0; g < h1; ++g) {
           f.AddPlatePoint(g, kernel_.phi(grid_.y(g) - y_end) * inv_area, rec);
@@ -155,7 +155,7 @@ class CoarseGrain {
     return p;
   }
 
-  /// Window fields between two snapshots matched by particle id (sections 1.3, 1.6): micro-rotation
+  /// Window fields between two snapshots matched by particle id (docs/theory/homogenization.md#fields): micro-rotation
   /// increment (inertia-weighted) and displacement (mass-weighted, from unwrapped positions), each
   /// particle placed at its mean height over the window.
   WindowProfile EvaluateWindow(const dem::Snapshot& begin, const dem::Snapshot& end) const {
@@ -236,7 +236,7 @@ class CoarseGrain {
   ProfileGrid grid_;
 };
 
-/// Default grid of a snapshot for a kernel: spacing w/4 from y_b - c to y_t + c (section 1.1).
+/// Default grid of a snapshot for a kernel: spacing w/4 from y_b - c to y_t + c (docs/theory/homogenization.md#coarse-graining).
 template <CgKernel Kernel>
 ProfileGrid DefaultGrid(const dem::Snapshot& s, const Kernel& k) {
   const auto [yb, yt] = PlateContactHeights(s);

@@ -7,7 +7,7 @@
 namespace gouge::homogenize {
 
 std::pair<double, double> PlateContactHeights(const dem::Snapshot& s) {
-  // Section 1.1: y_b, y_t are the force-weighted mean heights of the plate contact points. The contact
+  // docs/theory/homogenization.md#coarse-graining: y_b, y_t are the force-weighted mean heights of the plate contact points. The contact
   // point height is y_p + L_y (the segment ends there), which is what the line integrals use.
   double wb = 0.0, yb = 0.0, wt = 0.0, yt = 0.0;
   const auto& c = s.contacts;

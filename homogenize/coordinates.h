@@ -1,5 +1,5 @@
-// Coordinate policy of CoarseGrain (STYLE.md section 5, after MercuryCG Coordinates/Y.h): the layer
-// profile resolves y and averages over the periodic x and z (SCIENCE.md section 1.1).
+// Coordinate policy of CoarseGrain (after MercuryCG Coordinates/Y.h): the layer
+// profile resolves y and averages over the periodic x and z (docs/theory/homogenization.md#coarse-graining).
 #pragma once
 
 #include <Eigen/Core>
@@ -18,7 +18,7 @@ struct YCoordinates {
   static double Area(const dem::Snapshot& s) { return s.area(); }
 };
 
-/// Points at which a profile is evaluated, and what the plates make of them (section 1.1).
+/// Points at which a profile is evaluated, and what the plates make of them (docs/theory/homogenization.md#coarse-graining).
 struct ProfileGrid {
   Eigen::ArrayXd y;                ///< evaluation points, increasing, m
   Eigen::Array<bool, Eigen::Dynamic, 1> near_plate;  ///< within 2w of a plate: density underestimated
@@ -32,7 +32,7 @@ struct ProfileGrid {
 /// surface heights when a plate has no contact. Returns {y_b, y_t}, m.
 std::pair<double, double> PlateContactHeights(const dem::Snapshot& s);
 
-/// Grid of spacing w/4 (or `spacing` if > 0) from y_b - c to y_t + c (section 1.1); points within
+/// Grid of spacing w/4 (or `spacing` if > 0) from y_b - c to y_t + c (docs/theory/homogenization.md#coarse-graining); points within
 /// 2w of y_b or y_t, or outside [y_b, y_t], are flagged near_plate.
 ProfileGrid MakeProfileGrid(double y_bottom, double y_top, double width, double cutoff,
                             double spacing = 0.0);

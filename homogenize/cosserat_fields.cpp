@@ -27,7 +27,7 @@ void CosseratFields::Resize(Eigen::Index n) {
 }
 
 void CosseratFields::AddParticle(Eigen::Index g, const ParticleWeight& wt, const ParticleRecord& p) {
-  // Section 1.3: every particle field is a kernel-weighted sum over A.
+  // docs/theory/homogenization.md#fields: every particle field is a kernel-weighted sum over A.
   rho(g) += p.mass * wt.phi;
   nu(g) += p.volume * wt.phi;
   inertia(g) += p.inertia * wt.phi;
@@ -53,7 +53,7 @@ void CosseratFields::AddParticle(Eigen::Index g, const ParticleWeight& wt, const
 }
 
 void CosseratFields::AddSegment(Eigen::Index g, const SegmentWeight& wt, const ContactRecord& c) {
-  // Section 1.4: sigma^c_ij = (1/A) sum f_i L_j psi. Section 1.5: the couple stress of the contact
+  // docs/theory/homogenization.md#fields: sigma^c_ij = (1/A) sum f_i L_j psi; the couple stress of the contact
   // moment plus the moment of f about the running point of the segment, (L x f)_i L_j (alpha psi - psi1).
   const Eigen::Vector3d lxf = c.l.cross(c.f);
   const double lever = c.alpha * wt.psi - wt.psi1;
@@ -69,7 +69,7 @@ void CosseratFields::AddSegment(Eigen::Index g, const SegmentWeight& wt, const C
 }
 
 void CosseratFields::AddPlatePoint(Eigen::Index g, double phi_c, const ContactRecord& c) {
-  // Section 1.4-1.5: the plate enters as a force density t_i and a couple density c_i at y_c.
+  // docs/theory/homogenization.md#fields: the plate enters as a force density t_i and a couple density c_i at y_c.
   for (int i = 0; i < 3; ++i) {
     plate_force(i, g) += c.f(i) * phi_c;
     plate_couple(i, g) += c.m(i) * phi_c;
@@ -144,12 +144,12 @@ Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double w
       for (int i = 0; i < 3; ++i) p.velocity(i, g) = f.j(i, g) / r;
       for (int i = 0; i < 3; ++i) {
         for (int jj = 0; jj < 3; ++jj) {
-          // Section 1.3: sigma^k = -(k - rho V V), symmetric by construction.
+          // docs/theory/homogenization.md#fields: sigma^k = -(k - rho V V), symmetric by construction.
           p.sigma_k(Tij(i, jj), g) = -(f.k(Tij(i, jj), g) - r * p.velocity(i, g) * p.velocity(jj, g));
         }
       }
       if (has_gradient) {
-        // Section 1.6: quotient rule on analytic gradients, d_y V = (d_y j rho - j d_y rho) / rho^2.
+        // docs/theory/homogenization.md#fields: quotient rule on analytic gradients, d_y V = (d_y j rho - j d_y rho) / rho^2.
         p.velocity_gradient.col(g).setZero();
         for (int i = 0; i < 3; ++i) {
           p.velocity_gradient(Tij(i, 1), g) = (f.d_j(i, g) * r - f.j(i, g) * f.d_rho(g)) / (r * r);
@@ -162,13 +162,13 @@ Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double w
         p.curvature_rate.col(g).setZero();
         for (int i = 0; i < 3; ++i) {
           d_w(i, g) = (f.d_spin(i, g) * in - f.spin(i, g) * f.d_inertia(g)) / (in * in);
-          p.curvature_rate(Tij(i, 1), g) = d_w(i, g);  // kappa_dot_iy = d_y W_i (section 1.6)
+          p.curvature_rate(Tij(i, 1), g) = d_w(i, g);  // kappa_dot_iy = d_y W_i (docs/theory/homogenization.md#fields)
         }
       }
       if (r > 0.0) {
         for (int i = 0; i < 3; ++i) {
           for (int jj = 0; jj < 3; ++jj) {
-            // Section 1.5: mu^k_ij = -(sum I w_i v_j phi / A - s_i V_j).
+            // docs/theory/homogenization.md#fields: mu^k_ij = -(sum I w_i v_j phi / A - s_i V_j).
             p.mu_k(Tij(i, jj), g) = -(f.iwv(Tij(i, jj), g) - f.spin(i, g) * p.velocity(jj, g));
           }
         }
@@ -181,7 +181,7 @@ Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double w
   p.sigma = p.sigma_k + p.sigma_c;
   p.mu = p.mu_k + p.mu_c;
 
-  // Kinematics (section 1.6), all from the velocity gradient L_ij = d_j V_i and W.
+  // Kinematics (docs/theory/homogenization.md#fields), all from the velocity gradient L_ij = d_j V_i and W.
   p.strain_rate.resize(9, n);
   p.cosserat_strain_rate.resize(9, n);
   p.macro_rotation_rate.resize(3, n);
@@ -211,7 +211,7 @@ Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double w
   p.shear_rate = -p.velocity_gradient.row(Tij(0, 1)).transpose();
   p.relative_rotation_rate = p.micro_rotation_rate - p.macro_rotation_rate;
 
-  // Balance residuals C2, C3 (section 1.7), per snapshot and to round-off.
+  // Balance residuals C2, C3 (docs/theory/homogenization.md#consistency-checks), per snapshot and to round-off.
   p.momentum_residual = f.d_sigma_c_y + f.plate_force - f.force_density;
   p.momentum_scale = f.d_sigma_c_y.abs().max(f.plate_force.abs()).max(f.force_density.abs());
   Array3X skew(3, n);

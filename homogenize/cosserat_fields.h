@@ -1,6 +1,6 @@
-// The fields policy of CoarseGrain (STYLE.md section 5): what each particle, each contact segment and
+// The fields policy of CoarseGrain: what each particle, each contact segment and
 // each plate contact point contributes to a profile, and the continuum fields derived from the sums
-// (SCIENCE.md sections 1.3-1.6). Geometry (which grid points, which kernel values) lives in
+// (docs/theory/homogenization.md#fields). Geometry (which grid points, which kernel values) lives in
 // coarse_grain.h; physics (which products of force, branch and moment) lives here.
 //
 // Storage: one column per grid point; vectors are 3 rows (x, y, z), tensors 9 rows in row-major
@@ -40,8 +40,8 @@ struct ParticleRecord {
 
 /// Kernel line integrals along one contact segment at one grid point, divided by A.
 struct SegmentWeight {
-  double psi = 0.0;     ///< int_0^1 phi(y - y_p - s L_y) ds / A (section 1.4), 1/m^3
-  double psi1 = 0.0;    ///< int_0^1 s phi(y - y_p - s L_y) ds / A (section 1.5), 1/m^3
+  double psi = 0.0;     ///< int_0^1 phi(y - y_p - s L_y) ds / A (docs/theory/homogenization.md#fields), 1/m^3
+  double psi1 = 0.0;    ///< int_0^1 s phi(y - y_p - s L_y) ds / A (docs/theory/homogenization.md#fields), 1/m^3
   double dlpsi = 0.0;   ///< d/dy (L_y psi) / A = [phi(y - y_p) - phi(y - y_p - L_y)] / A, 1/m^3
   double dlpsi1 = 0.0;  ///< d/dy (L_y psi1) / A = [psi - phi(y - y_p - L_y)] / A, 1/m^3
 };
@@ -64,9 +64,9 @@ struct CosseratFields {
   Array9X k;                              ///< (1/A) sum m v_i v_j phi, Pa
   Array9X iwv;                            ///< (1/A) sum I w_i v_j phi, N/m
   Array3X d_k_y, d_iwv_y;                 ///< d_y k_iy and d_y iwv_iy (kinetic stress gradients)
-  Array9X sigma_c;                        ///< contact stress, Pa (section 1.4)
+  Array9X sigma_c;                        ///< contact stress, Pa (docs/theory/homogenization.md#fields)
   Array3X d_sigma_c_y;                    ///< d_y sigma^c_iy, Pa/m
-  Array9X mu_c;                           ///< contact couple stress, N/m (section 1.5)
+  Array9X mu_c;                           ///< contact couple stress, N/m (docs/theory/homogenization.md#fields)
   Array3X d_mu_c_y;                       ///< d_y mu^c_iy, Pa
   Array3X plate_force;                    ///< t_i, plate force density on the grains, N/m^3
   Array3X plate_couple;                   ///< c_i, plate couple density, N/m^2
@@ -85,13 +85,14 @@ struct CosseratFields {
   void AddPlatePoint(Eigen::Index g, double phi_c, const ContactRecord& c);
 };
 
-/// A coarse-grained profile with every derived field of sections 1.3-1.6, on its grid.
+/// A coarse-grained profile with every derived field of docs/theory/homogenization.md#fields, on its grid.
 struct Profile {
   ProfileGrid grid;
   double width = 0.0;               ///< kernel standard deviation w, m
   double cutoff = 0.0;              ///< kernel cutoff c, m (3w Gaussian, 3.24w Lucy, 1.73w Heaviside)
   /// Lower and upper edge of the bulk: max(3w, c) inside each plate, where no plate kernel reaches
-  /// (SCIENCE.md 1.7 writes 3w, the Gaussian cutoff).
+  /// (the Gaussian's cutoff is 3w; Lucy's longer reach would otherwise let the plate edge into the bulk;
+  /// docs/theory/homogenization.md, "Consistency checks").
   double BulkLow() const { return grid.y_bottom + std::max(3.0 * width, cutoff); }
   double BulkHigh() const { return grid.y_top - std::max(3.0 * width, cutoff); }
   bool has_gradient = true;         ///< false for the Heaviside kernel (gradients are NaN)
@@ -115,7 +116,7 @@ struct Profile {
   Array3X momentum_balance;         ///< d_y sigma_iy + t_i: zero on time average in steady state, N/m^3
   Array3X moment_balance;           ///< d_y mu_iy + eps_ijk sigma_kj + c_i: same for angular momentum, N/m^2
   Array9X curvature_rate;           ///< kappa_dot_ij = d_j W_i, rad/(m s)
-  // Balance residuals per point (section 1.7), filled by DeriveProfile:
+  // Balance residuals per point (docs/theory/homogenization.md#consistency-checks), filled by DeriveProfile:
   Array3X momentum_residual;        ///< C2: d_y sigma^c_iy + t_i - (1/A) sum F_p phi_p, N/m^3
   Array3X momentum_scale;           ///< max of the magnitudes of the three C2 terms, N/m^3
   Array3X angular_residual;         ///< C3: d_y mu^c_iy + eps_ijk sigma^c_kj + c_i - (1/A) sum T_p phi_p, N/m^2
@@ -129,12 +130,12 @@ struct Profile {
       const std::function<void(std::string_view, std::string_view, Eigen::Ref<const Eigen::ArrayXXd>)>& f) const;
 };
 
-/// Forms the continuum fields from the raw sums (sections 1.3-1.6): V = j/rho with the quotient-rule
+/// Forms the continuum fields from the raw sums (docs/theory/homogenization.md#fields): V = j/rho with the quotient-rule
 /// gradient, W = s / (sum I phi), sigma^k = -(k - rho V V), mu^k = -(sum I w v phi - s V), and the
 /// C2/C3 residuals. Points with zero density get NaN velocities and rotations.
 Profile DeriveProfile(const CosseratFields& f, const ProfileGrid& grid, double width, bool has_gradient);
 
-/// Fields over a strain window [t1, t2] (section 1.3, 1.6): micro-rotation increment, displacement.
+/// Fields over a strain window [t1, t2] (docs/theory/homogenization.md#fields): micro-rotation increment, displacement.
 struct WindowProfile {
   ProfileGrid grid;
   double strain_begin = 0.0, strain_end = 0.0;

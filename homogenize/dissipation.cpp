@@ -19,7 +19,7 @@ DissipationLedger LedgerBetween(const EnergyRecord& a, const EnergyRecord& b) {
 }
 
 DissipationFractions Fractions(const DissipationLedger& l) {
-  // Section 1.9; a fraction whose denominator vanishes is reported as 0.
+  // docs/theory/homogenization.md#energy-dissipation-split; a fraction whose denominator vanishes is reported as 0.
   auto ratio = [](double num, double den) { return den > 0.0 ? num / den : 0.0; };
   DissipationFractions f;
   const double total = l.Dissipated();

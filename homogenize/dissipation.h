@@ -1,4 +1,4 @@
-// Energy dissipation split and energy balance per stage (SCIENCE.md section 1.9). The DEM keeps the
+// Energy dissipation split and energy balance per stage (docs/theory/homogenization.md#energy-dissipation-split). The DEM keeps the
 // per-contact ledgers; this works on their stage totals (from timeseries.csv), never on snapshots.
 #pragma once
 
@@ -36,7 +36,7 @@ struct DissipationLedger {
 /// Increments from record `a` to record `b`.
 DissipationLedger LedgerBetween(const EnergyRecord& a, const EnergyRecord& b);
 
-/// Fractions of section 1.9.
+/// Fractions of docs/theory/homogenization.md#energy-dissipation-split.
 struct DissipationFractions {
   double chi_r = 0.0;          ///< (D_rp + D_rv) / (D_s + D_rp + D_rv)
   double chi_r_plastic = 0.0;  ///< D_rp / (D_s + D_rp)

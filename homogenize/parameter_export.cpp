@@ -30,7 +30,7 @@ nlohmann::json NumOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v)
 }  // namespace
 
 const std::vector<ParameterSpec>& ParameterTable() {
-  // SCIENCE.md section 2. Keys with two variants in the table there get a suffix (_band, _x/_z,
+  // docs/reference/params-json.md. Keys with two variants get a suffix (_band, _x/_z,
   // _bottom/_top). Required: what cosserat/ cannot run without.
   static const std::vector<ParameterSpec> table = {
       {"d50", "m", 1e-9, 1.0, true, "median grain diameter"},
@@ -87,7 +87,7 @@ const ParameterSpec* FindSpec(const std::string& key) {
 
 void ParameterSet::Set(const std::string& key, double value, double se, const Provenance& prov) {
   const ParameterSpec* spec = FindSpec(key);
-  if (!spec) throw InputError("params", key, Num(value), "a key of SCIENCE.md section 2 (see ParameterTable)");
+  if (!spec) throw InputError("params", key, Num(value), "a key of docs/reference/params-json.md (see ParameterTable)");
   entries_[key] = Parameter{value, se, spec->unit, prov};
 }
 
@@ -132,7 +132,7 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
   for (const auto& [key, o] : j["parameters"].items()) {
     const ParameterSpec* spec = FindSpec(key);
     const std::string where = "parameters." + key;
-    if (!spec) throw InputError(source, where, "", "a key of SCIENCE.md section 2");
+    if (!spec) throw InputError(source, where, "", "a key of docs/reference/params-json.md");
     if (!o.is_object()) throw InputError(source, where, o.dump(), "an object");
     if (!o.contains("value") || !o["value"].is_number()) {
       throw InputError(source, where + ".value", o.contains("value") ? o["value"].dump() : "(missing)",
@@ -203,7 +203,7 @@ ParameterSet ReadParams(const std::string& path) {
 }
 
 std::array<double, 4> DualCoefficients(const std::array<double, 4>& h) {
-  // Section 3.4: (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1; same for 3, 4.
+  // docs/theory/cosserat.md#plasticity: (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1; same for 3, 4.
   std::array<double, 4> g{};
   for (int k = 0; k < 4; k += 2) {
     const double sp = 1.0 / (h[k] + h[k + 1]), sm = 1.0 / (h[k] - h[k + 1]);

@@ -1,4 +1,4 @@
-// params.json: the homogenized parameter record that cosserat/ reads (SCIENCE.md section 2). Every
+// params.json: the homogenized parameter record that cosserat/ reads (docs/reference/params-json.md). Every
 // entry carries value, standard error, unit, strain window and provenance; the reader validates
 // against the one table of keys below and throws gouge::InputError naming file, key and range.
 #pragma once
@@ -40,7 +40,7 @@ struct ParameterSpec {
   const char* help;
 };
 
-/// The table of keys (SCIENCE.md section 2), in output order.
+/// The table of keys (docs/reference/params-json.md), in output order.
 const std::vector<ParameterSpec>& ParameterTable();
 /// Spec of a key, nullptr if unknown.
 const ParameterSpec* FindSpec(const std::string& key);
@@ -72,13 +72,13 @@ nlohmann::json ToJson(const ParameterSet& p);
 /// Validates and parses; `source` names the file in errors.
 ParameterSet FromJson(const nlohmann::json& j, const std::string& source);
 
-/// Writes params.json atomically (temporary name, then rename: ARCHITECTURE.md run-folder rule).
+/// Writes params.json atomically (temporary name, then rename: a reader never sees half a file).
 void WriteParams(const std::string& path, const ParameterSet& p);
 /// Reads and validates params.json: schema tag, known keys only, value and unit present, unit as in
 /// the table, value finite and within range, standard_error >= 0 or null, required keys present.
 ParameterSet ReadParams(const std::string& path);
 
-/// Invariant coefficients g from h by duality (section 3.4): g1,2 = [(h1+h2)^-1 +- (h1-h2)^-1] / 2.
+/// Invariant coefficients g from h by duality (docs/theory/cosserat.md#plasticity): g1,2 = [(h1+h2)^-1 +- (h1-h2)^-1] / 2.
 std::array<double, 4> DualCoefficients(const std::array<double, 4>& h);
 
 }  // namespace gouge::homogenize

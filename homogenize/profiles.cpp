@@ -46,7 +46,7 @@ double MedianDiameter(const dem::ParticleSnapshot& p) {
 }
 
 double ResolveWidth(const dem::Snapshot& s, const CgOptions& o) {
-  // Section 1.2: the default w = d50 / 2 removes grain layering (0.7 % left) and biases bands of
+  // docs/theory/homogenization.md#coarse-graining: the default w = d50 / 2 removes grain layering (0.7 % left) and biases bands of
   // s >= 2.5 d50 by < 2 %, a bias the band fit removes exactly.
   const double w = o.width > 0.0 ? o.width : 0.5 * MedianDiameter(s.particles);
   if (!(w > 0.0)) throw InputError("options", "width", std::to_string(w), "> 0 (or grains to take d50 from)");
@@ -95,7 +95,7 @@ double Interpolate(const Profile& p, const Eigen::ArrayXXd& field, int row, doub
 }
 
 RotationBoundaryRatio EtaOmega(const Profile& p, double d50) {
-  // Section 1.6: eta = W_z / Omega_dot_z one grain diameter inside each plate.
+  // docs/theory/homogenization.md#fields: eta = W_z / Omega_dot_z one grain diameter inside each plate.
   RotationBoundaryRatio r;
   const double yb = p.grid.y_bottom + d50, yt = p.grid.y_top - d50;
   r.bottom = Interpolate(p, p.micro_rotation_rate, 2, yb) / Interpolate(p, p.macro_rotation_rate, 2, yb);

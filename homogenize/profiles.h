@@ -1,5 +1,5 @@
 // Run-time entry points of the coarse graining (kernel chosen by keyword), and time averages of
-// profiles over a steady window with block errors (SCIENCE.md sections 1.1, 1.2, 1.7, 1.8).
+// profiles over a steady window with block errors (docs/theory/homogenization.md#coarse-graining, docs/theory/homogenization.md#consistency-checks, docs/theory/homogenization.md#steady-state-and-uncertainty).
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 
 namespace gouge::homogenize {
 
-/// How to coarse-grain. width <= 0 selects the default w = 0.5 d50 (section 1.2).
+/// How to coarse-grain. width <= 0 selects the default w = 0.5 d50 (docs/theory/homogenization.md#coarse-graining).
 struct CgOptions {
   KernelKind kernel = KernelKind::kGaussian;
   double width = 0.0;    ///< kernel standard deviation w, m
@@ -32,10 +32,10 @@ double ResolveWidth(const dem::Snapshot& s, const CgOptions& o);
 double ResolveCutoff(const dem::Snapshot& s, const CgOptions& o);
 
 /// Variance of the kernel the options select, m^2 (w^2 for Lucy and Heaviside, m1 w^2 for the
-/// truncated Gaussian): what FwhmThickness subtracts (section 1.2).
+/// truncated Gaussian): what FwhmThickness subtracts (docs/theory/homogenization.md#coarse-graining).
 double KernelVariance(const dem::Snapshot& s, const CgOptions& o);
 
-/// Default grid of a snapshot (section 1.1): spacing w/4 from y_b - c to y_t + c, widened to cover
+/// Default grid of a snapshot (docs/theory/homogenization.md#coarse-graining): spacing w/4 from y_b - c to y_t + c, widened to cover
 /// every grain's kernel (MakeCoveringGrid).
 ProfileGrid GridFor(const dem::Snapshot& s, const CgOptions& o);
 
@@ -46,7 +46,7 @@ Profile ComputeProfile(const dem::Snapshot& s, const CgOptions& o, const Profile
 WindowProfile ComputeWindowProfile(const dem::Snapshot& begin, const dem::Snapshot& end,
                                    const CgOptions& o, const ProfileGrid& grid);
 
-/// Rotation boundary ratio eta_omega = W_z / Omega_dot_z at y_b + d50 and y_t - d50 (section 1.6).
+/// Rotation boundary ratio eta_omega = W_z / Omega_dot_z at y_b + d50 and y_t - d50 (docs/theory/homogenization.md#fields).
 struct RotationBoundaryRatio {
   double bottom = 0.0, top = 0.0;
 };
@@ -61,7 +61,7 @@ double Interpolate(const Profile& p, const Eigen::ArrayXXd& field, int row, doub
 Profile MeanProfile(const std::vector<Profile>& profiles);
 
 /// Transient profiles averaged over consecutive strain windows of width dgamma_w (default 0.25),
-/// labelled by their centre (section 1.8). strain[k] is the strain of profiles[k] (increasing).
+/// labelled by their centre (docs/theory/homogenization.md#steady-state-and-uncertainty). strain[k] is the strain of profiles[k] (increasing).
 struct WindowedProfile {
   double strain_begin = 0.0, strain_end = 0.0, strain_centre = 0.0;
   int count = 0;  ///< profiles in the window
@@ -71,7 +71,7 @@ std::vector<WindowedProfile> StrainWindows(const std::vector<Profile>& profiles,
                                            double dgamma_w = 0.25);
 
 /// Time-averaged profile with a standard error per grid point from non-overlapping blocks of
-/// `block_length` consecutive profiles (one mean profile per block, section 1.8).
+/// `block_length` consecutive profiles (one mean profile per block, docs/theory/homogenization.md#steady-state-and-uncertainty).
 struct ProfileStatistics {
   Profile mean;
   Profile standard_error;  ///< same layout; entries are SE of the mean, NaN if fewer than 2 blocks
@@ -79,7 +79,7 @@ struct ProfileStatistics {
 };
 ProfileStatistics BlockAverage(const std::vector<Profile>& profiles, int block_length);
 
-/// Width study of section 1.2: bulk means (over (y_b + max(3w, c), y_t - max(3w, c)) of each width's own kernel)
+/// Width study of docs/theory/homogenization.md#coarse-graining: bulk means (over (y_b + max(3w, c), y_t - max(3w, c)) of each width's own kernel)
 /// of tau = -sigma_xy, sigma_n = -sigma_yy, p and the solid fraction, for each width, averaged over
 /// the snapshots; `plateau` when every width's value lies within `tolerance` (relative) of the
 /// default width's (the one closest to 0.5 d50).
@@ -102,7 +102,7 @@ WidthStudy StudyWidths(const std::vector<dem::Snapshot>& snapshots, KernelKind k
 /// <name>_se.
 void WriteProfileCsv(const std::string& path, const Profile& p, const Profile* standard_error = nullptr);
 
-/// Steady-state profile checks (section 1.7): constancy of sigma_xy and sigma_yy over the bulk
+/// Steady-state profile checks (docs/theory/homogenization.md#consistency-checks): constancy of sigma_xy and sigma_yy over the bulk
 /// (y_b + max(3w, c), y_t - max(3w, c)) within 2 standard errors (C2, steady; the limit on the largest
 /// deviation is corrected for the number of independent points, see deviation_limit), and the time-averaged moment balance
 /// d_y mu_zy + sigma_yx - sigma_xy + c_z relative to tau = -<sigma_xy> (C3, target < 1e-2).

@@ -158,7 +158,7 @@ BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_inter
       }
     }
     if (!sig.allFinite() || !mu.allFinite()) continue;
-    // Section 3.4: tau^2 = h1 s:s + h2 s:s^T + (h3 mu:mu + h4 mu:mu^T)/R^2, s = dev sigma, p = -tr/3.
+    // docs/theory/cosserat.md#plasticity: tau^2 = h1 s:s + h2 s:s^T + (h3 mu:mu + h4 mu:mu^T)/R^2, s = dev sigma, p = -tr/3.
     const double pr = -sig.trace() / 3.0;
     const Eigen::Matrix3d s = sig + pr * Eigen::Matrix3d::Identity();
     const double ts2 = h[0] * Dev2(s) + h[1] * (s.array() * s.transpose().array()).sum();
@@ -204,7 +204,7 @@ StageSummary SummarizeStage(const StageInput& in) {
   prov.stage = in.stage;
   prov.seeds = {in.seed};
 
-  // Steady state of mu and H (section 1.8), then mu by block averaging.
+  // Steady state of mu and H (docs/theory/homogenization.md#steady-state-and-uncertainty), then mu by block averaging.
   out.steady = DetectSteadyState(in.strain, {in.mu, in.height});
   if (!out.steady.steady) out.failures.push_back("no steady state: " + out.steady.reason);
   const auto from = static_cast<std::ptrdiff_t>(out.steady.start_index);
@@ -239,7 +239,7 @@ StageSummary SummarizeStage(const StageInput& in) {
     if (dil.decay_found) set("beta_decay", dil.gamma_beta, dil.se_gamma_beta, p_all, "log-linear fit of beta after the peak");
   }
 
-  // Band: per-window erf fits, averaged (section 1.10).
+  // Band: per-window erf fits, averaged (docs/theory/homogenization.md#shear-band-thickness).
   out.band = AverageBands(in.band_fits);
   if (out.band.windows > 0) {
     set("t_b", out.band.t_b, out.band.se_t_b, prov, "erf fit of particle velocities per window, averaged");
@@ -260,7 +260,7 @@ StageSummary SummarizeStage(const StageInput& in) {
     }
   }
 
-  // Profiles over the steady window: block averages (one mean profile per block, section 1.8).
+  // Profiles over the steady window: block averages (one mean profile per block, docs/theory/homogenization.md#steady-state-and-uncertainty).
   std::vector<Profile> steady_profiles;
   std::vector<double> ps;
   for (std::size_t k = 0; k < in.profiles.size(); ++k) {
@@ -301,7 +301,7 @@ StageSummary SummarizeStage(const StageInput& in) {
         const auto [m, se] = MeanSe(v);
         set(key, m, se, prov, method);
       };
-      put("mu_dp", mu_dp, "<tau_inv>_b / <p>_b over block-mean profiles (section 3.4 invariant)");
+      put("mu_dp", mu_dp, "<tau_inv>_b / <p>_b over block-mean profiles (invariant of docs/theory/cosserat.md#plasticity)");
       put("zeta_r", zeta, "<|mu_zy|>_b / (R <p>_b) over block-mean profiles");
       put("mu_rho", mu_rho, "<tau_m>_b / <p>_b over block-mean profiles");
       put("couple_ratio", ratio, "<tau_m>_b / <tau_s>_b over block-mean profiles");
@@ -327,11 +327,11 @@ StageSummary SummarizeStage(const StageInput& in) {
   const char* hk[4] = {"h1", "h2", "h3", "h4"};
   const char* gk[4] = {"g1", "g2", "g3", "g4"};
   for (int i = 0; i < 4; ++i) {
-    set(hk[i], in.h[i], 0.0, p_all, "invariant coefficient (section 3.4 default unless given)");
-    set(gk[i], gg[i], 0.0, p_all, "dual of h (section 3.4)");
+    set(hk[i], in.h[i], 0.0, p_all, "invariant coefficient (default of docs/theory/cosserat.md#plasticity unless given)");
+    set(gk[i], gg[i], 0.0, p_all, "dual of h (docs/theory/cosserat.md#plasticity)");
   }
 
-  // Dissipation and energy balance (section 1.9).
+  // Dissipation and energy balance (docs/theory/homogenization.md#energy-dissipation-split).
   if (in.steady_ledger) {
     out.fractions = Fractions(*in.steady_ledger);
     out.energy = CheckEnergyBalance(*in.steady_ledger, in.energy_tolerance);
@@ -356,7 +356,7 @@ StageSummary SummarizeStage(const StageInput& in) {
     out.c1_shear_mismatch = ms;
     out.c1_shear_error = ses;
     out.c1_normal_mismatch = mn;
-    // Section 1.7 / issue: within 2 % and within the statistical error.
+    // C1 (docs/theory/homogenization.md#consistency-checks): within 2 % or within 2 standard errors.
     if (std::abs(ms) > 0.02 && !(std::abs(ms) <= 2.0 * ses)) out.failures.push_back("C1: layer-mean sigma_xy differs from F_top_x/A");
     if (std::abs(mn) > 0.02 && !(std::abs(mn) <= 2.0 * sen)) out.failures.push_back("C1: layer-mean sigma_yy differs from F_top_y/A");
   }

@@ -1,6 +1,6 @@
 // Per-stage analysis that `gouge homogenize RUN_DIR [--stage K]` runs: steady state, mu with its
 // error, band thickness, band-averaged stress measures, dissipation fractions and balance checks,
-// the parameters of SCIENCE.md section 2, and the one-screen summary.
+// the exported parameters (docs/theory/homogenization.md, "Parameter export"), and the one-screen summary.
 #pragma once
 
 #include <array>
@@ -20,7 +20,7 @@
 
 namespace gouge::homogenize {
 
-/// tau, sigma_n and mu from the plate forces of one snapshot (section 1.8): tau = (|F_top_x| +
+/// tau, sigma_n and mu from the plate forces of one snapshot (docs/theory/homogenization.md#steady-state-and-uncertainty): tau = (|F_top_x| +
 /// |F_bot_x|) / (2A), sigma_n = (|F_top_y| + |F_bot_y|) / (2A).
 struct PlateStress {
   double tau = 0.0, sigma_n = 0.0, mu = 0.0;
@@ -34,7 +34,7 @@ struct Peak {
 };
 Peak FindPeak(const std::vector<double>& strain, const std::vector<double>& x);
 
-/// Dilatancy beta = dH/dU = (dH/dgamma) / H0 (section 2) from batch means, its peak and the strain
+/// Dilatancy beta = dH/dU = (dH/dgamma) / H0 (docs/theory/homogenization.md#parameter-export) from batch means, its peak and the strain
 /// scale of beta = beta_peak exp(-(gamma - gamma_peak)/gamma_beta) (log-linear fit where beta > 0).
 struct DilatancyFit {
   double beta_peak = 0.0, gamma_peak = 0.0, gamma_beta = 0.0, se_gamma_beta = 0.0;
@@ -43,7 +43,7 @@ struct DilatancyFit {
 DilatancyFit FitDilatancy(const std::vector<double>& strain, const std::vector<double>& height, double h0);
 
 /// Softening scale gamma_s of mu = mu_ss + (mu_peak - mu_ss) exp(-(gamma_b^p - gamma_b^p_peak)/gamma_s)
-/// with gamma_b^p = (U - U_peak)/t_b = (gamma - gamma_peak) H0 / t_b (log-linear fit, section 2).
+/// with gamma_b^p = (U - U_peak)/t_b = (gamma - gamma_peak) H0 / t_b (log-linear fit, docs/theory/homogenization.md#parameter-export).
 struct SofteningFit {
   double gamma_s = 0.0, standard_error = 0.0;
   bool found = false;
@@ -56,7 +56,8 @@ struct SofteningFit {
 SofteningFit FitSoftening(const std::vector<double>& strain, const std::vector<double>& mu, double mu_ss,
                           const Peak& peak, double h0, double t_b);
 
-/// Band averages of the stress measures of sections 2 and 3.4 over |y - y_c| < t_b/2 of one profile.
+/// Band averages of the stress measures (docs/theory/homogenization.md#parameter-export,
+/// docs/theory/cosserat.md#plasticity) over |y - y_c| < t_b/2 of one profile.
 struct BandStress {
   double p = 0.0;           ///< <-tr sigma / 3>, Pa
   double tau_s = 0.0;       ///< <sqrt(h1 s:s + h2 s:s^T)>, Pa
@@ -76,7 +77,7 @@ struct StageInput {
   std::string run;                  ///< run folder
   int stage = 0;
   int seed = 0;
-  // Plate-based time series at fixed strain spacing (timeseries.csv, section 1.8).
+  // Plate-based time series at fixed strain spacing (timeseries.csv, docs/theory/homogenization.md#steady-state-and-uncertainty).
   std::vector<double> strain, mu, height;
   // Profiles of the stage's snapshots on one grid, with their strains, and the snapshots' particle
   // velocities per strain window for the band fit (one BandFit per window, FitErfBand).

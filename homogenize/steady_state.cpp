@@ -108,7 +108,7 @@ std::pair<double, double> LinearFit(const std::vector<double>& x, const std::vec
 }
 
 namespace {
-// Trend test of section 1.8 on the window starting at `from`: fills trend, trend_limit, steady.
+// Trend test of docs/theory/homogenization.md#steady-state-and-uncertainty on the window starting at `from`: fills trend, trend_limit, steady.
 void TrendTest(const std::vector<double>& strain, const std::vector<std::vector<double>>& series,
                std::size_t from, SteadyStateResult& r) {
   const std::vector<double> g(strain.begin() + static_cast<std::ptrdiff_t>(from), strain.end());
@@ -152,8 +152,8 @@ SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
   }
   // MSER-5 on each series, the larger start wins. MSER leaves a bias of the order of the noise,
   // which the (stricter) trend test can still see: then the start moves on by a tenth of the stage
-  // until the trend test passes, as long as a quarter of the stage and 40 samples remain (a choice
-  // SCIENCE.md leaves open; documented in HOMOGENIZE.md).
+  // until the trend test passes, as long as a quarter of the stage and 40 samples remain
+  // (docs/theory/homogenization.md, "Steady state and uncertainty").
   std::size_t from = 0;
   for (const auto& x : series) from = std::max(from, static_cast<std::size_t>(MserTruncation(x)));
   const std::size_t min_keep = std::max<std::size_t>(40, strain.size() / 4);

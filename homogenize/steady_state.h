@@ -1,4 +1,4 @@
-// Steady state and uncertainty (SCIENCE.md section 1.8): MSER-5 truncation with a trend test,
+// Steady state and uncertainty (docs/theory/homogenization.md#steady-state-and-uncertainty): MSER-5 truncation with a trend test,
 // Flyvbjerg-Petersen block averaging with plateau detection, and seed ensembles with chi^2.
 #pragma once
 
@@ -37,7 +37,7 @@ BlockAverageResult BlockAverage(const std::vector<double>& x, double dgamma = 1.
 /// minimises sum_{j>d} (b_j - mean)^2 / (m - d)^2. Returns the first retained sample index (5 d).
 int MserTruncation(const std::vector<double>& x, int batch = 5);
 
-/// Start of steady state for one stage (section 1.8).
+/// Start of steady state for one stage (docs/theory/homogenization.md#steady-state-and-uncertainty).
 struct SteadyStateResult {
   bool steady = false;          ///< a steady state was found and passed the trend test
   int start_index = 0;          ///< first sample of the steady window
@@ -58,7 +58,7 @@ SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
 std::vector<double> ResampleAtStrain(const std::vector<double>& strain, const std::vector<double>& x,
                                      double dgamma, std::vector<double>* new_strain = nullptr);
 
-/// Ensemble of N_s seeds (section 1.8): mean over seeds, SE = s_between / sqrt(N_s), and the
+/// Ensemble of N_s seeds (docs/theory/homogenization.md#steady-state-and-uncertainty): mean over seeds, SE = s_between / sqrt(N_s), and the
 /// consistency chi^2 = sum (x_k - mean)^2 / SE_k^2 against N_s - 1 degrees of freedom.
 struct EnsembleResult {
   int seeds = 0;

@@ -1,4 +1,4 @@
-# Parameter studies (issue 7): study files, scene overrides, the MPI run executor, aggregation.
+# Parameter studies: study files, scene overrides, the MPI run executor, aggregation.
 # Links the engine (it runs scenes in-process) but not homogenize's driver: each finished run is
 # homogenized by spawning `gouge homogenize` (see executor.cpp).
 file(GLOB GOUGE_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -1,4 +1,4 @@
-// The contact law over a batch of touching pairs at once (issue 6): the force loop gathers up to
+// The contact law over a batch of touching pairs at once: the force loop gathers up to
 // kBatchCap touching pairs of the half list into structure-of-arrays lanes (ContactBatch), this file
 // evaluates geometry and law over all lanes in one loop that GCC vectorises, and the loop scatters the
 // results to the grains in list order, so every grain sums its contributions in the order of the
@@ -362,7 +362,7 @@ inline const char* PairLoopName(PairLoop loop) {
 /// instead of the branch scan: where the rows' grains no longer fit the core's L2 cache. A grain
 /// brings about 160 bytes of its own (position, velocity, spin, force, torque, radius, mass, inertia,
 /// share) and four list slots of 4 + 8 history_size bytes; the L2's size is the system's
-/// (sysconf), 1 MiB where it is not known. Measured (bench/README.md, fifth session): the two-pass
+/// (sysconf), 1 MiB where it is not known. Measured by bench/pair_scan.sh: the two-pass
 /// scan 1.07-1.14x at 10,000 and 40,000 grains, 0.90-0.98x at 2,500, where the branch scan stays.
 /// GOUGE_PAIR_SCAN=branch or =two-pass in the environment forces one (tests and benchmarks compare them).
 inline int ChoosePairScan(int history_size) {

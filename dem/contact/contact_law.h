@@ -1,4 +1,4 @@
-// The contact law, composed at compile time from one part per family (STYLE.md section 3):
+// The contact law, composed at compile time from one part per family (docs/theory/contact-law.md):
 //   ContactLaw<Normal, Damping, Tangential, Rolling>
 // Each disabled family is an empty `No*` part; every optional step is guarded by `if constexpr`, so a
 // law without a term neither stores its history nor computes it. The history layout is derived from
@@ -88,7 +88,8 @@ class ContactLaw {
       const double spring = k_t * xi_v.norm();
       const double cap = tangential_.mu * std::abs(f_n);
       if (spring > cap) {
-        // Coulomb slip: rescale the spring to the cap; the slip k_t-excess is dissipated (SCIENCE 1.9)
+        // Coulomb slip: rescale the spring to the cap; the slip k_t-excess is dissipated
+        // (docs/theory/contact-law.md, "Tangential force: Mindlin spring and Coulomb friction")
         const double scale = spring > 0.0 ? cap / spring : 0.0;
         ledger.sliding += cap * (spring - cap) / k_t;
         xi_v *= scale;
@@ -157,7 +158,7 @@ class ContactLaw {
   Rolling rolling_;
 };
 
-// The promise of STYLE.md 3.4: a frictionless, non-rolling law stores no history at all.
+// A part that is off costs nothing: a frictionless, non-rolling law stores no history at all.
 static_assert(ContactLaw<HertzNormal, NoDamping, NoTangential, NoRolling>::kHistorySize == 0);
 static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential, NoRolling>::kHistorySize == 3);
 static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential, EpsdRolling<true>>::kHistorySize == 6);

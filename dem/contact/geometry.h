@@ -36,7 +36,7 @@ struct ContactResult {
   double trans_k = 0.0;
 };
 
-/// Energy dissipated inside contacts, accumulated every step (SCIENCE.md section 1.9), J.
+/// Energy dissipated inside contacts, accumulated every step (docs/theory/contact-law.md, "Energy ledger"), J.
 struct DissipationLedger {
   double sliding = 0.0;
   double rolling_plastic = 0.0;

@@ -1,5 +1,5 @@
 // Normal contact parts. Hertz: f_n = k_n delta with k_n = (4/3) Y* sqrt(R* delta) (the secant
-// stiffness LIGGGHTS calls kn; issue 2 and SCIENCE.md 1.9).
+// stiffness LIGGGHTS calls kn; docs/theory/contact-law.md, "Normal force: Hertz").
 #pragma once
 
 #include <cmath>

@@ -1,13 +1,14 @@
 // Rolling resistance parts. EPSD, the elastic-plastic spring-dashpot of Iwashita & Oda (1998) and
-// Ai et al. (2011) as LIGGGHTS' `rolling_friction epsd` implements it (issue 2, SCIENCE.md 1.9):
+// Ai et al. (2011) as LIGGGHTS' `rolling_friction epsd` implements it (docs/theory/contact-law.md,
+// "Rolling resistance: elastic-plastic spring-dashpot"):
 //   relative rotation rate   w_r = (w_i - w_j) projected onto the contact plane
 //   spring                   M^k <- M^k - k_r w_r dt,  k_r = 2.25 k_n mu_r^2 R*^2
 //   plastic cap              |M^k| <= M^m = mu_r R* |f_n|  (rescaled at the cap)
 //   dashpot                  M^d = -C_r w_r while |M^k| < M^m, zero at the cap,  C_r = 2 eta_r sqrt(I* k_r)
 // The stored M^k is the moment on i; it turns with the contact frame (LIGGGHTS keeps it fixed in
-// space: FIELD.md item 7), which makes a rigidly co-rotating pair feel no rolling moment.
+// space), which makes a rigidly co-rotating pair feel no rolling moment.
 //
-// The dashpot comes in two updates (docs/STABILITY.md):
+// The dashpot comes in two updates (docs/theory/time-integration.md, "The stable rolling dashpot"):
 //   explicit  M^d = -C_r w_r (the paper's and LIGGGHTS' scheme): stable only below a step limit that
 //             falls with eta_r, mu_r and the pressure (time_step.h, DampedModeStepLimit)
 //   stable    M^d = -C_eff w_r with C_eff = (I_s / dt) (1 - exp(-C_r dt / I_s)), I_s the contact's share

@@ -19,7 +19,7 @@ inline LayerSetup ElasticSetup(int cells, double R = 1e-4) {
   m.G = 1e9;
   m.Gc = 0.5e9;
   m.R = R;
-  m.M0 = m.G * R * R;  // M = 4 G R^2 (3.3)
+  m.M0 = m.G * R * R;  // M = 4 G R^2 (docs/theory/cosserat.md#elasticity)
   m.friction_law = FrictionLaw::kExponential;
   m.mu_peak = m.mu_ss = 50.0;
   m.gamma_s = 1.0;

@@ -1,4 +1,4 @@
-// Regularisation by the internal length (SCIENCE.md 3.8 item 7): with R > 0 the band thickness
+// Regularisation by the internal length (docs/theory/cosserat.md#band-thickness): with R > 0 the band thickness
 // converges under mesh refinement; with R = 0 it collapses to one cell (de Borst 1991).
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The band-thickness fit (SCIENCE.md 1.10) on synthetic shear-rate profiles with known widths.
+// The band-thickness fit (docs/theory/homogenization.md#shear-band-thickness) on synthetic shear-rate profiles with known widths.
 #include <gtest/gtest.h>
 
 #include <cmath>

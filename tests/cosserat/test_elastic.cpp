@@ -1,4 +1,4 @@
-// Linear elastic Cosserat layer against closed forms (SCIENCE.md 3.8 items 1 and 3).
+// Linear elastic Cosserat layer against closed forms (docs/theory/cosserat.md#closed-form-solutions: elastic boundary layer, patch test).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -60,7 +60,7 @@ TEST(CosseratElastic, BoundaryLayerMatchesClosedFormWithSecondOrderConvergence) 
 }
 
 TEST(CosseratElastic, ClosedFormHasTheStatedLimits) {
-  // tau H / U -> G as R -> 0 and -> G + Gc as R -> infinity (3.8 item 1).
+  // tau H / U -> G as R -> 0 and -> G + Gc as R -> infinity (docs/theory/cosserat.md#closed-form-solutions: elastic boundary layer).
   const double G = 1e9, Gc = 0.5e9, H = 2.5e-3, U = 1e-7;
   auto modulus = [&](double R) {
     const exact::ElasticBoundaryLayer ex{G, Gc, 4 * G * R * R, H, U};
@@ -71,7 +71,7 @@ TEST(CosseratElastic, ClosedFormHasTheStatedLimits) {
 }
 
 TEST(CosseratElastic, PatchTestGivesUniformState) {
-  // omega = Omega at both plates: uniform shear, tau = G U / H, sigma^A = 0, mu = 0 (3.8 item 3).
+  // omega = Omega at both plates: uniform shear, tau = G U / H, sigma^A = 0, mu = 0 (docs/theory/cosserat.md#closed-form-solutions: patch test).
   // kRatio with eta = 1 is the same row as kFollow.
   for (RotationBc bc : {RotationBc::kFollow, RotationBc::kFree, RotationBc::kRatio}) {
     LayerSetup s = ElasticSetup(40);

@@ -1,4 +1,4 @@
-// Bad input gives gouge::InputError naming file, key, value and allowed range (STYLE.md section 7).
+// Bad input gives gouge::InputError naming file, key, value and allowed range.
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,4 +1,5 @@
-// Unit tests of the material point (SCIENCE.md 3.3-3.5, verification 3.8 items 6 and 8).
+// Unit tests of the material point (docs/theory/cosserat.md: "Elasticity",
+// "Plasticity", "Return mapping and consistent tangent", and the flow-rule identities of "Closed-form solutions").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -83,7 +84,7 @@ TEST(CosseratMaterial, ElasticTrialIsAccepted) {
   const ReturnResult r = ReturnMap(m, n, dg, dk, 0.0);
   EXPECT_FALSE(r.plastic);
   EXPECT_NEAR((r.state.sigma - n.sigma - ElasticStress(m, dg)).norm(), 0.0, 1e-6);
-  // mu_zy = M kappa_zy with M = M0 (L2 + L3)/2 = 4 G R^2 (3.3).
+  // mu_zy = M kappa_zy with M = M0 (L2 + L3)/2 = 4 G R^2 (docs/theory/cosserat.md#elasticity).
   EXPECT_NEAR(r.state.mu(2, 1), 4.0 * m.G * m.R * m.R, 1e-9);
   // sigma_xy - sigma_yx = 4 Gc (omega - Omega) in 1D: here gamma_xy = 1e-4, gamma_yx = 0.
   EXPECT_NEAR(r.state.sigma(0, 1) - r.state.sigma(1, 0), 2.0 * m.Gc * 1e-4, 1e-3);

@@ -1,5 +1,5 @@
 // The same softening problem on all ranks of PETSC_COMM_WORLD (run with 2) and on one rank alone
-// gives the same answer to 1e-10 relative (issue 3).
+// gives the same answer to 1e-10 relative.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Newton converges quadratically near the solution (issue 3): the residual history of a plastic
+// Newton converges quadratically near the solution: the residual history of a plastic
 // step shows r_{k+1} ~ C r_k^2.
 #include <gtest/gtest.h>
 

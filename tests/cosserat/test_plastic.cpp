@@ -1,4 +1,5 @@
-// Elasto-plastic layer against closed forms and identities (SCIENCE.md 3.8 items 4, 5, 6).
+// Elasto-plastic layer against closed forms and identities (docs/theory/cosserat.md#closed-form-solutions: perfect plasticity, linear
+// hardening, flow-rule identities).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +41,7 @@ TEST(CosseratPlastic, PerfectPlasticityReachesFrictionOnThePlateau) {
 
 TEST(CosseratPlastic, VelocityStagesUnloadElastically) {
   // Two stages: load to 0.01 on the plateau (yield at 0.005), then reverse to 0.0075. Unloading is elastic with slope G
-  // (3.8 item 4 setting), so tau = mu P - G (0.01 - gamma) on the way back.
+  // (the perfect-plasticity setting of docs/theory/cosserat.md#closed-form-solutions), so tau = mu P - G (0.01 - gamma) on the way back.
   LayerSetup s = ElasticSetup(20);
   s.material.mu_peak = s.material.mu_ss = 0.5;
   s.rotation_bottom = s.rotation_top = RotationBc::kFree;
@@ -88,7 +89,7 @@ TEST(CosseratPlastic, LinearHardeningFollowsClosedForm) {
 
 TEST(CosseratPlastic, FlowRuleAndEnergyIdentitiesHoldInTheLayer) {
   // Softening with dilatancy and couple stress, a band forming: external work = elastic energy
-  // + dissipation to solver tolerance; dissipation non-negative and non-decreasing (3.8 item 6).
+  // + dissipation to solver tolerance; dissipation non-negative and non-decreasing (docs/theory/cosserat.md#closed-form-solutions: flow-rule identities).
   LayerSetup s = testing::SofteningSetup(50, 1e-4);
   s.material.beta_peak = 0.2;
   s.material.gamma_beta = 0.05;

@@ -1,4 +1,4 @@
-// Hard cases (issue 3): strong softening is either solved through to the residual plateau by step
+// Hard cases: strong softening is either solved through to the residual plateau by step
 // cutting, or the solver stops with a message saying where and why; no non-finite value is recorded.
 #include <gtest/gtest.h>
 

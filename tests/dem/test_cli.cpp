@@ -118,7 +118,7 @@ TEST(Cli, RunWritesTheRunFolderAndASummary) {
   fs::remove_all(out);
 }
 
-// Bad command lines and bad files around the scene (issue 5's list): each exits with code 2, one line
+// Bad command lines and bad files around the scene: each exits with code 2, one line
 // naming the file or argument, the value and what is allowed, and writes nothing (an existing
 // folder is left as it was).
 struct BadCommand {
@@ -183,7 +183,7 @@ std::string SmallRunFolder(const fs::path& dir) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Issue5, BadCommandLine,
+    Cli, BadCommandLine,
     ::testing::Values(
         BadCommand{"missing_scene_file", [](const fs::path&) { return std::string("run @/none.toml --out @/out"); },
                    {"@/none.toml", "no such file"}},

@@ -1,4 +1,4 @@
-// The batched pair loop (dem/contact/contact_batch.h, issue 6) gives the one-contact loop's numbers
+// The batched pair loop (dem/contact/contact_batch.h) gives the one-contact loop's numbers
 // bit for bit, for every registered contact law: the same sheared layer is run with the one-contact
 // loop (GOUGE_KERNEL_ISA=scalar), the batches' x86-64 baseline copy (=baseline), their AVX2 copy
 // (=avx2, where the CPU has AVX2), the copy the CPU picks (AVX-512 where it has AVX-512F, compiled

@@ -112,7 +112,8 @@ TEST_F(EpsdRollingTest, SpringGrowsAtKrToTheCapThenHolds) {
   }
   for (int k = 0; k < 50; ++k) law.Evaluate<false>(g, kDt, history, out, ledger);
   EXPECT_TRUE(out.rolling_at_cap);
-  // |M_r| = mu_r R* f_n exactly at slip (the effective-radius convention, FIELD.md item 6)
+  // |M_r| = mu_r R* f_n exactly at slip (the effective-radius convention of docs/theory/contact-law.md,
+  // "Rolling resistance: elastic-plastic spring-dashpot")
   EXPECT_NEAR(out.moment_i.norm(), m_max, 1e-12 * m_max);
   EXPECT_NEAR(ledger.rolling_plastic, m_max * kW * kDt * 50, 0.05 * m_max * kW * kDt * 50);
   // elastic unloading from the cap

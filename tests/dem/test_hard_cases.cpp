@@ -1,11 +1,11 @@
-// Hard cases that must run stably (issue 5): each a small but real sheared layer (300 grains of the
+// Hard cases that must run stably: each a small but real sheared layer (300 grains of the
 // paper's size mix between sawtooth plates, compressed by the servo, then sheared), run through the
 // engine with the servo as `gouge run` drives it. Each asserts: no NaN, the largest |omega| below
 // kNetworkOmegaBound times the shear rate (rms below kRmsOmegaBound), the servo's stress error bounded, the energy-ledger drift under
 // kDriftBound. Where the explicit rolling dashpot is unstable at a setting, `gouge check`'s text
 // (DescribeScene) must say so and the case runs with time.rolling_dashpot = "stable".
-// The measured figures are recorded as test properties (ctest --output-junit) and in
-// docs/STABILITY.md.
+// The measured figures are recorded as test properties (ctest --output-junit), printed as `hard case:`
+// lines, and tabulated in docs/validation/stability-cases.md.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,7 +28,7 @@ namespace {
 
 using testing::Replace;
 
-// Stated bounds (docs/STABILITY.md, with the measured figures). A grain rolling on a neighbour spins
+// Stated bounds (docs/validation/stability-cases.md, with the measured figures). A grain rolling on a neighbour spins
 // at about their relative speed over its radius; in these small, loosely packed layers (Z ~ 1-3 at
 // the start of the shear, as `gouge run` compresses them) the rms spin is 5-45 times the shear rate
 // and single grains in bursts a few hundred times. A spin-jitter instability grows past these by
@@ -427,9 +427,9 @@ TEST(HardCases, StepAt09OfRayleighIsWarnedByTheCheckAndAnExplicitRunIsSeenIfItGo
   // explicit rotation; no dashpot scheme helps. The check must say so at start; the run, with the
   // stable dashpot, must either be seen to go wrong (non-finite, or the ledger drift beyond the
   // watchdog's bound) or pass every bound of a stable run: what must never happen is a run that goes
-  // wrong while its ledger looks fine. (Before the cell re-sort seed 2024 went unstable between 0.60
-  // and 0.65 and a grain escaped at 0.9; after it the same scene kept its ledger within 3 %: the onset
-  // depends on the packing. docs/STABILITY.md lists what each seed did.)
+  // wrong while its ledger looks fine. (The onset depends on the packing: a seed may go unstable
+  // anywhere from 0.6 of the Rayleigh step or keep its ledger within a few per cent at 0.9;
+  // docs/validation/stability-cases.md lists what each seed does.)
   for (unsigned seed : kSeeds) {
     HardCase c;
     c.dt_fraction = 0.9;
@@ -448,7 +448,7 @@ TEST(HardCases, StepAt09OfRayleighWithTheStableRotationIsWarnedForTheTranslation
   // translational one: the largest Rayleigh quotient of M^-1 K over translations only is a lower bound
   // of the full one, whatever the spin inertia. At 0.9 of the Rayleigh step these packings are at that
   // bound (with the spins frozen, gouge run's compression goes wrong at 0.9 on all three seeds and at
-  // 0.8 on two; docs/STABILITY.md), so the check must still warn (translational estimate) and each run
+  // 0.8 on two; docs/validation/stability-cases.md), so the check must still warn (translational estimate) and each run
   // must either be seen to go wrong or pass every bound of a stable run.
   for (unsigned seed : kSeeds) {
     HardCase c;
@@ -512,16 +512,13 @@ TEST(HardCases, StepAt07OfRayleighAboveTheSpinLimitRunsStablyWithTheStableRotati
 }
 
 TEST(HardCases, StepAt045OfRayleighBelowEveryLimitRunsStably) {
-  // Seven packings. With the pairs' springs carried in the right frame across re-sorts (issue 6,
-  // ninth session) one of them (seed 2024) shears through a spin burst, rms |omega| 133 x the rate
-  // (the others 8-23): a loose layer (Z 0.76 at the shear's start) whose rattlers spin, not the
-  // spin-jitter instability, which grows by orders of magnitude (7.4e3 x). With the grains' order of
-  // the halves (ninth session) the bursts move to other packings (seed 7: rms 70, a network grain at
-  // 1,205 x). So both spin bounds hold on the median, each run below 300 x (rms) and 2,000 x (network),
-  // as the relaxing overlaps below; the drift bound on every run. The servo bound too holds on the
-  // median, each run below twice it, as below: the plate half of the rebuild test decided grain by
-  // grain (twelfth session) moves the rebuilds, and with them the round-off, and seed 123 then ends
-  // its second half at a mean stress error of 0.155 (the others 0.009-0.14).
+  // Seven packings. Single packings shear through spin bursts (rms |omega| above 100 x the rate, a
+  // network grain above 1,000 x): loose layers (Z below 1 at the shear's start) whose rattlers spin, not
+  // the spin-jitter instability, which grows by orders of magnitude (7.4e3 x). Which packing bursts
+  // follows the summation order (the grains' order, the rebuild schedule), so both spin bounds hold on
+  // the median, each run below 300 x (rms) and 2,000 x (network), as the relaxing overlaps below; the
+  // drift bound on every run. The servo bound too holds on the median, each run below twice it, as
+  // below: single packings end their second half at a mean stress error above 0.15.
   std::vector<double> rms, network, servo;
   for (unsigned seed : {2024u, 7u, 31u, 99u, 123u, 555u, 1000u}) {
     HardCase c;

@@ -1,4 +1,4 @@
-// The cell-local rebuild test (NeighborList::CloseGrainsMayHaveMet, Engine::NeedsRebuild; issue 6):
+// The cell-local rebuild test (NeighborList::CloseGrainsMayHaveMet, Engine::NeedsRebuild):
 //  - two fast grains far apart, whose displacements sum past the skin, cannot meet: no rebuild;
 //  - two grains 1 or 2 cells apart (also across the periodic boundary) that approach head-on ask for
 //    a rebuild before they touch; a restored list decides as the built one;

@@ -96,7 +96,7 @@ TEST(Restart, ProgressAndStateRoundTrip) {
   fs::remove_all(dir);
 }
 
-// Restart files written before the eighth session store the plate slots for every grain; they are read
+// Restart files of the older layout store the plate slots for every grain; they are read
 // into the slots of the near grains (PlateContactSlots), and slots fitting neither layout are refused.
 TEST(Restart, PlateSlotsStoredPerGrainAreReadAsTheNearGrainsSlots) {
   const fs::path dir = TempDir("gouge_restart_slots");

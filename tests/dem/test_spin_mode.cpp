@@ -1,4 +1,4 @@
-// The tangential spring's spin mode (issue 5) and the stable rotation update (time.rotation):
+// The tangential spring's spin mode and the stable rotation update (time.rotation; docs/theory/time-integration.md):
 // neighbours spinning in the same sense slide by 2 l w at each contact, I theta'' = -2 Z k_t l^2 theta.
 // On a periodic chain (Z = 2) and a periodic square layer (Z = 4) of equal grains that uniform spin is an
 // exact mode (the tangential forces on each grain cancel, the torques add), so TangentialSpinStepLimit

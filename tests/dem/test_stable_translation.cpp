@@ -1,4 +1,5 @@
-// The stable translation update (time.translation = "stable", dem/spin_inertia.h, docs/STABILITY.md 3c):
+// The stable translation update (time.translation = "stable", dem/spin_inertia.h,
+// docs/theory/time-integration.md, "The stable translation"):
 // each grain's velocity moves with m_eff = m + dt^2 S_t / c_t, S_t its contacts' translational stiffness
 // sum. On a periodic chain (Z = 2) and a periodic square layer (Z = 4) of equal grains the alternating
 // ("checkerboard") x velocity is an exact translational mode, m x'' = -2 Z k x, so TranslationalStepLimit

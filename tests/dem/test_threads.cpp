@@ -1,4 +1,4 @@
-// The speed promises that are about results, not time (issue 6):
+// The speed promises that are about results, not time:
 //  - the threaded force loop gives the one-thread trajectory bit for bit (and the same dissipation
 //    ledger and plate work), on a compacted layer sheared with the servo, recording steps included;
 //  - a scene without rolling resistance gives the trajectory of the rolling kernel forced on with

@@ -1,4 +1,4 @@
-// The run's watchdog (issue 5): the spin_ratio and watchdog columns, flags in the log and the time
+// The run's watchdog (docs/theory/time-integration.md, "The watchdog"): the spin_ratio and watchdog columns, flags in the log and the time
 // series, guards.stop_on_guard stopping with a restart and a message saying what to change, and a
 // non-finite state always stopping with the last finite state saved.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-# libFuzzer target for the scene parser, bounded in time as a CTest (issue 5). CMake cannot mix two
+# libFuzzer target for the scene parser, bounded in time as a CTest. CMake cannot mix two
 # C++ compilers in one project, so the target is built by a custom command that calls clang++
 # directly on the parser's sources, with ASan and UBSan; skipped when clang++ is not installed.
 find_program(GOUGE_FUZZ_CLANGXX NAMES clang++-14 clang++)

@@ -1,4 +1,4 @@
-// libFuzzer target for the scene parser (issue 5): any byte string given as a scene file must either
+// libFuzzer target for the scene parser: any byte string given as a scene file must either
 // parse into a scene or be refused with a InputError. Anything else (another exception escaping,
 // a crash, an ASan/UBSan report, a hang) is a bug. Built with clang++ by tests/fuzz/CMakeLists.txt.
 #include <cstddef>

@@ -1,4 +1,4 @@
-# homogenize/ tests (SCIENCE.md sections 1-2): each asserts against a closed form or a hand computation.
+# homogenize/ tests (docs/theory/homogenization.md): each asserts against a closed form or a hand computation.
 gouge_add_test(homogenize_kernel_test SOURCES cg_kernel_test.cpp LIBS gouge_homogenize LABELS unit)
 gouge_add_test(homogenize_fields_test SOURCES cg_fields_test.cpp LIBS gouge_homogenize LABELS physics)
 gouge_add_test(homogenize_steady_state_test SOURCES steady_state_test.cpp LIBS gouge_homogenize LABELS unit)

@@ -1,4 +1,4 @@
-// Shear band thickness (SCIENCE.md 1.10) on synthetic particle velocities with a known band.
+// Shear band thickness (docs/theory/homogenization.md#shear-band-thickness) on synthetic particle velocities with a known band.
 #include "homogenize/band_thickness.h"
 
 #include <gtest/gtest.h>
@@ -106,7 +106,7 @@ TEST(BandThickness, TanhBandRecovered) {
 
 TEST(BandThickness, FwhmOfTheCoarseGrainedShearRateCorrectedForTheKernel) {
   // Grains at finely staggered heights carrying an erf velocity band of s = 2.5 d; the CG shear rate
-  // has FWHM 2.355 sqrt(s^2 + var_w), and sqrt(s_w^2 - var_w) recovers s (section 1.2).
+  // has FWHM 2.355 sqrt(s^2 + var_w), and sqrt(s_w^2 - var_w) recovers s (docs/theory/homogenization.md#coarse-graining).
   const double d = 1e-3, sb = 2.5 * d, delta = d / 100;
   const int n = 4000;
   dem::Snapshot s = testing::EmptySnapshot(4e-3, 4e-3, 0.0, n * delta);

@@ -1,4 +1,4 @@
-// Coarse-grained fields (SCIENCE.md 1.3-1.7) on synthetic snapshots with closed-form answers.
+// Coarse-grained fields (docs/theory/homogenization.md#fields) on synthetic snapshots with closed-form answers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,7 +55,7 @@ TEST(CgFields, TwoGrainsGiveLoveWeberStressExactly) {
       EXPECT_NEAR(pr.micro_rotation_rate(i, g), (ip * wp(i) + iq * wq(i)) / (ip + iq), 1e-12);
       EXPECT_NEAR(pr.velocity(i, g), (mp * vp(i) + mq * vq(i)) / (mp + mq), 1e-14);
       for (int j = 0; j < 3; ++j) {
-        // Love-Weber: f_i L_j / V. Couple stress (section 1.5): [m_i + (alpha - 1/2)(L x f)_i] L_j / V.
+        // Love-Weber: f_i L_j / V. Couple stress (docs/theory/homogenization.md#fields): [m_i + (alpha - 1/2)(L x f)_i] L_j / V.
         EXPECT_NEAR(pr.sigma_c(Tij(i, j), g), f(i) * l(j) / vol, 1e-12 * 1.2 * 0.8e-3 / vol);
         EXPECT_NEAR(pr.mu_c(Tij(i, j), g), (m(i) + (alpha - 0.5) * lxf(i)) * l(j) / vol, 1e-12 * 1e-8 / vol);
         // Kinetic stress of two grains: -(m_p m_q / (m_p + m_q)) dv_i dv_j / V.
@@ -171,7 +171,7 @@ TEST(CgFields, StaticPackingInExactBalance) {
   }
 }
 
-// Analytic gradients (section 1.6) against central differences of the fields themselves. Lucy is C1,
+// Analytic gradients (docs/theory/homogenization.md#fields) against central differences of the fields themselves. Lucy is C1,
 // so its fields are differentiable everywhere; this also checks psi1 (closed form from Phi, Psi)
 // against d_y(L_y psi1) = psi - phi(u - L_y).
 TEST(CgFields, AnalyticGradientsMatchFiniteDifferences) {
@@ -322,7 +322,7 @@ void CheckUniformShear(double w, double tol) {
 
 TEST(CgFields, UniformShearGivesLinearVelocityAndExactStrainRate) {
   // Lucy is C1: its lattice sums converge as (delta/c)^4. The truncated Gaussian's jump at 3w leaves
-  // O(delta phi(c)) and its gradients are divided by m1 = 1 - 2 c phi(c) (section 1.6 choice).
+  // O(delta phi(c)) and its gradients are divided by m1 = 1 - 2 c phi(c) (docs/theory/homogenization.md#fields).
   CheckUniformShear<LucyKernel>(0.5e-3, 1e-6);
   CheckUniformShear<GaussianKernel>(0.5e-3, 2e-3);
 }
@@ -384,7 +384,7 @@ TEST(CgFields, ImposedRotationsGiveExactMicroRotation) {
 // Simple cubic packing of equal grains, every contact carrying N = P d^2 normally (hydrostatic load):
 // sigma = -P I. The vertical segments tile the layer, so sigma_yy = -P to round-off in the bulk;
 // sigma_xx, sigma_zz come from horizontal contacts at the layer heights and carry the layering
-// factor of section 1.2; their layer average is -P exactly.
+// factor of docs/theory/homogenization.md#coarse-graining; their layer average is -P exactly.
 template <class K>
 void CheckHydrostatic(double w_over_d, double tol_xx) {
   const double d = 1e-3, pressure = 1e7, nf = pressure * d * d;
@@ -443,7 +443,7 @@ void CheckHydrostatic(double w_over_d, double tol_xx) {
 }
 
 TEST(CgFields, HydrostaticPackingGivesMinusPIdentity) {
-  // Layering factor at layer spacing d: 2 exp(-2 pi^2 w^2 / d^2) = 1.4 % at w = d/2 (section 1.2),
+  // Layering factor at layer spacing d: 2 exp(-2 pi^2 w^2 / d^2) = 1.4 % at w = d/2 (docs/theory/homogenization.md#coarse-graining),
   // 5e-9 at w = d; the truncated Gaussian adds O(phi(c) d) = 0.4 % from its jump at 3w.
   // At w = d/2 the cutoff 3w = 1.5 d falls exactly on layers, which the truncated Gaussian drops:
   // the sum is then 2 d phi(d/2) = 0.9704 between layers (hand value below).
@@ -453,7 +453,7 @@ TEST(CgFields, HydrostaticPackingGivesMinusPIdentity) {
   CheckHydrostatic<LucyKernel>(0.5, 0.02);
 }
 
-// Widths (section 1.2): a layered packing (layer spacing d) shows its layering with relative amplitude
+// Widths (docs/theory/homogenization.md#coarse-graining): a layered packing (layer spacing d) shows its layering with relative amplitude
 // 2 exp(-2 pi^2 w^2/d^2): 58 % at w = d/4, 1.4 % at w = d/2, nil at w = d. Profiles are smooth for
 // w >= d/2 and resolve the grain scale below.
 TEST(CgFields, LayeringAmplitudeFollowsTheKernelTransfer) {
@@ -484,7 +484,7 @@ TEST(CgFields, LayeringAmplitudeFollowsTheKernelTransfer) {
 }
 
 // Convergence in w: an erf velocity band of standard deviation s is seen with s_w^2 = s^2 + var_w
-// (section 1.2), so the profile converges to the imposed one as w shrinks, with error O(w^2).
+// (docs/theory/homogenization.md#coarse-graining), so the profile converges to the imposed one as w shrinks, with error O(w^2).
 TEST(CgFields, ShearBandProfileConvergesAsWidthShrinks) {
   const double d = 1e-3, sb = 2.5 * d, dv = 0.1, delta = d / 200;
   const int n = 6000;

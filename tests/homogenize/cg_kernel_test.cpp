@@ -1,4 +1,4 @@
-// Kernels of SCIENCE.md section 1.1: normalisation, standard deviation, and Phi, Psi, phi' against
+// Kernels of docs/theory/homogenization.md#coarse-graining: normalisation, standard deviation, and Phi, Psi, phi' against
 // numerical quadrature / differentiation of phi (an independent route to the same numbers).
 #include "homogenize/cg_kernel.h"
 
@@ -62,7 +62,7 @@ void CheckKernel(const K& k, double expected_std) {
       const double fd = (k.phi(u + h) - k.phi(u - h)) / (2 * h);
       EXPECT_NEAR(k.dphi(u), fd, 1e-7 * std::abs(fd) + 1e-9 / (c * c)) << K::kName << " u=" << u;
     }
-    // The gradient moment m1 = -int u phi' du (gradients are divided by it, section 1.6).
+    // The gradient moment m1 = -int u phi' du (gradients are divided by it, docs/theory/homogenization.md#fields).
     const double m1 = -integral([&](double u) { return u * k.dphi(u); });
     EXPECT_NEAR(k.GradientMoment(), m1, 1e-12) << K::kName;
   }

@@ -1,4 +1,4 @@
-// Dissipation fractions and energy balance (SCIENCE.md 1.9), params.json (section 2), and the affine
+// Dissipation fractions and energy balance (docs/theory/homogenization.md#energy-dissipation-split), params.json (docs/theory/homogenization.md#parameter-export), and the affine
 // contact moduli with Hertz-Mindlin stiffnesses: each against hand computations.
 #include <gtest/gtest.h>
 
@@ -121,7 +121,7 @@ TEST(ParameterExport, ReaderValidatesAndNamesFileKeyRange) {
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["mu_ss"]["standard_error"] = -1; },
                  "parameters.mu_ss.standard_error", ">= 0");
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["friction"] = j["parameters"]["mu_ss"]; },
-                 "parameters.friction", "SCIENCE.md");
+                 "parameters.friction", "params-json.md");
   ExpectRejected([](nlohmann::json& j) { j["schema"] = "other/2"; }, "schema", kParamsSchema);
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["d50"]["value"] = -1e-3; }, "parameters.d50.value", "m");
   EXPECT_THROW(ReadParams(::testing::TempDir() + "/does_not_exist.json"), InputError);
@@ -129,7 +129,7 @@ TEST(ParameterExport, ReaderValidatesAndNamesFileKeyRange) {
 }
 
 TEST(ParameterExport, DualCoefficientsOfTheDefaults) {
-  // Section 3.4: h = (2/3, -1/6, 2/3, -1/6) -> g = (8/5, 2/5, 8/5, 2/5).
+  // docs/theory/cosserat.md#plasticity: h = (2/3, -1/6, 2/3, -1/6) -> g = (8/5, 2/5, 8/5, 2/5).
   const auto g = DualCoefficients({2.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0, -1.0 / 6.0});
   EXPECT_NEAR(g[0], 1.6, 1e-15);
   EXPECT_NEAR(g[1], 0.4, 1e-15);
@@ -160,7 +160,7 @@ TEST(AffineModuli, HertzMindlinTangentStiffness) {
 TEST(AffineModuli, IsotropicFabricGivesTheClosedForms) {
   // The 12 icosahedron vertices form a spherical 5-design: their second and fourth moment tensors are
   // exactly isotropic, so G_V = sum |L|^2 (2 k_n + 3 k_t) / (30 V), Gc_V = sum |L|^2 k_t / (6 V) and the
-  // rolling sum is (4/15) sum k_r |L|^2 / V (section 2).
+  // rolling sum is (4/15) sum k_r |L|^2 / V (docs/theory/homogenization.md#parameter-export).
   const double phi = (1 + std::sqrt(5.0)) / 2;
   std::vector<Eigen::Vector3d> dirs;
   for (double s1 : {-1.0, 1.0}) {
@@ -189,7 +189,7 @@ TEST(AffineModuli, IsotropicFabricGivesTheClosedForms) {
   EXPECT_NEAR(a.g_voigt, sum_l2 * (2 * k.k_n + 3 * k.k_t) / (30 * volume), 1e-10 * a.g_voigt);
   EXPECT_NEAR(a.gc_voigt, sum_l2 * k.k_t / (6 * volume), 1e-10 * a.gc_voigt);
   EXPECT_NEAR(a.rolling_sum, 4.0 / 15.0 * sum_l2 * k.k_r / volume, 1e-10 * a.rolling_sum);
-  // Affine ratio Gc/G = 5 k_t / (2 k_n + 3 k_t) applied to a measured G (section 2).
+  // Affine ratio Gc/G = 5 k_t / (2 k_n + 3 k_t) applied to a measured G (docs/theory/homogenization.md#parameter-export).
   EXPECT_NEAR(a.Gc(1e8), 1e8 * 5 * k.k_t / (2 * k.k_n + 3 * k.k_t), 1e-12 * 1e8);
   EXPECT_NEAR(a.MRoll(1e8), 1e8 / a.g_voigt * a.rolling_sum, 1e-12);
   // Default volume: A (y_t - y_b) from the plate heights when no plate contact exists.

@@ -94,7 +94,7 @@ TEST(HomogenizeE2e, TinyRunClosesPlateForceEnergyAndMassChecks) {
   ASSERT_EQ(checks["stages"].size(), 1u);
   const nlohmann::json& c = checks["stages"][0];
   EXPECT_EQ(c["stage"], 1);
-  // C1 within 2 % (issue 4), averaged over the snapshots of the steady window.
+  // C1 within 2 % (docs/theory/homogenization.md#consistency-checks), averaged over the snapshots of the steady window.
   EXPECT_GE(c["c1"]["snapshots"].get<int>(), 5);
   EXPECT_LT(std::abs(c["c1"]["shear_mismatch"].get<double>()), 0.02) << c.dump();
   EXPECT_LT(std::abs(c["c1"]["normal_mismatch"].get<double>()), 0.02) << c.dump();

@@ -1,4 +1,5 @@
-// Run-time profile API, time averages with block errors, steady profile checks (SCIENCE.md 1.7-1.8)
+// Run-time profile API, time averages with block errors, steady profile checks (docs/theory/homogenization.md:
+// "Consistency checks", "Steady state and uncertainty")
 // and the stage summary on synthetic runs.
 #include <gtest/gtest.h>
 
@@ -36,7 +37,7 @@ TEST(Profiles, KernelKeywordsAndDefaultWidth) {
   dem::Snapshot s = testing::EmptySnapshot(1e-2, 1e-2, 0.0, 2e-2);
   for (double r : {0.4e-3, 0.5e-3, 0.45e-3, 0.6e-3, 0.55e-3}) AddGrain(s, {0.005, 0.01, 0.005}, r);
   EXPECT_DOUBLE_EQ(MedianDiameter(s.particles), 1e-3);
-  EXPECT_DOUBLE_EQ(ResolveWidth(s, {}), 0.5e-3);  // w = d50 / 2 (section 1.2)
+  EXPECT_DOUBLE_EQ(ResolveWidth(s, {}), 0.5e-3);  // w = d50 / 2 (docs/theory/homogenization.md#coarse-graining)
   const ProfileGrid g = GridFor(s, {});
   EXPECT_NEAR(g.spacing, 0.125e-3, 1e-18);
   EXPECT_NEAR(g.y(0), -1.5e-3, 1e-15);  // y_b - 3w
@@ -139,7 +140,7 @@ TEST(Profiles, TimeAverageAndBlockErrorsPerPoint) {
 TEST(Profiles, BulkStressSitsOnAWidthPlateau) {
   // A balanced sheared lattice (tall enough for a bulk at w = 2 d50): tau = S/d^2 and sigma_n = N/d^2
   // at every width (the vertical segments tile the column); the solid fraction of the cubic lattice
-  // pi/6 and p = N/(3 d^2) (sigma_xx = sigma_zz = 0) carry only the layering of section 1.2, which is
+  // pi/6 and p = N/(3 d^2) (sigma_xx = sigma_zz = 0) carry only the layering of docs/theory/homogenization.md#coarse-graining, which is
   // nil for w >= d/2 with Lucy. At w = d/4 the layering shows: no plateau at 0.5 %.
   const double d = 1e-3;
   const dem::Snapshot s = ShearedLattice(20.0, 100.0, d, 2, 20, 2);

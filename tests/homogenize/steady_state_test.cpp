@@ -1,4 +1,4 @@
-// Steady state and block averaging (SCIENCE.md 1.8) on synthetic series with known statistics.
+// Steady state and block averaging (docs/theory/homogenization.md#steady-state-and-uncertainty) on synthetic series with known statistics.
 #include "homogenize/steady_state.h"
 
 #include <gtest/gtest.h>

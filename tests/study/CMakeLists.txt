@@ -1,4 +1,4 @@
-# gouge study (issue 7): overrides, study files and their errors, aggregation against hand-computed
+# gouge study: overrides, study files and their errors, aggregation against hand-computed
 # numbers (unit), and the CI study end to end under mpirun -np 2, killed half-way and resumed (e2e).
 gouge_add_test(study_unit_test SOURCES study_unit_test.cpp LIBS gouge_study LABELS unit)
 
