@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything gouge needs to build, test and plot on Debian 12, non-interactively.
 # Idempotent: running it again installs nothing new. Needs root (or sudo).
-# Never installs ParaView: Debian's paraview package removes libvtk9-dev (see docs/INSTALL notes).
+# Never installs ParaView: Debian's paraview package removes libvtk9-dev (docs/getting-started.md).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -11,6 +11,7 @@ packages=(
   libgtest-dev googletest libcli11-dev libtoml11-dev nlohmann-json3-dev
   openmpi-bin libopenmpi-dev
   python3-numpy python3-matplotlib python3-h5py
+  python3-sphinx python3-sphinx-rtd-theme python3-myst-parser
   xvfb xauth
 )
 missing=()

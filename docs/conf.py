@@ -1,0 +1,27 @@
+# Sphinx configuration of the gouge manual (MyST Markdown pages; built by scripts/build_manual.sh,
+# `python3 -m sphinx -W -b html docs OUTDIR`, warnings are errors).
+import re
+from pathlib import Path
+
+project = "gouge"
+author = "the gouge authors"
+copyright = "the gouge authors"
+# The version is the one CMakeLists.txt declares, so the manual and `gouge --version` agree.
+_cmake = (Path(__file__).resolve().parent.parent / "CMakeLists.txt").read_text()
+release = re.search(r"project\(gouge VERSION ([0-9.]+)", _cmake).group(1)
+version = release
+
+extensions = ["myst_parser"]
+source_suffix = {".md": "markdown"}
+myst_heading_anchors = 3
+myst_enable_extensions = ["dollarmath"]
+
+# Data folders written by scripts (accuracy sweeps, study results) are not pages; the pages that show
+# their figures include the PNGs directly.
+exclude_patterns = ["_build", "accuracy/**", "study-quick*/**",
+                    # notes not yet moved into the theory pages
+                    "STABILITY.md", "HOMOGENIZE.md", "COSSERAT.md"]
+
+html_theme = "sphinx_rtd_theme"
+html_title = f"gouge {release}"
+html_show_sourcelink = False
