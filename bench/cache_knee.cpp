@@ -1,9 +1,9 @@
-// Where this machine's caches end, as the force pass sees them: the cost of independent loads at
+// Where the machine's caches end, as the force pass sees them: the cost of independent loads at
 // random places of one array, for arrays from 1 MB to 64 MB (and a streaming pass for comparison).
 // The force pass reads every grain's data once per step and its partners' data from nearby, so its
 // cost per particle-step steps up where the state of the layer (about 440 bytes per grain touched per
 // step) outgrows a cache level: bench/scaling.sh's 2,500 grains sit in the L2 (1 MB), 10,000 in the
-// L3, and 40,000 past the L3 this virtual machine gives (the knee printed here).
+// L3, and 40,000 past the L3 the machine gives one process (the knee this program prints).
 // Build and run: g++ -O2 bench/cache_knee.cpp -o /tmp/cache_knee && /tmp/cache_knee
 #include <chrono>
 #include <cstdint>

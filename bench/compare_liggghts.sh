@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# gouge vs LIGGGHTS 3.8 on the paper's sheared layer, one core each, side by side on this machine:
+# gouge vs LIGGGHTS 3.8 on the paper's sheared layer, one core each, side by side on the same machine:
 # ROUNDS rounds, each timing LIGGGHTS then gouge (alternating), both from their own packed state
 # (cached), same grains, dt, stage (100 um/s shear at 10 MPa with the servo top plate). Prints
 # each round, the ratio gouge / LIGGGHTS per round with its median and spread, and the contacts per grain.

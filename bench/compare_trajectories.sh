@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Two builds of gouge on the same short runs: are the trajectories bit-identical? For a speed change
-# that must not change any number (bench/README.md, fifth session). Runs data/scenes/tiny.toml and
+# that must not change any number (bench/README.md). Runs data/scenes/tiny.toml and
 # three variants of it (rolling spring without dashpot, the stable rotation and translation, gravity)
 # with each build on 1 and 2 threads for STEPS steps (gouge run --max-steps), then compares
 # timeseries.csv byte for byte and restart/latest.restart (the whole engine state: positions,

@@ -1,7 +1,7 @@
 // Round trip of one cache line between two cores (thread A writes, thread B sees it and writes back),
 // the cost behind every barrier and every grain whose data the other core wrote last. On a physical
-// EPYC two cores of one CCX take about 50-100 ns; this session's virtual machine measured 430-1500 ns,
-// changing within minutes (the host places the two vCPUs), and the threaded step's speed-up with it.
+// EPYC two cores of one CCX take about 50-100 ns; on a virtual machine it can be ten times that and
+// change within minutes (the host places the two vCPUs), and the threaded step's speed-up with it.
 // Build and run: g++ -O2 -pthread bench/core_latency.cpp -o /tmp/core_latency && /tmp/core_latency
 // (bench/threads.sh does this itself and prints the figure next to its speed-up).
 #include <pthread.h>

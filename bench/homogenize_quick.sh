@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 4's check on the real quick scene (too long for CTest: about 11 min on one core): run
+# homogenize's checks on the real quick scene (too long for CTest: about 10 min on one core): run
 # data/scenes/quick.toml, homogenize it, and require for every shear stage the plate-force check C1
 # (layer-mean sigma_xy and sigma_yy vs F_top/A within 2 %) and the energy balance C5 (within 1 %,
 # over the steady window and over the whole stage). Prints the measured numbers; exit 1 if any fails.

@@ -1,4 +1,4 @@
-// Cost of an OpenMP fork/join and of a barrier on this machine, 2 threads (bench/README.md, threads).
+// Cost of an OpenMP fork/join and of a barrier on the machine, 2 threads (bench/README.md, threads).
 // Build and run: g++ -O2 -fopenmp bench/omp_barrier.cpp -o /tmp/omp_barrier &&
 //   OMP_WAIT_POLICY=PASSIVE /tmp/omp_barrier && OMP_WAIT_POLICY=ACTIVE /tmp/omp_barrier
 #include <omp.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The tangential spring's spin mode against the step (issue 5): explicit vs stable rotation.
+"""The tangential spring's spin mode against the step: explicit vs stable rotation.
 
 Part 1 (stability): data/scenes/tiny.toml without rolling resistance (the tangential spring is then the
 only spin mode), compressed to 10 MPa and sheared to strain 0.02, for dt / Rayleigh in
@@ -12,7 +12,7 @@ Part 2 (accuracy cost): the same layer sheared to strain 0.3 at 0.15, 0.3 and 0.
 updates on 6 packings: steady mu and rms |omega| / shear rate (means over strain 0.1-0.3).
 
 Usage: /usr/bin/python3 bench/spin_mode.py [path/to/gouge] [--part 1|2]
-Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md).
+Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/validation/stability-cases.md).
 """
 import os
 import sys

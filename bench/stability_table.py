@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Which of the paper's parameter sets fall on which side of each time-step bound (issue 5).
+"""Which of the paper's parameter sets fall on which side of each time-step bound.
 
 Runs `gouge check --no-estimate` on data/scenes/paper.toml (dt = 1.5e-6 s, density 2e6) for every
 mu_r in {0, 0.25, 0.5, 0.75, 1}, eta_r in {0, 0.25, 0.5, 0.75} and P in {1, 10, 100} MPa and prints

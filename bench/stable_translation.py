@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The stable translation (time.translation = "stable", per-grain density scaling) against the step (issue 5).
+"""The stable translation (time.translation = "stable", per-grain density scaling) against the step.
 
 The layer of bench/spin_mode.py: data/scenes/tiny.toml without rolling resistance, compressed to 10 MPa.
 
@@ -15,7 +15,7 @@ the stable rotation alone, and rotation + translation stable, on the packings gi
 differences against the explicit run.
 
 Usage: /usr/bin/python3 bench/stable_translation.py [path/to/gouge] [--part 1|2] [--seeds N]
-Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/STABILITY.md 3c).
+Prints a progress line per run (with an ETA) and Markdown tables at the end (docs/validation/stability-cases.md).
 """
 import os
 import sys

@@ -1,5 +1,5 @@
 // The run's time series: one row per output step, written to timeseries.csv and flushed as it grows.
-// Columns and units are listed once here (kTimeseriesColumns, kTimeseriesUnits) and in README.md.
+// Columns and units are listed once here (kTimeseriesColumns, kTimeseriesUnits) and in docs/reference/run-folder.md.
 #pragma once
 
 #include <array>

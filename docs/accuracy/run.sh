@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The runs behind docs/ACCURACY.md: `gouge bench accuracy` on docs/accuracy/layer.toml for
+# The runs behind docs/howto/accuracy.md: `gouge bench accuracy` on docs/accuracy/layer.toml for
 # (mu_r, eta_r) = (0.5, 0.5), (0.5, 0), (1, 0.5) at 10 and 100 MPa. The full map (time step, density,
 # grains, speed, coarse-graining width) for (0.5, 0.5); the time step alone for the other two.
 # Usage: bash docs/accuracy/run.sh OUT [NP]   (OUT: sweep folders; NP MPI ranks, default 2)

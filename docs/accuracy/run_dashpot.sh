@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The rolling-dashpot scheme axis behind docs/ACCURACY.md ("explicit or stable"): on the layer of run.sh
+# The rolling-dashpot scheme axis behind docs/howto/accuracy.md ("The rolling-dashpot scheme"): on the layer of run.sh
 # with (mu_r, eta_r) = (1, 0.5) at 10 MPa, whose explicit dashpot limit is 0.16 Rayleigh steps,
 #  - the stable scheme over the same time steps as the explicit dt axis (reference dt = 0.1), and
 #  - explicit against stable at dt = 0.4, where the explicit scheme collapses.

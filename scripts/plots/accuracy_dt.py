@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""mu against the time step for several (mu_r, eta_r) pairs and pressures (docs/ACCURACY.md).
+"""mu against the time step for several (mu_r, eta_r) pairs and pressures (docs/howto/accuracy.md).
 
 Usage: accuracy_dt.py DIR
 Reads DIR/mr<MU_R>_er<ETA_R>_<P>mpa/accuracy.csv (written by `gouge bench accuracy`, dt axis) and writes

@@ -241,7 +241,7 @@ def main():
         md.append(f"| {c['stage']} | {'yes' if c['steady']['found'] else 'NO'} | {g(c1)} | "
                   f"{g(ids.get('c2'))} / {g(ids.get('c3'))} / {g(ids.get('c4'))} | {g(en.get('relative_residual'))} | "
                   f"{'; '.join(c.get('failures', [])) or 'none'} |")
-    md += ["", "What each check means: docs/HOMOGENIZE.md; the full text is `homogenize_summary.txt`.", "",
+    md += ["", "What each check means: docs/theory/homogenization.md; the full text is `homogenize_summary.txt`.", "",
            "## Wall time per phase", "", "| phase | wall time |", "|---|---|"]
     for p in phases:
         md.append(f"| {p['name']} | {duration(p['seconds'])} |")
