@@ -28,6 +28,8 @@ int ExitCode();
 void AddPipelineCommand(CLI::App& app);
 /// Adds `gouge homogenize` (profiles, steady state, dissipation, band, checks, params.json from run folders).
 void AddHomogenizeCommand(CLI::App& app);
+/// Adds `gouge help` (every command and option, as text or as the Markdown page docs/reference/cli.md).
+void AddHelpCommand(CLI::App& app);
 /// Adds `gouge study` (parameter studies over MPI ranks, resumable, aggregated and plotted).
 void AddStudyCommand(CLI::App& app);
 

@@ -84,8 +84,7 @@ void AddPipelineCommand(CLI::App& app) {
   static bool force = false;
   static int threads = 0;
   cmd->add_option("scene", scene_path,
-                  "scene file (TOML); default: the built-in quick scene (" + std::string(GOUGE_DATA_DIR) +
-                      "/scenes/quick.toml)");
+                  "scene file (TOML); default: the built-in quick scene (data/scenes/quick.toml of the source tree)");
   cmd->add_option("--out", out_dir, "run folder to write (the report is DIR/report.md)")->required();
   cmd->add_flag("--force", force, "overwrite an existing run folder");
   cmd->add_option("--threads", threads, "OpenMP threads of the DEM run (default: OMP_NUM_THREADS or 1)")
