@@ -25,3 +25,5 @@ exclude_patterns = ["_build", "accuracy/**", "study-quick*/**",
 html_theme = "sphinx_rtd_theme"
 html_title = f"gouge {release}"
 html_show_sourcelink = False
+html_static_path = ["_static"]
+html_css_files = ["gouge.css"]
