@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # LIGGGHTS 3.8 throughput on the paper's sheared layer (2500 grains, 10 MPa, rho 2e6, dt 1.5e-6 s,
-# bottom plate at 100 um/s, servo top plate), one core (copied from the shared LIGGGHTS reference inputs;
-# this copy also reports the CPU time, robust to a loaded machine). Usage:
+# bottom plate at 100 um/s, servo top plate), one core; also reports the CPU time, which a loaded
+# machine disturbs less than the wall time. Usage:
 #   throughput.sh MUR ETAR [WORKDIR] [STEPS]
 # Packs the layer once per (MUR, ETAR) in WORKDIR (cached), then times STEPS shear steps and prints
 # "particle-steps/s: VALUE" last. Needs the Debian package liggghts.
