@@ -18,9 +18,7 @@ myst_enable_extensions = ["dollarmath"]
 
 # Data folders written by scripts (accuracy sweeps, study results) are not pages; the pages that show
 # their figures include the PNGs directly.
-exclude_patterns = ["_build", "accuracy/**", "study-quick*/**",
-                    # notes not yet moved into the theory pages
-                    "STABILITY.md", "HOMOGENIZE.md", "COSSERAT.md"]
+exclude_patterns = ["_build", "accuracy/**", "study-quick*/**"]
 
 html_theme = "sphinx_rtd_theme"
 html_title = f"gouge {release}"
