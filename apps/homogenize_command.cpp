@@ -576,7 +576,7 @@ void AddHomogenizeCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--kernel", o.kernel, "coarse-graining function: gaussian (default), lucy, heaviside");
   cmd->add_option("--width", o.width,
-                  "kernel standard deviation w in m; default 0.5 d50 (SCIENCE.md 1.2: removes grain layering, "
+                  "kernel standard deviation w in m; default 0.5 d50 (it removes the grain layering, "
                   "biases bands of >= 6 d50 by < 2 %)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--band-window", o.band_window,
