@@ -9,11 +9,11 @@
 namespace gouge::apps {
 
 namespace {
-void Print(const dem::KeyDecl& d) {
+void Print(const KeyDecl& d) {
   std::string range;
-  if (d.kind == dem::KeyKind::kBool) {
+  if (d.kind == KeyKind::kBool) {
     range = "true|false";
-  } else if (d.kind == dem::KeyKind::kString) {
+  } else if (d.kind == KeyKind::kString) {
     range = d.choices;
   } else {
     auto num = [](double v) {
@@ -25,9 +25,15 @@ void Print(const dem::KeyDecl& d) {
     range = std::string(d.min_open ? "(" : "[") + num(d.min) + ", " + num(d.max) + (d.max_open ? ")" : "]");
   }
   std::string aliases;
-  for (const char* s : dem::UnitAliases(d.unit)) aliases += std::string(aliases.empty() ? "" : ", ") + d.path + s;
+  for (const char* s : UnitAliases(d.unit)) aliases += std::string(aliases.empty() ? "" : ", ") + d.path + s;
+  std::string help = d.help;
+  if (d.default_value == kRequired) {
+    help += "; required";
+  } else if (!std::string(d.default_value).empty()) {
+    help += std::string("; default ") + d.default_value;
+  }
   std::printf("%-30s %-7s %-15s %-20s %s%s%s\n", d.path, d.unit, range.c_str(),
-              std::string(d.effect).empty() ? "" : (std::string("needs ") + d.effect).c_str(), d.help,
+              std::string(d.needs).empty() ? "" : (std::string("needs ") + d.needs).c_str(), help.c_str(),
               aliases.empty() ? "" : "; also ", aliases.c_str());
 }
 }  // namespace

@@ -1,5 +1,4 @@
 #include "cosserat/params.h"
-#include "common/toml_input.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +8,8 @@
 #include <set>
 #include <toml.hpp>
 
+#include "common/toml_input.h"
+#include "common/toml_keys.h"
 #include "cosserat/errors.h"
 
 namespace gouge::cosserat {
@@ -16,32 +17,76 @@ namespace gouge::cosserat {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr bool kOpen = true;
+constexpr bool kClosed = false;
+using K = KeyKind;
 
-// Declared params.json keys: unit, range, and whether the lower end is open (SCIENCE.md section 2).
-struct KeySpec {
-  const char* unit;
-  double lo, hi;
-  bool lo_open;
-  bool required;
+// Row: path, kind, unit, min, max, min open, max open, choices, default, needs (unused here), help.
+// params.json entries the layer reads ("" unit: dimensionless, written "-", "1" or ""). Defaults that
+// depend on other entries are applied by MakeSetup; the help says which.
+constexpr KeyDecl kParamsKeys[] = {
+    {"mu_peak", K::kDouble, "", 0, 2, kOpen, kClosed, "", kRequired, "", "peak friction tau/sigma_n"},
+    {"mu_ss", K::kDouble, "", 0, 2, kOpen, kClosed, "", kRequired, "", "steady friction, at most mu_peak"},
+    {"softening", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "",
+     "strain scale of the friction softening; needed when mu_ss < mu_peak"},
+    {"beta_peak", K::kDouble, "", 0, 1, kClosed, kClosed, "", "0", "", "peak dilatancy, below mu_ss"},
+    {"beta_decay", K::kDouble, "", 0, 100, kOpen, kClosed, "", "1", "", "strain scale of the dilatancy decay"},
+    {"G", K::kDouble, "Pa", 0, 1e12, kOpen, kClosed, "", kRequired, "", "shear modulus"},
+    {"K", K::kDouble, "Pa", 0, 1e12, kOpen, kClosed, "", kRequired, "", "bulk modulus"},
+    {"Gc", K::kDouble, "Pa", 0, 1e12, kClosed, kClosed, "", "", "", "Cosserat shear modulus; default G / 2"},
+    {"M_roll", K::kDouble, "N", 0, 1e9, kOpen, kClosed, "", "", "", "bending modulus for bending = \"roll\""},
+    {"R", K::kDouble, "m", 0, 1, kClosed, kClosed, "", kRequired, "", "internal length"},
+    {"d50", K::kDouble, "m", 0, 1, kOpen, kClosed, "", kRequired, "", "median grain diameter"},
+    {"h1", K::kDouble, "", -10, 10, kClosed, kClosed, "", "", "", "invariant coefficient; default 2/3"},
+    {"h2", K::kDouble, "", -10, 10, kClosed, kClosed, "", "", "", "invariant coefficient; default -1/6"},
+    {"h3", K::kDouble, "", -10, 10, kClosed, kClosed, "", "", "", "invariant coefficient; default 2/3"},
+    {"h4", K::kDouble, "", -10, 10, kClosed, kClosed, "", "", "", "invariant coefficient; default -1/6"},
+    {"eta_omega", K::kDouble, "", 0, 2, kClosed, kClosed, "", "0", "",
+     "plate spin ratio (default: mean of eta_omega_bottom and eta_omega_top)"},
+    {"K0", K::kDouble, "", 0, 3, kOpen, kClosed, "", "1", "", "earth-pressure ratio (default: mean of K0_x and K0_z)"},
+    {"P", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "normal stress (or [material] normal_stress)"},
+    {"H0", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "layer height (or [material] height)"},
 };
 
-const std::map<std::string, KeySpec>& Schema() {
-  static const std::map<std::string, KeySpec> schema = {
-      {"mu_peak", {"-", 0, 2, true, true}},     {"mu_ss", {"-", 0, 2, true, true}},
-      {"softening", {"-", 0, 100, true, false}}, {"beta_peak", {"-", 0, 1, false, false}},
-      {"beta_decay", {"-", 0, 100, true, false}}, {"G", {"Pa", 0, 1e12, true, true}},
-      {"K", {"Pa", 0, 1e12, true, true}},        {"Gc", {"Pa", 0, 1e12, false, false}},
-      {"M_roll", {"N", 0, 1e9, true, false}},    {"R", {"m", 0, 1, false, true}},
-      {"d50", {"m", 0, 1, true, true}},          {"h1", {"-", -10, 10, false, false}},
-      {"h2", {"-", -10, 10, false, false}},      {"h3", {"-", -10, 10, false, false}},
-      {"h4", {"-", -10, 10, false, false}},      {"eta_omega", {"-", 0, 2, false, false}},
-      {"K0", {"-", 0, 3, true, false}},          {"P", {"Pa", 0, 1e10, true, false}},
-      {"H0", {"m", 0, 10, true, false}},
-  };
-  return schema;
-}
+// Solver settings (the TOML file); their defaults are SolverSettings' initial values.
+constexpr KeyDecl kSolverKeys[] = {
+    {"mesh.cells", K::kInteger, "", 4, 1e6, kClosed, kClosed, "", "", "", "number of elements; default H0 / (R/4), at least 40"},
+    {"loading.strain_max", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "one stage to this strain U/H0"},
+    {"loading.velocity", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed (pseudo-time only)"},
+    {"loading.dgamma", K::kDouble, "", 0, 0.1, kOpen, kClosed, "", "", "", "initial strain step"},
+    {"loading.dgamma_min", K::kDouble, "", 0, 0.1, kOpen, kClosed, "", "", "", "smallest step, at most dgamma"},
+    {"loading.dgamma_max", K::kDouble, "", 0, 1, kOpen, kClosed, "", "", "", "largest step, at least dgamma"},
+    {"loading.profiles_at", K::kDoubleList, "", 0, 100, kClosed, kClosed, "", "", "", "strains of profile output"},
+    {"material.friction_law", K::kString, "", 0, 0, kClosed, kClosed, "exponential|linear", "", "", "friction law"},
+    {"material.mu_hardening", K::kDouble, "", -100, 100, kClosed, kClosed, "", "", "", "linear law slope"},
+    {"material.mu_floor", K::kDouble, "", 0, 2, kClosed, kClosed, "", "", "", "linear law floor"},
+    {"material.dilatancy_law", K::kString, "", 0, 0, kClosed, kClosed, "exponential|constant", "", "", "dilatancy law"},
+    {"material.cohesion", K::kDouble, "Pa", 0, 1e9, kClosed, kClosed, "", "", "", "cohesion"},
+    {"material.bending", K::kString, "", 0, 0, kClosed, kClosed, "conventional|roll", "", "",
+     "bending modulus: conventional M = 4 G R^2, or roll M = M_roll"},
+    {"material.classical", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "R = 0 limit (no couple stress)"},
+    {"material.normal_stress", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "overrides params.json P"},
+    {"material.height", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "overrides params.json H0"},
+    {"boundary.rotation", K::kString, "", 0, 0, kClosed, kClosed, "auto|locked|follow|free|ratio", "", "",
+     "rotation condition at both plates (auto: from eta_omega)"},
+    {"imperfection.amplitude", K::kDouble, "", 0, 0.5, kClosed, kClosed, "", "", "", "relative mu_peak reduction"},
+    {"imperfection.position", K::kDouble, "", 0, 1, kClosed, kClosed, "", "", "", "centre as a fraction of H0"},
+    {"imperfection.width", K::kDouble, "m", 0, 10, kClosed, kClosed, "", "", "", "standard deviation; 0: 2 R"},
+    {"solver.rtol", K::kDouble, "", 0, 1e-2, kOpen, kClosed, "", "", "", "SNES relative tolerance"},
+    {"solver.atol", K::kDouble, "Pa", 0, 1e9, kClosed, kClosed, "", "", "", "SNES absolute tolerance; 0: 1e-11 P"},
+    {"solver.max_iterations", K::kInteger, "", 1, 1000, kClosed, kClosed, "", "", "", "Newton iterations per solve"},
+    {"solver.max_steps", K::kInteger, "", 1, 1e15, kClosed, kClosed, "", "", "", "hard cap on committed steps"},
+    {"output.hdf5", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "write cosserat.h5"},
+    {"output.vtk", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "write profiles_*.vtr and profiles.pvd"},
+};
 
-// Keys of the schema that the layer does not use (accepted silently).
+// Keys of one [[loading.stage]] entry.
+constexpr KeyDecl kStageKeys[] = {
+    {"loading.stage.strain", K::kDouble, "", -100, 100, kClosed, kClosed, "", kRequired, "", "target strain U/H0"},
+    {"loading.stage.velocity", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed; default loading.velocity"},
+};
+
+// Keys of the params.json format that the layer does not use (accepted silently).
 const std::set<std::string>& Informational() {
   static const std::set<std::string> keys = {
       "r_mean", "inertial_number", "gamma_peak", "mu_dp", "G_voigt", "Gc_voigt", "M_std", "zeta_r",
@@ -51,13 +96,25 @@ const std::set<std::string>& Informational() {
   return keys;
 }
 
-std::string RangeText(const KeySpec& k) {
-  std::string s = k.lo_open ? "(" : "[";
-  s += FormatValue(k.lo) + ", " + (k.hi == kInf ? std::string("inf") : FormatValue(k.hi)) + "]";
-  return std::string("a finite number in ") + s + " " + k.unit;
+RawValue RawFromJson(const nlohmann::json& v) {
+  RawValue r;
+  r.written = v.is_number() ? FormatValue(v.get<double>()) : v.dump();
+  if (v.is_number_integer()) {
+    r.type = RawValue::Type::kInteger;
+    r.number = v.get<double>();
+    r.integer = v.get<std::int64_t>();
+  } else if (v.is_number()) {
+    r.type = RawValue::Type::kFloat;
+    r.number = v.get<double>();
+  }
+  return r;
 }
 
 }  // namespace
+
+std::span<const KeyDecl> ParamsJsonKeys() { return kParamsKeys; }
+std::span<const KeyDecl> SolverSettingsKeys() { return kSolverKeys; }
+std::span<const KeyDecl> SolverStageKeys() { return kStageKeys; }
 
 ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warnings) {
   ParamsFile out;
@@ -74,10 +131,12 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
   // The params.json that `gouge homogenize` writes keeps the entries under "parameters" (beside
   // "schema" and "source") with "standard_error"; a hand-written file may give them at the top level.
   const nlohmann::json& root = j.contains("parameters") && j["parameters"].is_object() ? j["parameters"] : j;
+  KeyValues checked(kParamsKeys);
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string& key = it.key();
-    auto spec = Schema().find(key);
-    if (spec == Schema().end()) {
+    double factor = 1.0;
+    const KeyDecl* d = FindKey(kParamsKeys, key, &factor, /*use_aliases=*/false);
+    if (d == nullptr) {
       if (!Informational().count(key) && key.rfind("_", 0) != 0 && key != "meta" && warnings)
         warnings->push_back(path + ": unknown key '" + key + "' ignored");
       continue;
@@ -87,7 +146,7 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
     ParamEntry entry;
     const nlohmann::json* v = &e;
     if (e.is_object()) {
-      if (!e.contains("value")) ThrowInput(path, key + ".value", "(missing)", RangeText(spec->second));
+      if (!e.contains("value")) ThrowInput(path, key + ".value", "(missing)", AllowedText(*d));
       v = &e["value"];
       if (e.contains("stderr") && e["stderr"].is_number()) entry.stderr_ = e["stderr"].get<double>();
       if (e.contains("standard_error") && e["standard_error"].is_number())
@@ -95,17 +154,15 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
       if (e.contains("unit")) {
         if (!e["unit"].is_string()) ThrowInput(path, key + ".unit", e["unit"].dump(), "a string");
         entry.unit = e["unit"].get<std::string>();
-        const std::string want = spec->second.unit;
-        const bool dimensionless = want == "-" && (entry.unit.empty() || entry.unit == "-" || entry.unit == "1");
-        if (!dimensionless && entry.unit != want) ThrowInput(path, key + ".unit", entry.unit, "unit " + want);
+        const std::string want = d->unit;
+        const bool dimensionless = want.empty() && (entry.unit.empty() || entry.unit == "-" || entry.unit == "1");
+        if (!dimensionless && entry.unit != want)
+          ThrowInput(path, key + ".unit", entry.unit, want.empty() ? "dimensionless: \"-\", \"1\" or \"\"" : "unit " + want);
       }
     }
-    if (!v->is_number()) ThrowInput(path, key, v->dump(), RangeText(spec->second));
-    entry.value = v->get<double>();
-    const KeySpec& k = spec->second;
-    const bool below = k.lo_open ? !(entry.value > k.lo) : !(entry.value >= k.lo);
-    if (!std::isfinite(entry.value) || below || entry.value > k.hi)
-      ThrowInput(path, key, FormatValue(entry.value), RangeText(k));
+    KeyValue value = CheckValue(*d, RawFromJson(*v), 1.0, path, key);
+    entry.value = value.number;
+    checked.Add(std::move(value), key);
     out.entries[key] = entry;
   }
   // homogenize measures K0 and eta_omega per direction / per plate: the layer takes their means
@@ -120,12 +177,11 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
   if (!out.Has("K0") && has_number("K0_x") && has_number("K0_z")) out.entries["K0"] = mean_of("K0_x", "K0_z");
   if (!out.Has("eta_omega") && has_number("eta_omega_bottom") && has_number("eta_omega_top"))
     out.entries["eta_omega"] = mean_of("eta_omega_bottom", "eta_omega_top");
-  for (const auto& [key, spec] : Schema())
-    if (spec.required && !out.Has(key)) ThrowInput(path, key, "(missing)", "required: " + RangeText(spec));
+  checked.CheckRequired(path);
   if (out.Get("mu_ss") > out.Get("mu_peak"))
     ThrowInput(path, "mu_ss", FormatValue(out.Get("mu_ss")), "at most mu_peak = " + FormatValue(out.Get("mu_peak")));
   if (out.Get("mu_ss") < out.Get("mu_peak") && !out.Has("softening"))
-    ThrowInput(path, "softening", "(missing)", "required when mu_ss < mu_peak: strain scale in (0, 100]");
+    ThrowInput(path, "softening", "(missing)", "required when mu_ss < mu_peak: " + AllowedText(DeclOf(kParamsKeys, "softening")));
   if (out.Get("beta_peak", 0.0) >= out.Get("mu_ss"))
     ThrowInput(path, "beta_peak", FormatValue(out.Get("beta_peak")),
                "below mu_ss = " + FormatValue(out.Get("mu_ss")) + " (non-negative dissipation)");
@@ -140,139 +196,103 @@ SolverSettings LoadSolverSettings(const std::string& path) {
   SolverSettings s;
   s.source = path;
   const toml::value root = ParseTomlFile(path);
-  const std::map<std::string, std::set<std::string>> allowed = {
-      {"mesh", {"cells"}},
-      {"loading", {"strain_max", "velocity", "dgamma", "dgamma_min", "dgamma_max", "profiles_at", "stage"}},
-      {"material", {"friction_law", "mu_hardening", "mu_floor", "dilatancy_law", "cohesion", "bending", "classical",
-                    "normal_stress", "height"}},
-      {"boundary", {"rotation"}},
-      {"imperfection", {"amplitude", "position", "width"}},
-      {"solver", {"rtol", "atol", "max_iterations", "max_steps"}},
-      {"output", {"hdf5", "vtk"}},
-  };
   if (!root.is_table()) ThrowInput(path, "", "", "the top level must be a table");
-  for (const auto& [section, table] : root.as_table()) {
-    auto a = allowed.find(section);
-    if (a == allowed.end()) ThrowInput(path, section, "", "unknown section; allowed: mesh, loading, material, boundary, imperfection, solver, output");
-    if (!table.is_table()) ThrowInput(path, section, "", "must be a table");
-    for (const auto& [key, value] : table.as_table())
-      if (!a->second.count(key)) ThrowInput(path, section + "." + key, toml::format(value), "unknown key");
-  }
-  auto num = [&](const char* sec, const char* key, double* dst) {
-    if (!root.contains(sec) || !root.at(sec).contains(key)) return;
-    const toml::value& v = root.at(sec).at(key);
-    if (v.is_floating()) *dst = v.as_floating();
-    else if (v.is_integer()) *dst = static_cast<double>(v.as_integer());
-    else ThrowInput(path, std::string(sec) + "." + key, toml::format(v), "a number");
+  KeyValues kv(kSolverKeys);
+  ReadTomlKeys(root, "", path, kv, {"loading.stage"});
+  auto num = [&](const char* key, double* dst) {
+    if (kv.Has(key)) *dst = kv.At(key).number;
   };
-  auto integer = [&](const char* sec, const char* key, auto* dst) {
-    if (!root.contains(sec) || !root.at(sec).contains(key)) return;
-    const toml::value& v = root.at(sec).at(key);
-    if (!v.is_integer()) ThrowInput(path, std::string(sec) + "." + key, toml::format(v), "an integer");
-    *dst = static_cast<std::remove_pointer_t<decltype(dst)>>(v.as_integer());
+  auto integer = [&](const char* key, auto* dst) {
+    if (kv.Has(key)) *dst = static_cast<std::remove_pointer_t<decltype(dst)>>(kv.At(key).integer);
   };
-  auto str = [&](const char* sec, const char* key, std::string* dst) {
-    if (!root.contains(sec) || !root.at(sec).contains(key)) return;
-    const toml::value& v = root.at(sec).at(key);
-    if (!v.is_string()) ThrowInput(path, std::string(sec) + "." + key, toml::format(v), "a string");
-    *dst = v.as_string().str;
+  auto str = [&](const char* key, std::string* dst) {
+    if (kv.Has(key)) *dst = kv.At(key).text;
   };
-  auto boolean = [&](const char* sec, const char* key, bool* dst) {
-    if (!root.contains(sec) || !root.at(sec).contains(key)) return;
-    const toml::value& v = root.at(sec).at(key);
-    if (!v.is_boolean()) ThrowInput(path, std::string(sec) + "." + key, toml::format(v), "true or false");
-    *dst = v.as_boolean();
+  auto boolean = [&](const char* key, bool* dst) {
+    if (kv.Has(key)) *dst = kv.At(key).boolean;
   };
-  integer("mesh", "cells", &s.cells);
-  num("loading", "strain_max", &s.strain_max);
-  num("loading", "velocity", &s.velocity);
-  num("loading", "dgamma", &s.control.dgamma);
-  num("loading", "dgamma_min", &s.control.dgamma_min);
+  integer("mesh.cells", &s.cells);
+  num("loading.strain_max", &s.strain_max);
+  num("loading.velocity", &s.velocity);
+  num("loading.dgamma", &s.control.dgamma);
+  num("loading.dgamma_min", &s.control.dgamma_min);
   s.control.dgamma_max = s.control.dgamma;
-  num("loading", "dgamma_max", &s.control.dgamma_max);
-  if (root.contains("loading") && root.at("loading").contains("profiles_at")) {
-    const toml::value& v = root.at("loading").at("profiles_at");
-    if (!v.is_array()) ThrowInput(path, "loading.profiles_at", toml::format(v), "an array of strains");
-    s.profiles_at.clear();
-    for (const auto& x : v.as_array()) {
-      if (!x.is_floating() && !x.is_integer()) ThrowInput(path, "loading.profiles_at", toml::format(v), "an array of numbers");
-      s.profiles_at.push_back(x.is_floating() ? x.as_floating() : static_cast<double>(x.as_integer()));
-    }
-  }
+  num("loading.dgamma_max", &s.control.dgamma_max);
+  if (kv.Has("loading.profiles_at")) s.profiles_at = kv.At("loading.profiles_at").list;
   if (root.contains("loading") && root.at("loading").contains("stage")) {
     const toml::value& v = root.at("loading").at("stage");
-    if (!v.is_array()) ThrowInput(path, "loading.stage", toml::format(v), "an array of tables [[loading.stage]]");
+    if (!v.is_array()) ThrowInput(WhereInToml(path, v), "loading.stage", WrittenToml(v), "an array of tables [[loading.stage]]");
     for (const auto& st : v.as_array()) {
-      if (!st.is_table() || !st.contains("strain"))
-        ThrowInput(path, "loading.stage", toml::format(st), "tables with strain (and velocity)");
-      Stage stage{0, s.velocity};
-      const toml::value& g = st.at("strain");
-      stage.strain = g.is_floating() ? g.as_floating() : static_cast<double>(g.as_integer());
-      if (st.contains("velocity")) {
-        const toml::value& w = st.at("velocity");
-        stage.velocity = w.is_floating() ? w.as_floating() : static_cast<double>(w.as_integer());
-      }
-      s.stages.push_back(stage);
+      if (!st.is_table()) ThrowInput(WhereInToml(path, st), "loading.stage", WrittenToml(st), "tables with strain (and velocity)");
+      KeyValues entry(kStageKeys);
+      ReadTomlKeys(st, "loading.stage", path, entry);
+      entry.CheckRequired(WhereInToml(path, st));
+      s.stages.push_back(Stage{entry.At("loading.stage.strain").number, entry.NumberOr("loading.stage.velocity", s.velocity)});
     }
   }
-  str("material", "friction_law", &s.friction_law);
-  num("material", "mu_hardening", &s.mu_hardening);
-  num("material", "mu_floor", &s.mu_floor);
-  str("material", "dilatancy_law", &s.dilatancy_law);
-  num("material", "cohesion", &s.cohesion);
-  str("material", "bending", &s.bending);
-  boolean("material", "classical", &s.classical);
-  num("material", "normal_stress", &s.normal_stress);
-  num("material", "height", &s.height);
-  str("boundary", "rotation", &s.rotation);
-  num("imperfection", "amplitude", &s.imperfection);
-  num("imperfection", "position", &s.imperfection_y0);
-  num("imperfection", "width", &s.imperfection_width);
-  num("solver", "rtol", &s.rtol);
-  num("solver", "atol", &s.atol);
-  integer("solver", "max_iterations", &s.max_iterations);
-  integer("solver", "max_steps", &s.control.max_steps);
-  boolean("output", "hdf5", &s.write_hdf5);
-  boolean("output", "vtk", &s.write_vtk);
+  str("material.friction_law", &s.friction_law);
+  num("material.mu_hardening", &s.mu_hardening);
+  num("material.mu_floor", &s.mu_floor);
+  str("material.dilatancy_law", &s.dilatancy_law);
+  num("material.cohesion", &s.cohesion);
+  str("material.bending", &s.bending);
+  boolean("material.classical", &s.classical);
+  num("material.normal_stress", &s.normal_stress);
+  num("material.height", &s.height);
+  str("boundary.rotation", &s.rotation);
+  num("imperfection.amplitude", &s.imperfection);
+  num("imperfection.position", &s.imperfection_y0);
+  num("imperfection.width", &s.imperfection_width);
+  num("solver.rtol", &s.rtol);
+  num("solver.atol", &s.atol);
+  integer("solver.max_iterations", &s.max_iterations);
+  integer("solver.max_steps", &s.control.max_steps);
+  boolean("output.hdf5", &s.write_hdf5);
+  boolean("output.vtk", &s.write_vtk);
   ValidateSettings(s);
   return s;
 }
 
 void ValidateSettings(const SolverSettings& s) {
   const std::string& src = s.source;
-  auto range = [&](const char* key, double v, double lo, double hi, bool lo_open) {
-    const bool below = lo_open ? !(v > lo) : !(v >= lo);
-    if (!std::isfinite(v) || below || v > hi)
-      ThrowInput(src, key, FormatValue(v),
-                 std::string(lo_open ? "(" : "[") + FormatValue(lo) + ", " + FormatValue(hi) + "]");
+  auto number = [&](const char* key, double v) { CheckNumber(DeclOf(kSolverKeys, key), v, src); };
+  auto text = [&](const char* key, const std::string& v) {
+    RawValue raw;
+    raw.type = RawValue::Type::kString;
+    raw.text = raw.written = v;
+    (void)CheckValue(DeclOf(kSolverKeys, key), raw, 1.0, src, key);
   };
-  if (s.cells != 0 && (s.cells < 4 || s.cells > 1000000)) ThrowInput(src, "mesh.cells", std::to_string(s.cells), "[4, 1000000] (0: R/4)");
-  range("loading.strain_max", s.strain_max, 0, 100, true);
-  range("loading.velocity", s.velocity, 0, 1e3, true);
-  range("loading.dgamma", s.control.dgamma, 0, 0.1, true);
-  range("loading.dgamma_min", s.control.dgamma_min, 0, s.control.dgamma, true);
-  range("loading.dgamma_max", s.control.dgamma_max, s.control.dgamma, 1.0, false);
-  for (double p : s.profiles_at) range("loading.profiles_at", p, 0, 100, false);
+  if (s.cells != 0) number("mesh.cells", s.cells);  // 0: from R
+  number("loading.strain_max", s.strain_max);
+  number("loading.velocity", s.velocity);
+  number("loading.dgamma", s.control.dgamma);
+  number("loading.dgamma_min", s.control.dgamma_min);
+  number("loading.dgamma_max", s.control.dgamma_max);
+  if (s.control.dgamma_min > s.control.dgamma)
+    ThrowInput(src, "loading.dgamma_min", FormatValue(s.control.dgamma_min), "at most loading.dgamma = " + FormatValue(s.control.dgamma));
+  if (s.control.dgamma_max < s.control.dgamma)
+    ThrowInput(src, "loading.dgamma_max", FormatValue(s.control.dgamma_max), "at least loading.dgamma = " + FormatValue(s.control.dgamma));
+  for (double p : s.profiles_at) CheckNumber(DeclOf(kSolverKeys, "loading.profiles_at"), p, src);
   for (const Stage& st : s.stages) {
-    range("loading.stage.strain", st.strain, -100, 100, false);
-    range("loading.stage.velocity", st.velocity, 0, 1e3, true);
+    CheckNumber(DeclOf(kStageKeys, "loading.stage.strain"), st.strain, src);
+    CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
   }
-  if (s.friction_law != "exponential" && s.friction_law != "linear") ThrowInput(src, "material.friction_law", s.friction_law, "exponential or linear");
-  if (s.dilatancy_law != "exponential" && s.dilatancy_law != "constant") ThrowInput(src, "material.dilatancy_law", s.dilatancy_law, "exponential or constant");
-  if (s.bending != "conventional" && s.bending != "roll") ThrowInput(src, "material.bending", s.bending, "conventional (M = 4 G R^2) or roll (M = M_roll)");
-  range("material.mu_hardening", s.mu_hardening, -100, 100, false);
-  range("material.mu_floor", s.mu_floor, 0, 2, false);
-  range("material.cohesion", s.cohesion, 0, 1e9, false);
-  if (s.normal_stress != 0) range("material.normal_stress", s.normal_stress, 0, 1e10, true);
-  if (s.height != 0) range("material.height", s.height, 0, 10, true);
-  static const std::set<std::string> rot = {"auto", "locked", "follow", "free", "ratio"};
-  if (!rot.count(s.rotation)) ThrowInput(src, "boundary.rotation", s.rotation, "auto, locked, follow, free or ratio");
-  range("imperfection.amplitude", s.imperfection, 0, 0.5, false);
-  range("imperfection.position", s.imperfection_y0, 0, 1, false);
-  range("imperfection.width", s.imperfection_width, 0, 10, false);
-  range("solver.rtol", s.rtol, 0, 1e-2, true);
-  range("solver.atol", s.atol, 0, 1e9, false);
-  if (s.max_iterations < 1 || s.max_iterations > 1000) ThrowInput(src, "solver.max_iterations", std::to_string(s.max_iterations), "[1, 1000]");
+  text("material.friction_law", s.friction_law);
+  text("material.dilatancy_law", s.dilatancy_law);
+  text("material.bending", s.bending);
+  number("material.mu_hardening", s.mu_hardening);
+  number("material.mu_floor", s.mu_floor);
+  number("material.cohesion", s.cohesion);
+  if (s.normal_stress != 0) number("material.normal_stress", s.normal_stress);  // 0: from params.json
+  if (s.height != 0) number("material.height", s.height);
+  text("boundary.rotation", s.rotation);
+  number("imperfection.amplitude", s.imperfection);
+  number("imperfection.position", s.imperfection_y0);
+  number("imperfection.width", s.imperfection_width);
+  number("solver.rtol", s.rtol);
+  number("solver.atol", s.atol);
+  number("solver.max_iterations", s.max_iterations);
+  number("solver.max_steps", static_cast<double>(s.control.max_steps));
 }
 
 LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<Stage>* stages) {

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "common/key_schema.h"
 #include "cosserat/layer_1d.h"
 #include "cosserat/run.h"
 
@@ -32,6 +34,12 @@ struct ParamsFile {
   }
   bool Has(const std::string& key) const { return entries.count(key) > 0; }
 };
+
+/// The params.json entries the layer reads, with unit and allowed range (common/key_schema.h).
+std::span<const KeyDecl> ParamsJsonKeys();
+/// The solver-settings keys ([mesh], [loading], ...), and those of one [[loading.stage]] entry.
+std::span<const KeyDecl> SolverSettingsKeys();
+std::span<const KeyDecl> SolverStageKeys();
 
 /// Reads and validates params.json; unknown keys are reported in `warnings`.
 ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warnings);
@@ -66,9 +74,9 @@ struct SolverSettings {
   bool write_vtk = true;             ///< profiles_*.vtr + profiles.pvd
 };
 
-/// Reads a solver TOML file over the defaults; unknown keys are errors.
+/// Reads a solver TOML file over the defaults; unknown keys are errors (SolverSettingsKeys()).
 SolverSettings LoadSolverSettings(const std::string& path);
-/// Checks the settings (after command-line overrides).
+/// Checks the settings (after command-line overrides) against SolverSettingsKeys().
 void ValidateSettings(const SolverSettings& s);
 /// Combines the parameter record and the settings into the layer setup and the stages.
 LayerSetup MakeSetup(const ParamsFile& params, const SolverSettings& settings, std::vector<Stage>* stages);

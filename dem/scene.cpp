@@ -1,7 +1,6 @@
 // Scene parsing: TOML -> checked key/value map -> resolved Scene. Every problem becomes one InputError
 // naming the file (and line), the key, the value and what is allowed.
 #include "dem/scene.h"
-#include "common/toml_input.h"
 
 #include <toml.hpp>
 
@@ -16,25 +15,14 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "common/toml_input.h"
+#include "common/toml_keys.h"
 #include "dem/scene_schema.h"
 #include "dem/time_step.h"
 
 namespace gouge::dem {
 
 namespace {
-
-struct Parsed {
-  KeyKind kind = KeyKind::kDouble;
-  double number = 0.0;
-  std::int64_t integer = 0;
-  bool boolean = false;
-  std::string text;
-  std::vector<double> list;
-  std::string written;  // as the user wrote it, for messages
-  std::string where;    // "file:line"
-};
-
-using KeyMap = std::map<std::string, Parsed>;
 
 std::string FormatNumber(double v) {
   std::ostringstream s;
@@ -54,227 +42,15 @@ class ExactDoublePut : public std::num_put<char> {
   }
 };
 
-std::string Where(const std::string& source, const toml::value& v) {
-  const auto loc = v.location();
-  if (loc.line() == 0) return source;
-  return source + ":" + std::to_string(loc.line());
-}
-
-// The value as the user wrote it, on one line (toml11 prints arrays over several lines).
-std::string Written(const toml::value& v) {
-  if (v.is_array()) {
-    std::string out = "[";
-    for (std::size_t i = 0; i < v.as_array().size(); ++i) out += (i ? ", " : "") + Written(v.as_array()[i]);
-    return out + "]";
-  }
-  std::ostringstream s;
-  s << v;
-  std::string out = s.str();
-  std::replace(out.begin(), out.end(), '\n', ' ');
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  return out;
-}
-
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  std::iota(row.begin(), row.end(), 0);
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string RangeText(const KeyDecl& d) {
-  if (d.kind == KeyKind::kBool) return "allowed: true or false";
-  if (d.kind == KeyKind::kString) {
-    std::string c = d.choices;
-    if (c.empty()) return "allowed: a string";
-    std::replace(c.begin(), c.end(), '|', ',');
-    return "allowed: one of {" + c + "}";
-  }
-  std::string lo = std::isinf(d.min) ? "-inf" : FormatNumber(d.min);
-  std::string hi = std::isinf(d.max) ? "inf" : FormatNumber(d.max);
-  std::string unit = std::string(d.unit).empty() ? "" : std::string(" ") + d.unit;
-  std::string what = d.kind == KeyKind::kInteger      ? "an integer"
-                     : d.kind == KeyKind::kDoubleList ? "a list of numbers, each"
-                                                      : "a number";
-  return "allowed: " + what + " in " + (d.min_open ? "(" : "[") + lo + ", " + hi +
-         (d.max_open ? ")" : "]") + unit;
-}
-
-bool InRange(const KeyDecl& d, double v) {
-  if (!std::isfinite(v)) return false;
-  if (d.min_open ? !(v > d.min) : !(v >= d.min)) return false;
-  if (d.max_open ? !(v < d.max) : !(v <= d.max)) return false;
-  return true;
-}
-
-// Finds the declaration for `key` inside table `table` of `decls`, also through unit aliases.
-const KeyDecl* FindDecl(std::span<const KeyDecl> decls, const std::string& path, double* factor) {
-  for (const auto& d : decls) {
-    if (path == d.path) {
-      *factor = 1.0;
-      return &d;
-    }
-    for (const char* suffix : UnitAliases(d.unit)) {
-      if (path == std::string(d.path) + suffix) {
-        *factor = UnitAliasFactor(d.unit, suffix);
-        return &d;
-      }
-    }
-  }
-  return nullptr;
-}
-
-std::string Suggest(std::span<const KeyDecl> decls, const std::string& path) {
-  std::string best;
-  std::size_t best_d = 4;
-  for (const auto& d : decls) {
-    std::vector<std::string> names{d.path};
-    for (const char* s : UnitAliases(d.unit)) names.push_back(std::string(d.path) + s);
-    for (const auto& n : names) {
-      const std::size_t e = EditDistance(path, n);
-      if (e < best_d) {
-        best_d = e;
-        best = n;
-      }
-    }
-  }
-  return best;
-}
-
-std::string KnownKeysOf(std::span<const KeyDecl> decls, const std::string& table) {
-  std::string out;
-  for (const auto& d : decls) {
-    std::string p = d.path;
-    if (p.rfind(table + ".", 0) == 0) {
-      if (!out.empty()) out += ", ";
-      out += p.substr(table.size() + 1);
-    }
-  }
-  return out;
-}
-
-// Checks and converts one value against its declaration.
-Parsed Convert(const KeyDecl& d, double factor, const toml::value& v, const std::string& source,
-               const std::string& path) {
-  Parsed p;
-  p.kind = d.kind;
-  p.written = Written(v);
-  p.where = Where(source, v);
-  auto fail = [&](const std::string& why) { throw InputError(p.where, path, p.written, why); };
-  switch (d.kind) {
-    case KeyKind::kBool:
-      if (!v.is_boolean()) fail("wrong type: " + RangeText(d));
-      p.boolean = v.as_boolean();
-      break;
-    case KeyKind::kString: {
-      if (!v.is_string()) fail("wrong type: " + RangeText(d));
-      p.text = v.as_string().str;
-      const std::string choices = d.choices;
-      if (!choices.empty()) {
-        bool ok = false;
-        std::stringstream ss(choices);
-        std::string c;
-        while (std::getline(ss, c, '|')) ok = ok || c == p.text;
-        if (!ok) fail(RangeText(d));
-      }
-      break;
-    }
-    case KeyKind::kInteger: {
-      double x = 0.0;
-      if (v.is_integer()) {
-        x = static_cast<double>(v.as_integer());
-      } else if (v.is_floating() && std::isfinite(v.as_floating()) &&
-                 v.as_floating() == std::floor(v.as_floating())) {
-        x = v.as_floating();
-      } else {
-        fail("wrong type: " + RangeText(d));
-      }
-      if (!InRange(d, x)) fail(RangeText(d));
-      p.integer = static_cast<std::int64_t>(x);
-      p.number = x;
-      break;
-    }
-    case KeyKind::kDouble: {
-      double x = 0.0;
-      if (v.is_integer()) x = static_cast<double>(v.as_integer());
-      else if (v.is_floating()) x = v.as_floating();
-      else fail("wrong type: " + RangeText(d));
-      x *= factor;
-      if (!std::isfinite(x)) fail("not a finite number: " + RangeText(d));
-      if (!InRange(d, x)) fail(RangeText(d) + (factor != 1.0 ? " (after unit conversion)" : ""));
-      p.number = x;
-      break;
-    }
-    case KeyKind::kDoubleList: {
-      if (!v.is_array() || v.as_array().empty()) fail("wrong type: " + RangeText(d));
-      for (const auto& e : v.as_array()) {
-        double x = 0.0;
-        if (e.is_integer()) x = static_cast<double>(e.as_integer());
-        else if (e.is_floating()) x = e.as_floating();
-        else fail("wrong type: " + RangeText(d));
-        x *= factor;
-        if (!InRange(d, x)) fail(RangeText(d));
-        p.list.push_back(x);
-      }
-      break;
-    }
-  }
-  return p;
-}
-
-// Walks one table (top level or a stage entry) and fills `out`; rejects unknown keys.
-void ReadTable(const toml::value& table, const std::string& prefix, std::span<const KeyDecl> decls,
-               const std::string& source, KeyMap& out) {
-  for (const auto& [key, value] : table.as_table()) {
-    const std::string path = prefix.empty() ? key : prefix + "." + key;
-    if (value.is_table()) {
-      ReadTable(value, path, decls, source, out);
-      continue;
-    }
-    double factor = 1.0;
-    const KeyDecl* d = FindDecl(decls, path, &factor);
-    if (d == nullptr) {
-      const std::string suggestion = Suggest(decls, path);
-      const std::string table_name = path.substr(0, path.rfind('.'));
-      std::string allowed = "unknown key";
-      if (!suggestion.empty()) allowed += "; did you mean '" + suggestion + "'?";
-      const std::string known = KnownKeysOf(decls, table_name);
-      if (!known.empty()) allowed += " Keys of [" + table_name + "]: " + known;
-      throw InputError(Where(source, value), path, Written(value), allowed);
-    }
-    if (out.count(d->path) != 0) {
-      throw InputError(Where(source, value), path, Written(value),
-                       std::string("given twice (also as ") + out.at(d->path).written +
-                           "); give one spelling of " + d->path);
-    }
-    out[d->path] = Convert(*d, factor, value, source, path);
-  }
-}
-
-bool Has(const KeyMap& m, const char* k) { return m.count(k) != 0; }
-double Num(const KeyMap& m, const char* k, double dflt) { return Has(m, k) ? m.at(k).number : dflt; }
-std::int64_t Int(const KeyMap& m, const char* k, std::int64_t dflt) {
-  return Has(m, k) ? m.at(k).integer : dflt;
-}
-bool Bool(const KeyMap& m, const char* k, bool dflt) { return Has(m, k) ? m.at(k).boolean : dflt; }
-
-void Require(const KeyMap& m, const char* k, const std::string& source, const std::string& why) {
-  if (!Has(m, k)) throw InputError(source, k, "(missing)", "required" + why);
+void Require(const KeyValues& m, const char* k, const std::string& source, const std::string& why) {
+  if (!m.Has(k)) throw InputError(source, k, "(missing)", "required" + why);
 }
 
 // Effect gating: a key that belongs to an effect the scene did not enable is an error.
-void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
+void CheckGates(const KeyValues& m, const Effects& e, const std::string& source) {
   for (const auto& d : SceneKeys()) {
-    const std::string effect = d.effect;
-    if (effect.empty() || !Has(m, d.path)) continue;
+    const std::string effect = d.needs;
+    if (effect.empty() || !m.Has(d.path)) continue;
     const bool on = effect == "normal_damping"        ? e.normal_damping
                     : effect == "tangential_friction" ? e.tangential_friction
                     : effect == "rolling_resistance"  ? e.rolling_resistance
@@ -282,7 +58,7 @@ void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
                     : effect == "gravity"             ? e.gravity
                                                       : true;
     if (!on) {
-      const Parsed& p = m.at(d.path);
+      const KeyValue& p = m.At(d.path);
       throw InputError(p.where, d.path, p.written,
                        "belongs to an effect the scene does not enable; set effects." + effect +
                            " = true or remove the key");
@@ -293,50 +69,50 @@ void CheckGates(const KeyMap& m, const Effects& e, const std::string& source) {
 StageSpec ReadStage(const toml::value& entry, std::size_t k, const std::string& source,
                     double previous_stress, double dt_guess) {
   if (!entry.is_table()) {
-    throw InputError(Where(source, entry), "stages[" + std::to_string(k) + "]", Written(entry),
+    throw InputError(WhereInToml(source, entry), "stages[" + std::to_string(k) + "]", WrittenToml(entry),
                      "each [[stages]] entry must be a table");
   }
-  KeyMap m;
-  ReadTable(entry, "stages", StageKeys(), source, m);
+  KeyValues m(StageKeys());
+  ReadTomlKeys(entry, "stages", source, m);
   const std::string name = "stages[" + std::to_string(k) + "]";
-  if (!Has(m, "stages.type")) {
-    throw InputError(Where(source, entry), name + ".type", "(missing)", "required: compress or shear");
+  if (!m.Has("stages.type")) {
+    throw InputError(WhereInToml(source, entry), name + ".type", "(missing)", "required: compress or shear");
   }
   StageSpec s;
-  const std::string type = m.at("stages.type").text;
+  const std::string type = m.At("stages.type").text;
   s.type = type == "shear" ? StageSpec::Type::kShear : StageSpec::Type::kCompress;
   for (const auto& d : StageKeys()) {
-    const std::string gate = d.effect;
-    if (gate.empty() || !Has(m, d.path)) continue;
+    const std::string gate = d.needs;
+    if (gate.empty() || !m.Has(d.path)) continue;
     if (gate != type) {
-      const Parsed& p = m.at(d.path);
+      const KeyValue& p = m.At(d.path);
       throw InputError(p.where, name + std::string(d.path).substr(6), p.written,
                        "only allowed in a " + gate + " stage");
     }
   }
   if (s.type == StageSpec::Type::kCompress) {
-    if (!Has(m, "stages.normal_stress")) {
-      throw InputError(Where(source, entry), name + ".normal_stress", "(missing)",
+    if (!m.Has("stages.normal_stress")) {
+      throw InputError(WhereInToml(source, entry), name + ".normal_stress", "(missing)",
                        "required in a compress stage (Pa, or normal_stress_mpa)");
     }
-    s.normal_stress = m.at("stages.normal_stress").number;
-    s.tolerance = Num(m, "stages.tolerance", 0.01);
-    s.settle_velocity = Num(m, "stages.settle_velocity", 0.0);  // 0: default filled in by the caller
-    s.max_time = Num(m, "stages.max_time", 4.0e5 * dt_guess);
+    s.normal_stress = m.At("stages.normal_stress").number;
+    s.tolerance = m.Number("stages.tolerance");
+    s.settle_velocity = m.NumberOr("stages.settle_velocity", 0.0);  // 0: default filled in by the caller
+    s.max_time = m.NumberOr("stages.max_time", 4.0e5 * dt_guess);
   } else {
     if (previous_stress <= 0.0) {
-      throw InputError(Where(source, entry), name + ".type", "\"shear\"",
+      throw InputError(WhereInToml(source, entry), name + ".type", "\"shear\"",
                        "a shear stage needs a compress stage before it (the servo target comes from it)");
     }
     for (const char* req : {"stages.velocity", "stages.strain"}) {
-      if (!Has(m, req)) {
-        throw InputError(Where(source, entry), name + std::string(req).substr(6), "(missing)",
+      if (!m.Has(req)) {
+        throw InputError(WhereInToml(source, entry), name + std::string(req).substr(6), "(missing)",
                          "required in a shear stage");
       }
     }
-    s.velocity = m.at("stages.velocity").number;
-    s.strain = m.at("stages.strain").number;
-    s.normal_stress = Num(m, "stages.normal_stress", previous_stress);
+    s.velocity = m.At("stages.velocity").number;
+    s.strain = m.At("stages.strain").number;
+    s.normal_stress = m.NumberOr("stages.normal_stress", previous_stress);
   }
   return s;
 }
@@ -385,87 +161,82 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   const toml::value root = ParseTomlText(text, source);
   if (!root.is_table()) throw InputError(source, "(document)", "", "a TOML table is expected");
 
-  KeyMap m;
+  KeyValues m(SceneKeys());
   const toml::value* stages = nullptr;
   for (const auto& [key, value] : root.as_table()) {
     if (key == "stages") {
       if (!value.is_array()) {
-        throw InputError(Where(source, value), "stages", Written(value),
+        throw InputError(WhereInToml(source, value), "stages", WrittenToml(value),
                          "must be an array of tables ([[stages]] entries)");
       }
       stages = &value;
       continue;
     }
     if (!value.is_table()) {
-      const std::string s = Suggest(SceneKeys(), key);
-      throw InputError(Where(source, value), key, Written(value),
-                       "keys belong in tables ([scene], [effects], [box], [particles], [material], "
-                       "[gravity], [plates], [servo], [time], [guards], [neighbor], [output], [[stages]])" +
+      const std::string s = SuggestKey(SceneKeys(), key);
+      throw InputError(WhereInToml(source, value), key, WrittenToml(value),
+                       "keys belong in tables (" + TablesOf(SceneKeys()) + ", [[stages]])" +
                            (s.empty() ? std::string() : "; did you mean '" + s + "'?"));
     }
-    ReadTable(value, key, SceneKeys(), source, m);
+    ReadTomlKeys(value, key, source, m);
   }
 
   Scene s;
   s.source = source;
-  s.name = Has(m, "scene.name") ? m.at("scene.name").text : std::filesystem::path(source).stem().string();
-  s.seed = static_cast<std::uint64_t>(Int(m, "scene.seed", 1));
+  s.name = m.Has("scene.name") ? m.At("scene.name").text : std::filesystem::path(source).stem().string();
+  s.seed = static_cast<std::uint64_t>(m.Integer("scene.seed"));
 
-  s.effects.normal_damping = Bool(m, "effects.normal_damping", false);
-  s.effects.tangential_friction = Bool(m, "effects.tangential_friction", true);
-  s.effects.rolling_resistance = Bool(m, "effects.rolling_resistance", false);
-  s.effects.rolling_damping = Bool(m, "effects.rolling_damping", false);
-  s.effects.gravity = Bool(m, "effects.gravity", false);
+  s.effects.normal_damping = m.Bool("effects.normal_damping");
+  s.effects.tangential_friction = m.Bool("effects.tangential_friction");
+  s.effects.rolling_resistance = m.Bool("effects.rolling_resistance");
+  s.effects.rolling_damping = m.Bool("effects.rolling_damping");
+  s.effects.gravity = m.Bool("effects.gravity");
   if (s.effects.rolling_damping && !s.effects.rolling_resistance) {
-    throw InputError(m.at("effects.rolling_damping").where, "effects.rolling_damping", "true",
+    throw InputError(m.At("effects.rolling_damping").where, "effects.rolling_damping", "true",
                      "the rolling dashpot belongs to the rolling spring: needs effects.rolling_resistance = true");
   }
   CheckGates(m, s.effects, source);
 
-  for (const char* k : {"box.lx", "box.ly", "box.lz", "particles.count", "particles.radii",
-                        "particles.mass_fractions", "material.youngs_modulus", "material.poisson_ratio",
-                        "material.density"}) {
-    Require(m, k, source, "");
-  }
-  s.lx = m.at("box.lx").number;
-  s.ly = m.at("box.ly").number;
-  s.lz = m.at("box.lz").number;
-  s.count = static_cast<int>(m.at("particles.count").integer);
-  s.radii = m.at("particles.radii").list;
-  s.mass_fractions = m.at("particles.mass_fractions").list;
+  m.CheckRequired(source);
+  s.lx = m.At("box.lx").number;
+  s.ly = m.At("box.ly").number;
+  s.lz = m.At("box.lz").number;
+  s.count = static_cast<int>(m.At("particles.count").integer);
+  s.radii = m.At("particles.radii").list;
+  s.mass_fractions = m.At("particles.mass_fractions").list;
   if (s.radii.size() != s.mass_fractions.size()) {
-    throw InputError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
-                     m.at("particles.mass_fractions").written,
+    throw InputError(m.At("particles.mass_fractions").where, "particles.mass_fractions",
+                     m.At("particles.mass_fractions").written,
                      "needs one entry per radius (" + std::to_string(s.radii.size()) + " radii given)");
   }
   const double fsum = std::accumulate(s.mass_fractions.begin(), s.mass_fractions.end(), 0.0);
   if (std::abs(fsum - 1.0) > 1e-6) {
-    throw InputError(m.at("particles.mass_fractions").where, "particles.mass_fractions",
-                     m.at("particles.mass_fractions").written,
+    throw InputError(m.At("particles.mass_fractions").where, "particles.mass_fractions",
+                     m.At("particles.mass_fractions").written,
                      "must sum to 1 (they sum to " + FormatNumber(fsum) + ")");
   }
 
-  s.material.youngs_modulus = m.at("material.youngs_modulus").number;
-  s.material.poisson_ratio = m.at("material.poisson_ratio").number;
-  s.material.density = m.at("material.density").number;
+  s.material.youngs_modulus = m.At("material.youngs_modulus").number;
+  s.material.poisson_ratio = m.At("material.poisson_ratio").number;
+  s.material.density = m.At("material.density").number;
   if (s.effects.normal_damping) {
     Require(m, "material.restitution", source, " when effects.normal_damping = true");
-    s.material.restitution = m.at("material.restitution").number;
+    s.material.restitution = m.At("material.restitution").number;
   }
   if (s.effects.tangential_friction) {
     Require(m, "material.friction", source, " when effects.tangential_friction = true");
-    s.material.friction = m.at("material.friction").number;
+    s.material.friction = m.At("material.friction").number;
   }
   if (s.effects.rolling_resistance) {
     Require(m, "material.rolling_friction", source, " when effects.rolling_resistance = true");
-    s.material.rolling_friction = m.at("material.rolling_friction").number;
+    s.material.rolling_friction = m.At("material.rolling_friction").number;
   }
   if (s.effects.rolling_damping) {
     Require(m, "material.rolling_damping", source, " when effects.rolling_damping = true");
-    s.material.rolling_damping = m.at("material.rolling_damping").number;
+    s.material.rolling_damping = m.At("material.rolling_damping").number;
   }
-  if (s.effects.gravity && Has(m, "gravity.acceleration")) {
-    const auto& g = m.at("gravity.acceleration");
+  if (s.effects.gravity && m.Has("gravity.acceleration")) {
+    const auto& g = m.At("gravity.acceleration");
     if (g.list.size() != 3) {
       throw InputError(g.where, "gravity.acceleration", g.written, "needs three components [gx, gy, gz]");
     }
@@ -473,27 +244,27 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   }
 
   // plates
-  s.roughness = Has(m, "plates.roughness") && m.at("plates.roughness").text == "flat" ? Roughness::kFlat
+  s.roughness = m.Text("plates.roughness") == "flat" ? Roughness::kFlat
                                                                                       : Roughness::kSawtooth;
   if (s.roughness == Roughness::kFlat) {
     for (const char* k : {"plates.tooth_width", "plates.tooth_height"}) {
-      if (Has(m, k)) {
-        throw InputError(m.at(k).where, k, m.at(k).written, "only for plates.roughness = \"sawtooth\"");
+      if (m.Has(k)) {
+        throw InputError(m.At(k).where, k, m.At(k).written, "only for plates.roughness = \"sawtooth\"");
       }
     }
   } else {
     const double dmax = 2.0 * s.r_max();
     const double n_default = std::max(1.0, std::round(s.lx / (1.5 * dmax)));
-    s.tooth_width = Num(m, "plates.tooth_width", s.lx / n_default);
+    s.tooth_width = m.NumberOr("plates.tooth_width", s.lx / n_default);
     const double n_teeth = s.lx / s.tooth_width;
     if (std::abs(n_teeth - std::round(n_teeth)) > 1e-6 * n_teeth || std::round(n_teeth) < 1) {
-      throw InputError(m.at("plates.tooth_width").where, "plates.tooth_width", m.at("plates.tooth_width").written,
+      throw InputError(m.At("plates.tooth_width").where, "plates.tooth_width", m.At("plates.tooth_width").written,
                        "the teeth must tile box.lx = " + FormatNumber(s.lx) + " m: allowed lx / n, e.g. " +
                            FormatNumber(s.lx / std::max(1.0, std::round(n_teeth))) + " m");
     }
-    s.tooth_height = Num(m, "plates.tooth_height", s.tooth_width * std::sqrt(3.0) / 2.0);
+    s.tooth_height = m.NumberOr("plates.tooth_height", s.tooth_width * std::sqrt(3.0) / 2.0);
     if (s.tooth_height > 0.5 * s.ly) {
-      throw InputError(m.count("plates.tooth_height") ? m.at("plates.tooth_height").where : source,
+      throw InputError(m.Has("plates.tooth_height") ? m.At("plates.tooth_height").where : source,
                        "plates.tooth_height", FormatNumber(s.tooth_height),
                        "allowed: at most half of box.ly (" + FormatNumber(0.5 * s.ly) + " m)");
     }
@@ -503,75 +274,75 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   // rho = 2e6), scaled with the elastic wave speed sqrt(Y / rho) so that density-scaled scenes keep the
   // same servo response per time step.
   const double wave_speed = std::sqrt(s.material.youngs_modulus / s.material.density);
-  s.servo_gain = Num(m, "servo.gain", 2.67e-4 * wave_speed);
-  s.servo_max_velocity = Num(m, "servo.max_velocity", 2.67e-3 * wave_speed);
+  s.servo_gain = m.NumberOr("servo.gain", 2.67e-4 * wave_speed);
+  s.servo_max_velocity = m.NumberOr("servo.max_velocity", 2.67e-3 * wave_speed);
 
   // time step
-  const bool has_dt = Has(m, "time.dt"), has_frac = Has(m, "time.dt_rayleigh_fraction");
+  const bool has_dt = m.Has("time.dt"), has_frac = m.Has("time.dt_rayleigh_fraction");
   if (has_dt == has_frac) {
-    throw InputError(source, "time.dt", has_dt ? m.at("time.dt").written : "(missing)",
+    throw InputError(source, "time.dt", has_dt ? m.At("time.dt").written : "(missing)",
                      "give exactly one of time.dt (s) and time.dt_rayleigh_fraction");
   }
   const double dt_r = RayleighTimeStep(s.r_min(), s.material);
-  s.dt = has_dt ? m.at("time.dt").number : m.at("time.dt_rayleigh_fraction").number * dt_r;
+  s.dt = has_dt ? m.At("time.dt").number : m.At("time.dt_rayleigh_fraction").number * dt_r;
   s.dt_rayleigh_fraction = s.dt / dt_r;
-  s.allow_unstable = Bool(m, "time.allow_unstable", false);
-  s.rolling_dashpot_scheme = Has(m, "time.rolling_dashpot") && m.at("time.rolling_dashpot").text == "stable"
+  s.allow_unstable = m.Bool("time.allow_unstable");
+  s.rolling_dashpot_scheme = m.Text("time.rolling_dashpot") == "stable"
                                  ? RollingDashpotScheme::kStable
                                  : RollingDashpotScheme::kExplicit;
-  s.rotation_scheme = Has(m, "time.rotation") && m.at("time.rotation").text == "stable" ? RotationScheme::kStable
+  s.rotation_scheme = m.Text("time.rotation") == "stable" ? RotationScheme::kStable
                                                                                      : RotationScheme::kExplicit;
-  s.translation_scheme = Has(m, "time.translation") && m.at("time.translation").text == "stable"
+  s.translation_scheme = m.Text("time.translation") == "stable"
                              ? TranslationScheme::kStable
                              : TranslationScheme::kExplicit;
   if (s.translation_scheme == TranslationScheme::kStable && s.rotation_scheme != RotationScheme::kStable) {
     // the stable-rotation kernels sum the translational stiffness too (dem/force_kernel_impl.h)
-    throw InputError(m.at("time.translation").where, "time.translation", m.at("time.translation").written,
+    throw InputError(m.At("time.translation").where, "time.translation", m.At("time.translation").written,
                      "\"stable\" needs time.rotation = \"stable\" (set it too, or time.translation = \"explicit\")");
   }
   if (s.dt_rayleigh_fraction > kRayleighHardLimit && !s.allow_unstable) {
     const char* key = has_dt ? "time.dt" : "time.dt_rayleigh_fraction";
-    throw InputError(m.at(key).where, key, m.at(key).written,
+    throw InputError(m.At(key).where, key, m.At(key).written,
                      "the step is " + FormatNumber(s.dt_rayleigh_fraction) +
                          " of the Rayleigh step (" + FormatNumber(dt_r) + " s); allowed at most " +
                          FormatNumber(kRayleighHardLimit) + " of it (" + FormatNumber(kRayleighHardLimit * dt_r) +
                          " s), or set time.allow_unstable = true");
   }
 
-  s.servo_integral_time = Num(m, "servo.integral_time", 5000.0 * s.dt);
-  s.skin = Num(m, "neighbor.skin", 0.25 * s.r_min());
-  s.guards.max_energy_drift = Num(m, "guards.max_energy_drift", s.guards.max_energy_drift);
-  s.guards.max_spin_ratio = Num(m, "guards.max_spin_ratio", s.guards.max_spin_ratio);
-  s.guards.stop_on_guard = Bool(m, "guards.stop_on_guard", false);
-  s.timeseries_strain = Num(m, "output.timeseries_strain", 0.002);
-  s.compress_output_steps = Int(m, "output.compress_every_steps", 1000);
-  s.output_hdf5 = Bool(m, "output.hdf5", true);
-  s.snapshot_strain = Num(m, "output.snapshot_strain", 0.05);
-  if (!s.output_hdf5 && Has(m, "output.snapshot_strain") && s.snapshot_strain > 0.0) {
-    throw InputError(m.at("output.snapshot_strain").where, "output.snapshot_strain",
-                     m.at("output.snapshot_strain").written, "snapshots go to run.h5: needs output.hdf5 = true");
+  s.servo_integral_time = m.NumberOr("servo.integral_time", 5000.0 * s.dt);
+  s.skin = m.NumberOr("neighbor.skin", 0.25 * s.r_min());
+  s.guards.max_energy_drift = m.NumberOr("guards.max_energy_drift", s.guards.max_energy_drift);
+  s.guards.max_spin_ratio = m.NumberOr("guards.max_spin_ratio", s.guards.max_spin_ratio);
+  s.guards.stop_on_guard = m.Bool("guards.stop_on_guard");
+  s.timeseries_strain = m.Number("output.timeseries_strain");
+  s.compress_output_steps = m.Integer("output.compress_every_steps");
+  s.output_hdf5 = m.Bool("output.hdf5");
+  s.snapshot_strain = m.Number("output.snapshot_strain");
+  if (!s.output_hdf5 && m.Has("output.snapshot_strain") && s.snapshot_strain > 0.0) {
+    throw InputError(m.At("output.snapshot_strain").where, "output.snapshot_strain",
+                     m.At("output.snapshot_strain").written, "snapshots go to run.h5: needs output.hdf5 = true");
   }
   if (!s.output_hdf5) s.snapshot_strain = 0.0;
-  s.output_vtk = Bool(m, "output.vtk", false);
-  if (!s.output_vtk && Has(m, "output.vtk_strain")) {
-    throw InputError(m.at("output.vtk_strain").where, "output.vtk_strain", m.at("output.vtk_strain").written,
+  s.output_vtk = m.Bool("output.vtk");
+  if (!s.output_vtk && m.Has("output.vtk_strain")) {
+    throw InputError(m.At("output.vtk_strain").where, "output.vtk_strain", m.At("output.vtk_strain").written,
                      "VTK spacing needs output.vtk = true");
   }
-  s.vtk_strain = s.output_vtk ? Num(m, "output.vtk_strain", s.snapshot_strain > 0.0 ? s.snapshot_strain : 0.05) : 0.0;
-  s.restart_every_steps = Int(m, "output.restart_every_steps", 0);
-  s.progress_seconds = Num(m, "output.progress_seconds", 5.0);
+  s.vtk_strain = s.output_vtk ? m.NumberOr("output.vtk_strain", s.snapshot_strain > 0.0 ? s.snapshot_strain : 0.05) : 0.0;
+  s.restart_every_steps = m.Integer("output.restart_every_steps");
+  s.progress_seconds = m.Number("output.progress_seconds");
 
   // geometry checks that need the grains
   const double cutoff = 2.0 * s.r_max() + s.skin;
   for (auto [key, len] : {std::pair<const char*, double>{"box.lx", s.lx}, {"box.lz", s.lz}}) {
     if (len < 3.0 * cutoff) {
-      throw InputError(m.at(key).where, key, m.at(key).written,
+      throw InputError(m.At(key).where, key, m.At(key).written,
                        "too small for the grains: the periodic cell needs at least 3 neighbour cells, "
                        "allowed >= " + FormatNumber(3.0 * cutoff) + " m (3 * (2 r_max + skin))");
     }
   }
   if (s.ly < 4.0 * s.r_max()) {
-    throw InputError(m.at("box.ly").where, "box.ly", m.at("box.ly").written,
+    throw InputError(m.At("box.ly").where, "box.ly", m.At("box.ly").written,
                      "too small for the grains: allowed >= " + FormatNumber(4.0 * s.r_max()) + " m");
   }
   double solid = 0.0;
@@ -580,7 +351,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   const double free_volume = s.lx * s.lz * (s.ly - 2.0 * s.r_max());
   const double fill = solid / free_volume;
   if (fill > kMaxInsertionFraction) {
-    throw InputError(m.at("particles.count").where, "particles.count", m.at("particles.count").written,
+    throw InputError(m.At("particles.count").where, "particles.count", m.At("particles.count").written,
                      "more grains than fit: they would fill " + FormatNumber(fill) +
                          " of the insertion gap; random insertion allows at most " +
                          FormatNumber(kMaxInsertionFraction) + " (at most about " +

@@ -21,7 +21,7 @@ struct Target {
   std::string table;           // top-level table ("material"); "stages" for a stage key
   std::string leaf;            // the spelling to write ("velocity_um_per_s")
   std::vector<std::string> spellings;  // every spelling of the key (canonical and unit-suffixed)
-  const dem::KeyDecl* decl = nullptr;
+  const KeyDecl* decl = nullptr;
 };
 
 std::vector<std::string> Split(const std::string& key) {
@@ -48,7 +48,7 @@ Target Resolve(const std::string& key, const std::string& source) {
   const std::vector<std::string> parts = Split(key);
   Target t;
   std::string path;
-  std::span<const dem::KeyDecl> decls;
+  std::span<const KeyDecl> decls;
   if (!parts.empty() && parts[0] == "stages") {
     std::size_t idx = 0;
     const bool index_ok = parts.size() == 3 && !parts[1].empty() &&
@@ -76,12 +76,12 @@ Target Resolve(const std::string& key, const std::string& source) {
   for (const auto& d : decls) {
     const std::string p = d.path;
     bool match = p == path;
-    for (const char* alias : dem::UnitAliases(d.unit)) match = match || path == p + alias;
+    for (const char* alias : UnitAliases(d.unit)) match = match || path == p + alias;
     if (!match) continue;
     t.decl = &d;
     const std::string canonical = p.substr(p.rfind('.') + 1);
     t.spellings.push_back(canonical);
-    for (const char* alias : dem::UnitAliases(d.unit)) t.spellings.push_back(canonical + alias);
+    for (const char* alias : UnitAliases(d.unit)) t.spellings.push_back(canonical + alias);
     return t;
   }
   throw InputError(source, key, "", "not a scene key: " + KnownTables());
@@ -107,13 +107,13 @@ toml::value& TableOf(toml::value& root, const std::string& name) {
 void DisableEffect(toml::value& root, const std::string& effect) {
   TableOf(root, "effects").as_table()[effect] = false;
   for (const auto& d : dem::SceneKeys()) {
-    if (effect != d.effect) continue;
+    if (effect != d.needs) continue;
     const std::string p = d.path;
     const std::string table = p.substr(0, p.find('.'));
     const std::string canonical = p.substr(p.find('.') + 1);
     if (root.as_table().count(table) == 0) continue;
     std::vector<std::string> spellings = {canonical};
-    for (const char* alias : dem::UnitAliases(d.unit)) spellings.push_back(canonical + alias);
+    for (const char* alias : UnitAliases(d.unit)) spellings.push_back(canonical + alias);
     EraseSpellings(root.as_table().at(table), spellings);
   }
   if (effect == "rolling_resistance") DisableEffect(root, "rolling_damping");
@@ -170,7 +170,7 @@ std::string ApplyOverrides(const std::string& base_text, const std::string& base
     table.as_table()[t.leaf] = value;
     // VTK off: its spacing goes too (the parser rejects output.vtk_strain without output.vtk)
     if (key == "output.vtk" && value.is_boolean() && !value.as_boolean()) table.as_table().erase("vtk_strain");
-    const std::string effect = t.decl->effect;
+    const std::string effect = t.decl->needs;
     if (!effect.empty() && IsNumber(value)) {
       const bool zero_means_off = t.decl->min == 0.0 && t.decl->min_open;
       effect_states.push_back({effect, !(zero_means_off && Number(value) == 0.0)});

@@ -13,6 +13,8 @@ set(fuzz_sources
     ${PROJECT_SOURCE_DIR}/dem/scene_schema.cpp
     ${PROJECT_SOURCE_DIR}/common/input_error.cpp
     ${PROJECT_SOURCE_DIR}/common/toml_input.cpp
+    ${PROJECT_SOURCE_DIR}/common/key_schema.cpp
+    ${PROJECT_SOURCE_DIR}/common/toml_keys.cpp
     ${PROJECT_SOURCE_DIR}/dem/time_step.cpp)
 get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 get_target_property(toml_includes toml11::toml11 INTERFACE_INCLUDE_DIRECTORIES)
