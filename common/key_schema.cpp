@@ -277,10 +277,10 @@ std::string TablesOf(std::span<const KeyDecl> keys) {
 }
 
 void ThrowUnknownKey(std::span<const KeyDecl> keys, const std::string& path, const std::string& where,
-                     const std::string& written) {
+                     const std::string& written, const std::string& shown_prefix) {
   const std::string suggestion = SuggestKey(keys, path);
   std::string allowed = "unknown key";
-  if (!suggestion.empty()) allowed += "; did you mean '" + suggestion + "'?";
+  if (!suggestion.empty()) allowed += "; did you mean '" + shown_prefix + suggestion + "'?";
   const auto dot = path.rfind('.');
   const std::string table = dot == std::string::npos ? std::string() : path.substr(0, dot);
   const std::string known = table.empty() ? std::string() : KnownKeysOf(keys, table);
@@ -290,7 +290,7 @@ void ThrowUnknownKey(std::span<const KeyDecl> keys, const std::string& path, con
     const std::string tables = TablesOf(keys);
     if (!tables.empty()) allowed += " Tables: " + tables;
   }
-  throw InputError(where, path, written, allowed);
+  throw InputError(where, shown_prefix + path, written, allowed);
 }
 
 const KeyDecl& DeclOf(std::span<const KeyDecl> keys, const std::string& path) {

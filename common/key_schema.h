@@ -92,8 +92,10 @@ std::string SuggestKey(std::span<const KeyDecl> keys, const std::string& path);
 std::string TablesOf(std::span<const KeyDecl> keys);
 /// Throws InputError(where, path, written, "unknown key; did you mean '...'? Keys of [table]: ...")
 /// (the tables of `keys` instead when the table is not one of them).
+/// `shown_prefix` goes before the path in the error's key and suggestion (params.json: "parameters.").
 [[noreturn]] void ThrowUnknownKey(std::span<const KeyDecl> keys, const std::string& path,
-                                  const std::string& where, const std::string& written);
+                                  const std::string& where, const std::string& written,
+                                  const std::string& shown_prefix = "");
 
 /// The checked values of one file (or one table of it), by declared path, with the declarations they
 /// were checked against.

@@ -8,6 +8,7 @@
 #include <set>
 #include <toml.hpp>
 
+#include "common/json_keys.h"
 #include "common/toml_input.h"
 #include "common/toml_keys.h"
 #include "cosserat/errors.h"
@@ -94,20 +95,6 @@ const std::set<std::string>& Informational() {
       "t_b_over_d50", "K0_x", "K0_z", "eta_omega_bottom", "eta_omega_top", "inertial_number_band",
       "mu_roll_dem"};
   return keys;
-}
-
-RawValue RawFromJson(const nlohmann::json& v) {
-  RawValue r;
-  r.written = v.is_number() ? FormatValue(v.get<double>()) : v.dump();
-  if (v.is_number_integer()) {
-    r.type = RawValue::Type::kInteger;
-    r.number = v.get<double>();
-    r.integer = v.get<std::int64_t>();
-  } else if (v.is_number()) {
-    r.type = RawValue::Type::kFloat;
-    r.number = v.get<double>();
-  }
-  return r;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "common/json_keys.h"
 
 namespace gouge::homogenize {
 
@@ -21,74 +22,69 @@ std::string Num(double v) {
   return os.str();
 }
 
-std::string Range(const ParameterSpec& s) {
-  return "[" + (std::isinf(s.min) ? std::string("-inf") : Num(s.min)) + ", " +
-         (std::isinf(s.max) ? std::string("inf") : Num(s.max)) + "] " + s.unit;
-}
-
 nlohmann::json NumOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+constexpr bool kClosed = false;
+using K = KeyKind;
+
+// The params.json format: every key with its unit ("" = dimensionless, written "1") and allowed closed
+// range, in output order. Keys with two variants get a suffix (_band, _x/_z, _bottom/_top). Required:
+// what cosserat/ cannot run without.
+constexpr KeyDecl kParameterKeys[] = {
+    {"d50", K::kDouble, "m", 1e-9, 1.0, kClosed, kClosed, "", kRequired, "", "median grain diameter"},
+    {"r_mean", K::kDouble, "m", 1e-9, 1.0, kClosed, kClosed, "", "", "", "mean grain radius"},
+    {"R", K::kDouble, "m", 1e-9, 1.0, kClosed, kClosed, "", kRequired, "", "internal length, default d50/2"},
+    {"inertial_number", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "V d50 sqrt(rho_s/P) / H (plate)"},
+    {"inertial_number_band", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "<gamma_dot>_b d50 sqrt(rho_s/P) (band)"},
+    {"mu_peak", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", "", "", "max tau/sigma_n"},
+    {"mu_ss", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", kRequired, "", "steady tau/sigma_n"},
+    {"gamma_peak", K::kDouble, "", 0.0, kInf, kClosed, kClosed, "", "", "", "strain at the peak"},
+    {"mu_dp", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", "", "", "<tau_inv>_b / <p>_b (Drucker-Prager friction)"},
+    {"beta_peak", K::kDouble, "", -2.0, 2.0, kClosed, kClosed, "", "", "", "peak dilatancy dH/dU"},
+    {"beta_decay", K::kDouble, "", 0.0, kInf, kClosed, kClosed, "", "", "", "strain scale gamma_beta of the dilatancy decay"},
+    {"softening", K::kDouble, "", 0.0, kInf, kClosed, kClosed, "", "", "", "strain scale gamma_s of the friction softening (band-local)"},
+    {"K0_x", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "sigma_xx/sigma_yy after confinement"},
+    {"K0_z", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "sigma_zz/sigma_yy after confinement"},
+    {"G", K::kDouble, "Pa", 0.0, 1e13, kClosed, kClosed, "", "", "", "measured shear modulus (initial slope of tau vs gamma)"},
+    {"K", K::kDouble, "Pa", 0.0, 1e13, kClosed, kClosed, "", "", "", "measured bulk modulus dP/d eps_v in confinement"},
+    {"G_voigt", K::kDouble, "Pa", 0.0, 1e14, kClosed, kClosed, "", "", "", "affine Cosserat contact estimate of G"},
+    {"Gc_voigt", K::kDouble, "Pa", 0.0, 1e14, kClosed, kClosed, "", "", "", "affine estimate of the Cosserat shear modulus"},
+    {"Gc", K::kDouble, "Pa", 0.0, 1e13, kClosed, kClosed, "", "", "", "G Gc_voigt / G_voigt (fallback G/2)"},
+    {"M_roll", K::kDouble, "N", 0.0, 1e12, kClosed, kClosed, "", "", "", "affine rolling-spring bending modulus scaled by G/G_voigt"},
+    {"M_std", K::kDouble, "N", 0.0, 1e12, kClosed, kClosed, "", "", "", "conventional bending modulus 4 G R^2"},
+    {"zeta_r", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "<|mu_zy|>_b / (R <p>_b)"},
+    {"mu_rho", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "<tau_m>_b / <p>_b (rolling friction of the two-mechanism yield)"},
+    {"chi_r", K::kDouble, "", 0.0, 1.0, kClosed, kClosed, "", "", "", "rolling dissipation fraction"},
+    {"chi_r_plastic", K::kDouble, "", 0.0, 1.0, kClosed, kClosed, "", "", "", "plastic rolling fraction"},
+    {"chi_v", K::kDouble, "", 0.0, 1.0, kClosed, kClosed, "", "", "", "viscous dissipation fraction"},
+    {"eta_omega_bottom", K::kDouble, "", -100.0, 100.0, kClosed, kClosed, "", "", "", "W_z / Omega_dot_z at y_b + d50"},
+    {"eta_omega_top", K::kDouble, "", -100.0, 100.0, kClosed, kClosed, "", "", "", "W_z / Omega_dot_z at y_t - d50"},
+    {"h1", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "invariant coefficient"},
+    {"h2", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "invariant coefficient"},
+    {"h3", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "invariant coefficient"},
+    {"h4", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "invariant coefficient"},
+    {"g1", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "dual coefficient"},
+    {"g2", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "dual coefficient"},
+    {"g3", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "dual coefficient"},
+    {"g4", K::kDouble, "", -10.0, 10.0, kClosed, kClosed, "", "", "", "dual coefficient"},
+    {"t_b", K::kDouble, "m", 0.0, 1.0, kClosed, kClosed, "", "", "", "band thickness (erf fit of particle velocities)"},
+    {"t_b_over_d50", K::kDouble, "", 0.0, 1e4, kClosed, kClosed, "", "", "", "band thickness over d50"},
+    {"y_c", K::kDouble, "m", -kInf, kInf, kClosed, kClosed, "", "", "", "band centre"},
+    {"couple_ratio", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "<tau_m>_b / <tau_s>_b"},
+    {"mu_roll_dem", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "DEM rolling friction coefficient mu_r (alongside zeta_r)"},
+};
+
 }  // namespace
 
-const std::vector<ParameterSpec>& ParameterTable() {
-  // SCIENCE.md section 2. Keys with two variants in the table there get a suffix (_band, _x/_z,
-  // _bottom/_top). Required: what cosserat/ cannot run without.
-  static const std::vector<ParameterSpec> table = {
-      {"d50", "m", 1e-9, 1.0, true, "median grain diameter"},
-      {"r_mean", "m", 1e-9, 1.0, false, "mean grain radius"},
-      {"R", "m", 1e-9, 1.0, true, "internal length, default d50/2"},
-      {"inertial_number", "1", 0.0, 10.0, false, "V d50 sqrt(rho_s/P) / H (plate)"},
-      {"inertial_number_band", "1", 0.0, 10.0, false, "<gamma_dot>_b d50 sqrt(rho_s/P) (band)"},
-      {"mu_peak", "1", 0.0, 5.0, false, "max tau/sigma_n"},
-      {"mu_ss", "1", 0.0, 5.0, true, "steady tau/sigma_n"},
-      {"gamma_peak", "1", 0.0, kInf, false, "strain at the peak"},
-      {"mu_dp", "1", 0.0, 5.0, false, "<tau_inv>_b / <p>_b (Drucker-Prager friction)"},
-      {"beta_peak", "1", -2.0, 2.0, false, "peak dilatancy dH/dU"},
-      {"beta_decay", "1", 0.0, kInf, false, "strain scale gamma_beta of the dilatancy decay"},
-      {"softening", "1", 0.0, kInf, false, "strain scale gamma_s of the friction softening (band-local)"},
-      {"K0_x", "1", 0.0, 10.0, false, "sigma_xx/sigma_yy after confinement"},
-      {"K0_z", "1", 0.0, 10.0, false, "sigma_zz/sigma_yy after confinement"},
-      {"G", "Pa", 0.0, 1e13, false, "measured shear modulus (initial slope of tau vs gamma)"},
-      {"K", "Pa", 0.0, 1e13, false, "measured bulk modulus dP/d eps_v in confinement"},
-      {"G_voigt", "Pa", 0.0, 1e14, false, "affine Cosserat contact estimate of G"},
-      {"Gc_voigt", "Pa", 0.0, 1e14, false, "affine estimate of the Cosserat shear modulus"},
-      {"Gc", "Pa", 0.0, 1e13, false, "G Gc_voigt / G_voigt (fallback G/2)"},
-      {"M_roll", "N", 0.0, 1e12, false, "affine rolling-spring bending modulus scaled by G/G_voigt"},
-      {"M_std", "N", 0.0, 1e12, false, "conventional bending modulus 4 G R^2"},
-      {"zeta_r", "1", 0.0, 100.0, false, "<|mu_zy|>_b / (R <p>_b)"},
-      {"mu_rho", "1", 0.0, 100.0, false, "<tau_m>_b / <p>_b (rolling friction of the two-mechanism yield)"},
-      {"chi_r", "1", 0.0, 1.0, false, "rolling dissipation fraction"},
-      {"chi_r_plastic", "1", 0.0, 1.0, false, "plastic rolling fraction"},
-      {"chi_v", "1", 0.0, 1.0, false, "viscous dissipation fraction"},
-      {"eta_omega_bottom", "1", -100.0, 100.0, false, "W_z / Omega_dot_z at y_b + d50"},
-      {"eta_omega_top", "1", -100.0, 100.0, false, "W_z / Omega_dot_z at y_t - d50"},
-      {"h1", "1", -10.0, 10.0, false, "invariant coefficient"},
-      {"h2", "1", -10.0, 10.0, false, "invariant coefficient"},
-      {"h3", "1", -10.0, 10.0, false, "invariant coefficient"},
-      {"h4", "1", -10.0, 10.0, false, "invariant coefficient"},
-      {"g1", "1", -10.0, 10.0, false, "dual coefficient"},
-      {"g2", "1", -10.0, 10.0, false, "dual coefficient"},
-      {"g3", "1", -10.0, 10.0, false, "dual coefficient"},
-      {"g4", "1", -10.0, 10.0, false, "dual coefficient"},
-      {"t_b", "m", 0.0, 1.0, false, "band thickness (erf fit of particle velocities)"},
-      {"t_b_over_d50", "1", 0.0, 1e4, false, "band thickness over d50"},
-      {"y_c", "m", -kInf, kInf, false, "band centre"},
-      {"couple_ratio", "1", 0.0, 100.0, false, "<tau_m>_b / <tau_s>_b"},
-      {"mu_roll_dem", "1", 0.0, 10.0, false, "DEM rolling friction coefficient mu_r (alongside zeta_r)"},
-  };
-  return table;
-}
+std::span<const KeyDecl> ParameterTable() { return kParameterKeys; }
 
-const ParameterSpec* FindSpec(const std::string& key) {
-  for (const auto& s : ParameterTable()) {
-    if (key == s.key) return &s;
-  }
-  return nullptr;
-}
+std::string UnitOf(const KeyDecl& d) { return std::string(d.unit).empty() ? "1" : d.unit; }
 
 void ParameterSet::Set(const std::string& key, double value, double se, const Provenance& prov) {
-  const ParameterSpec* spec = FindSpec(key);
-  if (!spec) throw InputError("params", key, Num(value), "a key of SCIENCE.md section 2 (see ParameterTable)");
-  entries_[key] = Parameter{value, se, spec->unit, prov};
+  double factor = 1.0;
+  const KeyDecl* spec = FindKey(ParameterTable(), key, &factor, /*use_aliases=*/false);
+  if (!spec) ThrowUnknownKey(ParameterTable(), key, "params", Num(value));
+  entries_[key] = Parameter{value, se, UnitOf(*spec), prov};
 }
 
 const Parameter& ParameterSet::Get(const std::string& key) const {
@@ -103,10 +99,10 @@ nlohmann::json ToJson(const ParameterSet& p) {
   j["source"] = p.source();
   nlohmann::json& params = j["parameters"] = nlohmann::json::object();
   for (const auto& spec : ParameterTable()) {
-    const auto it = p.entries().find(spec.key);
+    const auto it = p.entries().find(spec.path);
     if (it == p.entries().end()) continue;
     const Parameter& e = it->second;
-    nlohmann::json& o = params[spec.key];
+    nlohmann::json& o = params[spec.path];
     o["value"] = NumOrNull(e.value);
     o["standard_error"] = NumOrNull(e.standard_error);
     o["unit"] = e.unit;
@@ -130,21 +126,16 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
   ParameterSet p;
   if (j.contains("source")) p.source() = j["source"];
   for (const auto& [key, o] : j["parameters"].items()) {
-    const ParameterSpec* spec = FindSpec(key);
+    double factor = 1.0;
+    const KeyDecl* spec = FindKey(ParameterTable(), key, &factor, /*use_aliases=*/false);
     const std::string where = "parameters." + key;
-    if (!spec) throw InputError(source, where, "", "a key of SCIENCE.md section 2");
+    if (!spec) ThrowUnknownKey(ParameterTable(), key, source, "", "parameters.");
     if (!o.is_object()) throw InputError(source, where, o.dump(), "an object");
-    if (!o.contains("value") || !o["value"].is_number()) {
-      throw InputError(source, where + ".value", o.contains("value") ? o["value"].dump() : "(missing)",
-                       "a number in " + Range(*spec));
-    }
-    const double v = o["value"].get<double>();
-    if (!std::isfinite(v) || v < spec->min || v > spec->max) {
-      throw InputError(source, where + ".value", Num(v), Range(*spec));
-    }
-    if (!o.contains("unit") || !o["unit"].is_string() || o["unit"].get<std::string>() != spec->unit) {
+    if (!o.contains("value")) throw InputError(source, where + ".value", "(missing)", AllowedText(*spec));
+    const double v = CheckValue(*spec, RawFromJson(o["value"]), 1.0, source, where + ".value").number;
+    if (!o.contains("unit") || !o["unit"].is_string() || o["unit"].get<std::string>() != UnitOf(*spec)) {
       throw InputError(source, where + ".unit", o.contains("unit") ? o["unit"].dump() : "(missing)",
-                       std::string("\"") + spec->unit + "\"");
+                       "\"" + UnitOf(*spec) + "\"");
     }
     double se = kNaN;
     if (o.contains("standard_error") && !o["standard_error"].is_null()) {
@@ -172,8 +163,8 @@ ParameterSet FromJson(const nlohmann::json& j, const std::string& source) {
     p.Set(key, v, se, prov);
   }
   for (const auto& spec : ParameterTable()) {
-    if (spec.required && !p.Has(spec.key)) {
-      throw InputError(source, std::string("parameters.") + spec.key, "(missing)", std::string("required: ") + spec.help);
+    if (spec.default_value == kRequired && !p.Has(spec.path)) {
+      throw InputError(source, std::string("parameters.") + spec.path, "(missing)", std::string("required: ") + spec.help);
     }
   }
   return p;

@@ -8,8 +8,11 @@
 #include <array>
 #include <limits>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
+
+#include "common/key_schema.h"
 
 namespace gouge::homogenize {
 
@@ -31,19 +34,10 @@ struct Parameter {
   Provenance provenance;
 };
 
-/// Declaration of one key: unit, allowed range, whether cosserat/ needs it.
-struct ParameterSpec {
-  const char* key;
-  const char* unit;
-  double min, max;  ///< allowed closed range of the value
-  bool required;
-  const char* help;
-};
-
-/// The table of keys (SCIENCE.md section 2), in output order.
-const std::vector<ParameterSpec>& ParameterTable();
-/// Spec of a key, nullptr if unknown.
-const ParameterSpec* FindSpec(const std::string& key);
+/// The table of keys (common/key_schema.h declarations, unit "" = dimensionless), in output order.
+std::span<const KeyDecl> ParameterTable();
+/// The unit a params.json entry of `d` carries ("1" for a dimensionless one).
+std::string UnitOf(const KeyDecl& d);
 
 /// Schema tag written to and required in every params.json.
 inline constexpr const char* kParamsSchema = "gouge.params/1";

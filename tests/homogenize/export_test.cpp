@@ -121,7 +121,7 @@ TEST(ParameterExport, ReaderValidatesAndNamesFileKeyRange) {
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["mu_ss"]["standard_error"] = -1; },
                  "parameters.mu_ss.standard_error", ">= 0");
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["friction"] = j["parameters"]["mu_ss"]; },
-                 "parameters.friction", "SCIENCE.md");
+                 "parameters.friction", "unknown key");
   ExpectRejected([](nlohmann::json& j) { j["schema"] = "other/2"; }, "schema", kParamsSchema);
   ExpectRejected([](nlohmann::json& j) { j["parameters"]["d50"]["value"] = -1e-3; }, "parameters.d50.value", "m");
   EXPECT_THROW(ReadParams(::testing::TempDir() + "/does_not_exist.json"), InputError);
