@@ -113,16 +113,9 @@ std::string Format(const toml::value& v) {
 
 // ---- the reference and the points ------------------------------------------------------------------
 
-double SolidVolume(const dem::Scene& s) {
-  const std::vector<int> n = dem::GrainsPerClass(s);
-  double v = 0.0;
-  for (std::size_t k = 0; k < n.size(); ++k) v += n[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
-  return v;
-}
-
-/// Plate inertial number of stage k at the expected packed height (solid fraction 0.6, as gouge check).
+/// Plate inertial number of stage k at the expected packed height (dem::PackedHeight, as gouge check).
 double InertialNumber(const dem::Scene& s, int k) {
-  const double h = SolidVolume(s) / (s.lx * s.lz * 0.6);
+  const double h = dem::PackedHeight(s);
   const dem::StageSpec& st = s.stages[static_cast<std::size_t>(k)];
   return st.velocity / h * s.d50() * std::sqrt(s.material.density / st.normal_stress);
 }

@@ -29,10 +29,7 @@ void AddCheckCommand(CLI::App& app) {
       double shear_steps = 0.0, compress_steps = 0.0;
       for (const auto& st : scene.stages) {
         if (st.type == dem::StageSpec::Type::kShear) {
-          double v_solid = 0.0;
-          const auto counts = dem::GrainsPerClass(scene);
-          for (std::size_t k = 0; k < counts.size(); ++k) v_solid += counts[k] * 4.18879020479 * std::pow(scene.radii[k], 3);
-          shear_steps += dem::ShearStageSteps(scene, st, v_solid / (scene.lx * scene.lz * 0.6));
+          shear_steps += dem::ShearStageSteps(scene, st, dem::PackedHeight(scene));
         } else {
           compress_steps += std::min(st.max_time / scene.dt, 1.0e5);
         }

@@ -1,5 +1,7 @@
-# What dem/, homogenize/ and cosserat/ share without depending on one another: the input-error type and
-# the TOML reader. homogenize/ and cosserat/ link this library, never the engine.
+# The bottom layer: what dem/, homogenize/ and cosserat/ share without depending on one another. The
+# input-error type, the TOML reader, the declaration and check of input keys (scenes, params.json,
+# solver settings) with its TOML and JSON adapters, and the shared constants. It includes nothing of the
+# three libraries above it.
 file(GLOB GOUGE_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(gouge_common ${GOUGE_COMMON_SOURCES})
 target_include_directories(gouge_common PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,8 +1,8 @@
-# 1D Cosserat shear layer on PETSc (SCIENCE.md section 3). Sources are added as they land.
+# The 1D Cosserat shear layer on PETSc (docs/theory/cosserat.md). Its only input is the parameter record
+# (params.json) and the solver settings, so it includes nothing of dem/ and links gouge_common for the
+# input-error type and the key declarations.
 file(GLOB GOUGE_COSSERAT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GOUGE_COSSERAT_SOURCES)
-  # gouge_common gives gouge::InputError without depending on the DEM engine (ARCHITECTURE.md:
-  # cosserat/ knows only the parameter record).
   add_library(gouge_cosserat ${GOUGE_COSSERAT_SOURCES})
   target_include_directories(gouge_cosserat PUBLIC ${PROJECT_SOURCE_DIR})
   target_include_directories(gouge_cosserat SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

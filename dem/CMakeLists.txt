@@ -1,3 +1,5 @@
+# The DEM engine: scenes, the shear cell, its run folder. It builds on gouge_common only; homogenize/
+# and cosserat/ never link it (homogenize reads its plain snapshot types, dem/snapshot.h).
 file(GLOB GOUGE_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
                                               ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_library(gouge_dem ${GOUGE_DEM_SOURCES})

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "common/constants.h"
 #include "dem/insertion.h"
 #include "dem/restart.h"
 #include "dem/resume.h"
@@ -41,16 +42,6 @@ std::string Duration(double s) {
   else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
   return buf;
 }
-
-double SolidVolume(const Scene& s) {
-  const auto counts = GrainsPerClass(s);
-  double v = 0.0;
-  for (std::size_t k = 0; k < counts.size(); ++k) v += counts[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
-  return v;
-}
-
-// A packed layer's height estimate (solid fraction 0.6), for step counts before the run.
-double ExpectedHeight(const Scene& s) { return SolidVolume(s) / (s.lx * s.lz * 0.6); }
 
 void WriteTextAtomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
@@ -849,9 +840,9 @@ std::string DescribeScene(const Scene& scene) {
     std::snprintf(buf, sizeof buf, " %d x r=%.4g mm", counts[k], scene.radii[k] * 1e3);
     o << buf;
   }
-  const double h = ExpectedHeight(scene);
-  std::snprintf(buf, sizeof buf, "\n  d50 %.4g mm; expected packed height %.4g mm (solid fraction 0.6)\n",
-                scene.d50() * 1e3, h * 1e3);
+  const double h = PackedHeight(scene);
+  std::snprintf(buf, sizeof buf, "\n  d50 %.4g mm; expected packed height %.4g mm (solid fraction %.2g)\n",
+                scene.d50() * 1e3, h * 1e3, kPackedSolidFraction);
   o << buf;
   std::snprintf(buf, sizeof buf,
                 "  time step %.4g s = %.3f of the Rayleigh step %.4g s (hard limit %.2f)\n"

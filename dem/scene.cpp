@@ -14,6 +14,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "common/constants.h"
 #include "common/input_error.h"
 #include "common/toml_input.h"
 #include "common/toml_keys.h"
@@ -156,6 +157,15 @@ std::vector<int> GrainsPerClass(const Scene& scene) {
   for (std::size_t i = 0; assigned < scene.count; ++i, ++assigned) counts[remainders[i % n].second]++;
   return counts;
 }
+
+double SolidVolume(const Scene& scene) {
+  const auto counts = GrainsPerClass(scene);
+  double v = 0.0;
+  for (std::size_t k = 0; k < counts.size(); ++k) v += counts[k] * 4.0 / 3.0 * M_PI * std::pow(scene.radii[k], 3);
+  return v;
+}
+
+double PackedHeight(const Scene& scene) { return SolidVolume(scene) / (scene.lx * scene.lz * kPackedSolidFraction); }
 
 Scene ParseSceneText(const std::string& text, const std::string& source) {
   const toml::value root = ParseTomlText(text, source);
@@ -345,9 +355,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     throw InputError(m.At("box.ly").where, "box.ly", m.At("box.ly").written,
                      "too small for the grains: allowed >= " + FormatNumber(4.0 * s.r_max()) + " m");
   }
-  double solid = 0.0;
-  const auto counts = GrainsPerClass(s);
-  for (std::size_t k = 0; k < counts.size(); ++k) solid += counts[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
+  const double solid = SolidVolume(s);
   const double free_volume = s.lx * s.lz * (s.ly - 2.0 * s.r_max());
   const double fill = solid / free_volume;
   if (fill > kMaxInsertionFraction) {

@@ -128,5 +128,10 @@ std::string ResolvedSceneToml(const Scene& scene);
 
 /// Numbers of grains per size class from the mass fractions (rounded, summing to count).
 std::vector<int> GrainsPerClass(const Scene& scene);
+/// Total volume of the grains (GrainsPerClass of each radius), m^3.
+double SolidVolume(const Scene& scene);
+/// Height of the layer when packed at kPackedSolidFraction (common/constants.h), m: the estimate of
+/// step counts and inertial numbers before a run.
+double PackedHeight(const Scene& scene);
 
 }  // namespace gouge::dem

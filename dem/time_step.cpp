@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "common/constants.h"
 #include "dem/contact/effective.h"
 #include "dem/spin_inertia.h"
 
@@ -27,10 +28,10 @@ StepBounds ComputeStepBounds(const Scene& s) {
   b.kappa = p_max > 0.0 ? std::pow(s.material.youngs_modulus / (p_max * (1.0 - nu * nu)), 2.0 / 3.0) : 0.0;
 
   // Mean contact force from the Love-Weber stress of a packing, p = Z phi f / (pi d^2), with Z = 5
-  // contacts per grain and solid fraction 0.6 for the small grains (they carry the least mass, so
-  // their pair has the fastest oscillation).
+  // contacts per grain and the packed solid fraction for the small grains (they carry the least mass,
+  // so their pair has the fastest oscillation).
   const double r = s.r_min(), d = 2.0 * r;
-  const double z = 5.0, phi = 0.6;
+  const double z = 5.0, phi = kPackedSolidFraction;
   b.expected_force = M_PI * d * d * p_max / (z * phi);
   const double y_star = EffectiveYoungs(s.material.youngs_modulus, nu);
   const double mass = s.material.density * 4.0 / 3.0 * M_PI * r * r * r;

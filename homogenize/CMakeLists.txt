@@ -1,6 +1,7 @@
-# Coarse graining and Cosserat parameter export (SCIENCE.md section 1-2). Sources are added as they land.
-# homogenize throws gouge::InputError (library gouge_common) for bad input and reads dem/'s plain data
-# types (dem/snapshot.h, header only); it never links or calls the engine (ARCHITECTURE.md).
+# Coarse graining and the Cosserat parameter export (docs/theory/homogenization.md). Of dem/ it includes
+# only the plain data it reads, the snapshot types of dem/snapshot.h (header only); it never links or
+# calls the engine. Bad input is a gouge::InputError, key declarations are common/key_schema.h
+# (library gouge_common).
 file(GLOB GOUGE_HOMOGENIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GOUGE_HOMOGENIZE_SOURCES)
   add_library(gouge_homogenize ${GOUGE_HOMOGENIZE_SOURCES})

@@ -554,13 +554,7 @@ TEST(HardCases, DensityScaledToInertialNumber1e3At100MPa) {
   HardCase c;
   c.pressure = 100e6;
   const Scene probe = ParseSceneText(SceneText(c), "probe.toml");
-  const double solid = [&] {
-    const auto counts = GrainsPerClass(probe);
-    double v = 0.0;
-    for (std::size_t k = 0; k < counts.size(); ++k) v += counts[k] * 4.0 / 3.0 * M_PI * std::pow(probe.radii[k], 3);
-    return v;
-  }();
-  const double h = solid / (probe.lx * probe.lz * 0.6);  // packed height at solid fraction 0.6
+  const double h = PackedHeight(probe);
   const double rate = c.velocity / h;
   c.density = c.pressure * std::pow(1e-3 / (rate * probe.d50()), 2);
   RecordProperty("density", std::to_string(c.density));
