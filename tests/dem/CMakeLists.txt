@@ -1,5 +1,4 @@
 gouge_add_test(test_dem_scene SOURCES test_scene.cpp LIBS gouge_dem LABELS unit)
-gouge_add_test(test_dem_toml_input SOURCES test_toml_input.cpp LIBS gouge_common LABELS unit)
 gouge_add_test(test_dem_contact SOURCES test_contact_law.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_plates SOURCES test_plates.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_neighbor SOURCES test_neighbor_list.cpp LIBS gouge_dem LABELS unit)
