@@ -1,7 +1,8 @@
 #include "cosserat/errors.h"
 
 #include <cstdio>
-#include <cstdlib>
+
+#include "common/key_schema.h"
 
 namespace gouge::cosserat {
 
@@ -30,16 +31,6 @@ void ThrowInput(const std::string& source, const std::string& key, const std::st
   throw gouge::InputError(source, key, value, allowed);
 }
 
-std::string FormatValue(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // Prefer the shortest form that reads back to the same double.
-  for (int p = 1; p <= 17; ++p) {
-    char s[64];
-    std::snprintf(s, sizeof s, "%.*g", p, v);
-    if (std::strtod(s, nullptr) == v) return s;
-  }
-  return buf;
-}
+std::string FormatValue(double v) { return NumberText(v); }
 
 }  // namespace gouge::cosserat

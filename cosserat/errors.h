@@ -37,7 +37,7 @@ void CheckPetsc(PetscErrorCode ierr, const char* what);
 [[noreturn]] void ThrowInput(const std::string& source, const std::string& key, const std::string& value,
                              const std::string& allowed);
 
-/// A double as the user would write it (shortest round-trip form; "nan", "inf" included).
+/// A double as the user would write it: gouge::NumberText, the shortest form that reads back the same.
 std::string FormatValue(double v);
 
 }  // namespace gouge::cosserat

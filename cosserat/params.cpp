@@ -179,6 +179,71 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
   return out;
 }
 
+namespace {
+
+// The settings' fields by key: the one list that reading the file and checking the settings walk.
+// `s` is SolverSettings or const SolverSettings.
+template <class Settings, class Visit>
+void ForEachSetting(Settings& s, Visit&& visit) {
+  visit("mesh.cells", s.cells);
+  visit("loading.strain_max", s.strain_max);
+  visit("loading.velocity", s.velocity);
+  visit("loading.dgamma", s.control.dgamma);
+  visit("loading.dgamma_min", s.control.dgamma_min);
+  visit("loading.dgamma_max", s.control.dgamma_max);
+  visit("loading.profiles_at", s.profiles_at);
+  visit("material.friction_law", s.friction_law);
+  visit("material.mu_hardening", s.mu_hardening);
+  visit("material.mu_floor", s.mu_floor);
+  visit("material.dilatancy_law", s.dilatancy_law);
+  visit("material.cohesion", s.cohesion);
+  visit("material.bending", s.bending);
+  visit("material.classical", s.classical);
+  visit("material.normal_stress", s.normal_stress);
+  visit("material.height", s.height);
+  visit("boundary.rotation", s.rotation);
+  visit("imperfection.amplitude", s.imperfection);
+  visit("imperfection.position", s.imperfection_y0);
+  visit("imperfection.width", s.imperfection_width);
+  visit("solver.rtol", s.rtol);
+  visit("solver.atol", s.atol);
+  visit("solver.max_iterations", s.max_iterations);
+  visit("solver.max_steps", s.control.max_steps);
+  visit("output.hdf5", s.write_hdf5);
+  visit("output.vtk", s.write_vtk);
+}
+
+void Assign(const KeyValue& v, double* dst) { *dst = v.number; }
+void Assign(const KeyValue& v, int* dst) { *dst = static_cast<int>(v.integer); }
+void Assign(const KeyValue& v, long* dst) { *dst = static_cast<long>(v.integer); }
+void Assign(const KeyValue& v, bool* dst) { *dst = v.boolean; }
+void Assign(const KeyValue& v, std::string* dst) { *dst = v.text; }
+void Assign(const KeyValue& v, std::vector<double>* dst) { *dst = v.list; }
+
+// Keys whose 0 means "not set": the value then comes from params.json or from R.
+bool ZeroMeansUnset(const std::string& key) {
+  return key == "mesh.cells" || key == "material.normal_stress" || key == "material.height";
+}
+
+void Check(const KeyDecl& d, double v, const std::string& src) {
+  if (v == 0 && ZeroMeansUnset(d.path)) return;
+  CheckNumber(d, v, src);
+}
+void Check(const KeyDecl& d, int v, const std::string& src) { Check(d, static_cast<double>(v), src); }
+void Check(const KeyDecl& d, long v, const std::string& src) { Check(d, static_cast<double>(v), src); }
+void Check(const KeyDecl&, bool, const std::string&) {}
+void Check(const KeyDecl& d, const std::string& v, const std::string& src) {
+  RawValue raw;
+  raw.type = RawValue::Type::kString;
+  raw.text = raw.written = v;
+  (void)CheckValue(d, raw, 1.0, src, d.path);
+}
+void Check(const KeyDecl& d, const std::vector<double>& v, const std::string& src) {
+  for (double x : v) CheckNumber(d, x, src);
+}
+
+}  // namespace
+
 SolverSettings LoadSolverSettings(const std::string& path) {
   SolverSettings s;
   s.source = path;
@@ -186,26 +251,10 @@ SolverSettings LoadSolverSettings(const std::string& path) {
   if (!root.is_table()) ThrowInput(path, "", "", "the top level must be a table");
   KeyValues kv(kSolverKeys);
   ReadTomlKeys(root, "", path, kv, {"loading.stage"});
-  auto num = [&](const char* key, double* dst) {
-    if (kv.Has(key)) *dst = kv.At(key).number;
-  };
-  auto integer = [&](const char* key, auto* dst) {
-    if (kv.Has(key)) *dst = static_cast<std::remove_pointer_t<decltype(dst)>>(kv.At(key).integer);
-  };
-  auto str = [&](const char* key, std::string* dst) {
-    if (kv.Has(key)) *dst = kv.At(key).text;
-  };
-  auto boolean = [&](const char* key, bool* dst) {
-    if (kv.Has(key)) *dst = kv.At(key).boolean;
-  };
-  integer("mesh.cells", &s.cells);
-  num("loading.strain_max", &s.strain_max);
-  num("loading.velocity", &s.velocity);
-  num("loading.dgamma", &s.control.dgamma);
-  num("loading.dgamma_min", &s.control.dgamma_min);
-  s.control.dgamma_max = s.control.dgamma;
-  num("loading.dgamma_max", &s.control.dgamma_max);
-  if (kv.Has("loading.profiles_at")) s.profiles_at = kv.At("loading.profiles_at").list;
+  ForEachSetting(s, [&](const char* key, auto& field) {
+    if (kv.Has(key)) Assign(kv.At(key), &field);
+  });
+  if (!kv.Has("loading.dgamma_max")) s.control.dgamma_max = s.control.dgamma;
   if (root.contains("loading") && root.at("loading").contains("stage")) {
     const toml::value& v = root.at("loading").at("stage");
     if (!v.is_array()) ThrowInput(WhereInToml(path, v), "loading.stage", WrittenToml(v), "an array of tables [[loading.stage]]");
@@ -217,69 +266,21 @@ SolverSettings LoadSolverSettings(const std::string& path) {
       s.stages.push_back(Stage{entry.At("loading.stage.strain").number, entry.NumberOr("loading.stage.velocity", s.velocity)});
     }
   }
-  str("material.friction_law", &s.friction_law);
-  num("material.mu_hardening", &s.mu_hardening);
-  num("material.mu_floor", &s.mu_floor);
-  str("material.dilatancy_law", &s.dilatancy_law);
-  num("material.cohesion", &s.cohesion);
-  str("material.bending", &s.bending);
-  boolean("material.classical", &s.classical);
-  num("material.normal_stress", &s.normal_stress);
-  num("material.height", &s.height);
-  str("boundary.rotation", &s.rotation);
-  num("imperfection.amplitude", &s.imperfection);
-  num("imperfection.position", &s.imperfection_y0);
-  num("imperfection.width", &s.imperfection_width);
-  num("solver.rtol", &s.rtol);
-  num("solver.atol", &s.atol);
-  integer("solver.max_iterations", &s.max_iterations);
-  integer("solver.max_steps", &s.control.max_steps);
-  boolean("output.hdf5", &s.write_hdf5);
-  boolean("output.vtk", &s.write_vtk);
   ValidateSettings(s);
   return s;
 }
 
 void ValidateSettings(const SolverSettings& s) {
   const std::string& src = s.source;
-  auto number = [&](const char* key, double v) { CheckNumber(DeclOf(kSolverKeys, key), v, src); };
-  auto text = [&](const char* key, const std::string& v) {
-    RawValue raw;
-    raw.type = RawValue::Type::kString;
-    raw.text = raw.written = v;
-    (void)CheckValue(DeclOf(kSolverKeys, key), raw, 1.0, src, key);
-  };
-  if (s.cells != 0) number("mesh.cells", s.cells);  // 0: from R
-  number("loading.strain_max", s.strain_max);
-  number("loading.velocity", s.velocity);
-  number("loading.dgamma", s.control.dgamma);
-  number("loading.dgamma_min", s.control.dgamma_min);
-  number("loading.dgamma_max", s.control.dgamma_max);
+  ForEachSetting(s, [&](const char* key, const auto& field) { Check(DeclOf(kSolverKeys, key), field, src); });
   if (s.control.dgamma_min > s.control.dgamma)
     ThrowInput(src, "loading.dgamma_min", FormatValue(s.control.dgamma_min), "at most loading.dgamma = " + FormatValue(s.control.dgamma));
   if (s.control.dgamma_max < s.control.dgamma)
     ThrowInput(src, "loading.dgamma_max", FormatValue(s.control.dgamma_max), "at least loading.dgamma = " + FormatValue(s.control.dgamma));
-  for (double p : s.profiles_at) CheckNumber(DeclOf(kSolverKeys, "loading.profiles_at"), p, src);
   for (const Stage& st : s.stages) {
     CheckNumber(DeclOf(kStageKeys, "loading.stage.strain"), st.strain, src);
     CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
   }
-  text("material.friction_law", s.friction_law);
-  text("material.dilatancy_law", s.dilatancy_law);
-  text("material.bending", s.bending);
-  number("material.mu_hardening", s.mu_hardening);
-  number("material.mu_floor", s.mu_floor);
-  number("material.cohesion", s.cohesion);
-  if (s.normal_stress != 0) number("material.normal_stress", s.normal_stress);  // 0: from params.json
-  if (s.height != 0) number("material.height", s.height);
-  text("boundary.rotation", s.rotation);
-  number("imperfection.amplitude", s.imperfection);
-  number("imperfection.position", s.imperfection_y0);
-  number("imperfection.width", s.imperfection_width);
-  number("solver.rtol", s.rtol);
-  number("solver.atol", s.atol);
-  number("solver.max_iterations", s.max_iterations);
-  number("solver.max_steps", static_cast<double>(s.control.max_steps));
 }
 
 LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<Stage>* stages) {
