@@ -1,6 +1,6 @@
 // Every scene key, declared once with its type, SI unit, range, default, the effect it belongs to and
-// help text (the declaration format and its checks are common/key_schema.h). The parser (scene.cpp)
-// rejects anything else; `gouge keys` lists these tables.
+// help text (the declaration format and its checks are common/key_schema.h, in the manner of deal.II's
+// declare_entry). The parser (scene.cpp) rejects anything else; `gouge keys` lists these tables.
 #pragma once
 
 #include <span>

@@ -27,8 +27,8 @@ nlohmann::json NumOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v)
 constexpr bool kClosed = false;
 using K = KeyKind;
 
-// The params.json format: every key with its unit ("" = dimensionless, written "1") and allowed closed
-// range, in output order. Keys with two variants get a suffix (_band, _x/_z, _bottom/_top). Required:
+// The params.json format (docs/reference/params-json.md): every key with its unit ("" = dimensionless,
+// written "1") and allowed closed range, in output order. Keys with two variants get a suffix (_band, _x/_z, _bottom/_top). Required:
 // what cosserat/ cannot run without.
 constexpr KeyDecl kParameterKeys[] = {
     {"d50", K::kDouble, "m", 1e-9, 1.0, kClosed, kClosed, "", kRequired, "", "median grain diameter"},
@@ -194,7 +194,7 @@ ParameterSet ReadParams(const std::string& path) {
 }
 
 std::array<double, 4> DualCoefficients(const std::array<double, 4>& h) {
-  // Section 3.4: (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1; same for 3, 4.
+  // docs/theory/cosserat.md#plasticity: (g1 + g2)(h1 + h2) = 1 and (g1 - g2)(h1 - h2) = 1; same for 3, 4.
   std::array<double, 4> g{};
   for (int k = 0; k < 4; k += 2) {
     const double sp = 1.0 / (h[k] + h[k + 1]), sm = 1.0 / (h[k] - h[k + 1]);

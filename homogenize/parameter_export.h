@@ -1,4 +1,4 @@
-// params.json: the homogenized parameter record that cosserat/ reads (SCIENCE.md section 2). Every
+// params.json: the homogenized parameter record that cosserat/ reads (docs/reference/params-json.md). Every
 // entry carries value, standard error, unit, strain window and provenance; the reader validates
 // against the one table of keys below and throws gouge::InputError naming file, key and range.
 #pragma once
@@ -34,7 +34,8 @@ struct Parameter {
   Provenance provenance;
 };
 
-/// The table of keys (common/key_schema.h declarations, unit "" = dimensionless), in output order.
+/// The table of keys (common/key_schema.h declarations, unit "" = dimensionless; the format is
+/// docs/reference/params-json.md), in output order.
 std::span<const KeyDecl> ParameterTable();
 /// The unit a params.json entry of `d` carries ("1" for a dimensionless one).
 std::string UnitOf(const KeyDecl& d);
@@ -66,13 +67,13 @@ nlohmann::json ToJson(const ParameterSet& p);
 /// Validates and parses; `source` names the file in errors.
 ParameterSet FromJson(const nlohmann::json& j, const std::string& source);
 
-/// Writes params.json atomically (temporary name, then rename: ARCHITECTURE.md run-folder rule).
+/// Writes params.json atomically (temporary name, then rename: a reader never sees half a file).
 void WriteParams(const std::string& path, const ParameterSet& p);
 /// Reads and validates params.json: schema tag, known keys only, value and unit present, unit as in
 /// the table, value finite and within range, standard_error >= 0 or null, required keys present.
 ParameterSet ReadParams(const std::string& path);
 
-/// Invariant coefficients g from h by duality (section 3.4): g1,2 = [(h1+h2)^-1 +- (h1-h2)^-1] / 2.
+/// Invariant coefficients g from h by duality (docs/theory/cosserat.md#plasticity): g1,2 = [(h1+h2)^-1 +- (h1-h2)^-1] / 2.
 std::array<double, 4> DualCoefficients(const std::array<double, 4>& h);
 
 }  // namespace gouge::homogenize
