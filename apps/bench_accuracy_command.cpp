@@ -692,9 +692,11 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
       const double dmu = rr ? r.mu.value - rr->mu.value : kNaN;
       // homogenize-only points share the reference's run: its plate friction, not an independent sample
       const double dmu_se = !rr ? kNaN : p.homogenize_only ? 0.0 : std::hypot(r.mu.se, rr->mu.se);
+      // a point (or reference) that reached no steady state quotes no error: no verdict on noise
       std::string verdict = !std::isfinite(dmu) ? "n/a"
                             : same              ? "reference"
                             : p.homogenize_only ? "same run"
+                            : !std::isfinite(dmu_se) ? "not steady"
                             : std::fabs(dmu) < dmu_se ? "within noise"
                                                       : "significant";
       const double dom = rr ? Rel(r.omega.value, rr->omega.value) : kNaN;
@@ -717,7 +719,11 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
       }
       csv << "," << Field(p.note) << "\n";
       char dmu_text[64], mu_text[64];
-      std::snprintf(mu_text, sizeof mu_text, "%.4f +- %.4f", r.mu.value, r.mu.se);
+      if (std::isfinite(r.mu.se)) {
+        std::snprintf(mu_text, sizeof mu_text, "%.4f +- %.4f", r.mu.value, r.mu.se);
+      } else {
+        std::snprintf(mu_text, sizeof mu_text, "%.4f not steady", r.mu.value);
+      }
       std::snprintf(dmu_text, sizeof dmu_text, "%+.4f (+- %.4f) %s", same ? 0.0 : dmu, dmu_se,
                     verdict == "within noise" ? "noise" : verdict == "significant" ? "SIGNIF" : "");
       std::snprintf(line, sizeof line, "%-9s %-10s %9.1f %-18s %-26s %+8.1f %+8.1f %+9.1f  %s%s\n", p.axis.c_str(),

@@ -398,7 +398,19 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   c["stage"] = k;
   c["steady"] = {{"found", sum.steady.steady}, {"strain_begin", sum.steady.start_strain},
                  {"strain_end", sum.steady.end_strain}, {"reason", sum.steady.reason}};
-  c["mu_ss"] = {{"value", num(sum.mu.mean)}, {"standard_error", num(sum.mu.standard_error)}};
+  const gouge::SteadyValue& sv = sum.steady.value;
+  c["mu_ss"] = {{"value", num(sum.mu.mean)},
+                {"standard_error", num(sum.mu.standard_error)},
+                {"spread", num(sv.spread)},
+                {"correlation_strain", num(sv.correlation_strain)},
+                {"correlation_lengths", num(sv.correlation_lengths)},
+                {"batch_error", num(sv.batch_error)},
+                {"spectral_error", num(sv.spectral_error)},
+                {"needed_strain", num(sv.needed_strain)},
+                {"needed_is_lower_bound", sv.needed_is_lower_bound},
+                {"transient_strain", num(sv.transient_strain)},
+                {"min_correlation_lengths", gouge::kMinCorrelationLengths},
+                {"text", sv.Text()}};
   c["band"] = {{"t_b", num(sum.band.t_b)}, {"se_t_b", num(sum.band.se_t_b)}, {"windows", sum.band.windows},
                {"wall_attached", sum.band.wall_attached}};
   c["c1"] = {{"shear_mismatch", num(sum.c1_shear_mismatch)}, {"shear_standard_error", num(sum.c1_shear_error)},
@@ -519,9 +531,14 @@ int Run(const Options& o) {
       moduli = s.moduli;
       const hz::StageSummary& m = s.summary;
       const double d50 = m.params.Has("d50") ? m.params.Get("d50").value : kNaN;
-      char row[512];
-      std::snprintf(row, sizeof row, "         %5d  %.4f +- %.4f    %-6s  %5.2f +- %4.2f     %4.1f / %4.1f / %4.1f             %+.1e   %+.1e   %s\n",
-                    k, m.mu.mean, m.mu.standard_error, m.steady.steady ? "yes" : "NO", m.band.t_b / d50,
+      char row[512], mu_col[32];
+      if (m.steady.steady) {
+        std::snprintf(mu_col, sizeof mu_col, "%.4f +- %.4f", m.mu.mean, m.mu.standard_error);
+      } else {
+        std::snprintf(mu_col, sizeof mu_col, "not steady (%.3f)", m.mu.mean);
+      }
+      std::snprintf(row, sizeof row, "         %5d  %-19s %-6s  %5.2f +- %4.2f     %4.1f / %4.1f / %4.1f             %+.1e   %+.1e   %s\n",
+                    k, mu_col, m.steady.steady ? "yes" : "NO", m.band.t_b / d50,
                     m.band.se_t_b / d50, m.fractions ? 100 * m.fractions->sliding : kNaN,
                     m.fractions ? 100 * m.fractions->rolling_plastic : kNaN,
                     m.fractions ? 100 * m.fractions->rolling_viscous : kNaN, m.c1_shear_mismatch,

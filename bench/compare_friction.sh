@@ -26,7 +26,7 @@ work, seeds = sys.argv[1], int(sys.argv[2])
 def mu(tag, s):  # the last shear stage's "mu (2nd half)" column
     path, found = f"{work}/{tag}_{s}/summary.txt", None
     for line in open(path):
-        m = re.match(r"\d+\s+shear\s+\S+\s+\S+\s+\S+\s+([-0-9.e]+)\+-", line)
+        m = re.match(r"\d+\s+shear\s+\S+\s+\S+\s+\S+\s+([-0-9.e]+)(?:\+-| not steady)", line)
         if m: found = float(m.group(1))
     if found is None: sys.exit(f"{path}: no shear stage row")
     return found

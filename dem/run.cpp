@@ -100,9 +100,12 @@ constexpr std::size_t Column(std::string_view name) {
 }
 
 struct StageStats {
-  std::vector<double> mu, sigma, height, omega, coord;
+  std::vector<double> strain, mu, mu_plates, sigma, height, omega, coord;
   void Add(const std::array<double, kTimeseriesColumnCount>& r) {
+    strain.push_back(r[Column("strain")]);
     mu.push_back(r[Column("mu")]);
+    mu_plates.push_back(PlateFrictionRatio(r[Column("top_fx")], r[Column("bottom_fx")], r[Column("top_fy")],
+                                           r[Column("bottom_fy")]));
     sigma.push_back(r[Column("normal_stress")]);
     height.push_back(r[Column("height")]);
     omega.push_back(r[Column("omega_rms")]);
@@ -118,9 +121,16 @@ struct StageStats {
     for (std::size_t i = start; i < v.size(); ++i) sd += (v[i] - mean) * (v[i] - mean);
     sd = n > 1 ? std::sqrt(sd / static_cast<double>(n - 1)) : 0.0;
   }
-  void Fill(StageSummary& s) const {
+  // dgamma: the scene's time-series spacing in shear stages (0: not a shear stage).
+  void Fill(StageSummary& s, double dgamma) const {
     double dummy = 0.0;
     MeanStd(mu, s.mu_mean, s.mu_std);
+    if (dgamma > 0.0 && strain.size() >= 2) {
+      // mu's steady value exactly as gouge homogenize measures it (common/steady_value.h): the same
+      // rows on the same strain grid
+      s.mu_steady = StageSteadyValue(strain, mu_plates, height, dgamma);
+      s.has_mu_steady = true;
+    }
     MeanStd(sigma, s.normal_stress_mean, s.normal_stress_std);
     MeanStd(height, s.height_mean, dummy);
     MeanStd(omega, s.omega_rms_mean, dummy);
@@ -507,7 +517,9 @@ class StageRunner {
       out.completed = false;
     }
     out.sim_time = static_cast<double>(out.steps) * scene_.dt;
-    if (static_cast<std::size_t>(k) < rows_.size()) rows_[k].Fill(out);
+    if (static_cast<std::size_t>(k) < rows_.size()) {
+      rows_[k].Fill(out, out.spec.type == StageSpec::Type::kShear ? scene_.timeseries_strain : 0.0);
+    }
     return out;
   }
 
@@ -776,7 +788,7 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   char buf[512];
   o << "== gouge run summary: " << scene.name << " (" << s.grains << " grains, kernel " << s.kernel << ")\n";
   std::snprintf(buf, sizeof buf, "%-3s %-9s %10s %9s %8s %17s %16s %9s %7s %10s\n", "#", "stage", "steps", "strain",
-                "done", "mu (2nd half)", "sigma_n MPa", "H mm", "Z", "steps/s");
+                "done", "mu_ss +- 1 sigma", "sigma_n MPa", "H mm", "Z", "steps/s");
   o << buf;
   for (const auto& st : s.stages) {
     const bool shear = st.spec.type == StageSpec::Type::kShear;
@@ -784,12 +796,25 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
     char what[64];
     if (shear) std::snprintf(what, sizeof what, "%.4g um/s", st.spec.velocity * 1e6);
     else std::snprintf(what, sizeof what, "%.4g MPa", st.spec.normal_stress * 1e-6);
-    std::snprintf(buf, sizeof buf, "%-3d %-9s %10lld %9.3f %8s %8.4f+-%-7.4f %8.4f+-%-6.3f %9.4f %7.2f %10.4g  %s\n",
+    // mu: the steady value (shear stages); compress stages and unsteady shear stages give the mean
+    // over the second half of their rows with its spread, marked so
+    char mu_col[48];
+    if (st.has_mu_steady && st.mu_steady.steady) {
+      std::snprintf(mu_col, sizeof mu_col, "%8.4f+-%-7.4f", st.mu_steady.mean, st.mu_steady.standard_error);
+    } else if (st.has_mu_steady) {
+      std::snprintf(mu_col, sizeof mu_col, "%8.4f not steady", st.mu_steady.mean);
+    } else {
+      std::snprintf(mu_col, sizeof mu_col, "%8.4f sd %-7.4f", st.mu_mean, st.mu_std);
+    }
+    std::snprintf(buf, sizeof buf, "%-3d %-9s %10lld %9.3f %8s %17s %8.4f+-%-6.3f %9.4f %7.2f %10.4g  %s\n",
                   st.index, name.c_str(), static_cast<long long>(st.steps), st.strain_reached,
-                  st.completed ? "yes" : "NO", st.mu_mean, st.mu_std, st.normal_stress_mean * 1e-6,
+                  st.completed ? "yes" : "NO", mu_col, st.normal_stress_mean * 1e-6,
                   st.normal_stress_std * 1e-6, st.height_mean * 1e3, st.coordination_mean,
                   st.wall_seconds > 0 ? st.steps / st.wall_seconds : 0.0, what);
     o << buf;
+  }
+  for (const auto& st : s.stages) {
+    if (st.has_mu_steady) o << "  stage " << st.index << " mu_ss: " << st.mu_steady.Text() << "\n";
   }
   std::snprintf(buf, sizeof buf, "total: %lld steps in %s, %.4g particle-steps/s, %lld neighbour-list builds\n",
                 static_cast<long long>(s.steps), Duration(s.wall_seconds).c_str(), s.particle_steps_per_second,

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/steady_value.h"
 #include "dem/engine.h"
 #include "dem/scene.h"
 
@@ -34,6 +35,9 @@ struct StageSummary {
   bool completed = false;        ///< reached its strain, or settled (compress)
   // means and standard deviations over the second half of the stage's output rows
   double mu_mean = 0.0, mu_std = 0.0;
+  /// shear stages: mu's steady value (common/steady_value.h), the one gouge homogenize quotes
+  SteadyValue mu_steady;
+  bool has_mu_steady = false;
   double normal_stress_mean = 0.0, normal_stress_std = 0.0;  ///< Pa
   double height_mean = 0.0;      ///< m
   double omega_rms_mean = 0.0;   ///< rad/s

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "common/steady_value.h"
 #include "homogenize/steady_state.h"
 
 namespace gouge::homogenize {
@@ -122,7 +123,7 @@ void PlateSeries(const std::vector<double>& top_fx, const std::vector<double>& b
   for (std::size_t i = 0; i < n; ++i) {
     (*tau)[i] = 0.5 * (std::abs(top_fx[i]) + std::abs(bottom_fx[i])) / area;
     (*sigma_n)[i] = 0.5 * (std::abs(top_fy[i]) + std::abs(bottom_fy[i])) / area;
-    (*mu)[i] = (*sigma_n)[i] > 0.0 ? (*tau)[i] / (*sigma_n)[i] : 0.0;
+    (*mu)[i] = PlateFrictionRatio(top_fx[i], bottom_fx[i], top_fy[i], bottom_fy[i]);
   }
 }
 

@@ -204,12 +204,17 @@ StageSummary SummarizeStage(const StageInput& in) {
   prov.stage = in.stage;
   prov.seeds = {in.seed};
 
-  // Steady state of mu and H (section 1.8), then mu by block averaging.
+  // Steady state of mu and H and mu's steady value (section 1.8; the one definition,
+  // common/steady_value.h). Not steady: the stage's second half, its mean and no error.
   out.steady = DetectSteadyState(in.strain, {in.mu, in.height});
   if (!out.steady.steady) out.failures.push_back("no steady state: " + out.steady.reason);
   const auto from = static_cast<std::ptrdiff_t>(out.steady.start_index);
   const double dgamma = in.strain.size() > 1 ? (in.strain.back() - in.strain.front()) / (in.strain.size() - 1) : 1.0;
-  out.mu = BlockAverage(std::vector<double>(in.mu.begin() + from, in.mu.end()), dgamma);
+  const SteadyValue& sv = out.steady.value;
+  out.mu.mean = sv.mean;
+  out.mu.standard_error = sv.standard_error;
+  out.mu.decorrelation_strain = sv.correlation_strain;
+  out.mu.plateau_found = sv.steady;
   out.mu_peak = FindPeak(in.strain, in.mu);
   prov.strain_begin = out.steady.start_strain;
   prov.strain_end = out.steady.end_strain;
@@ -225,7 +230,19 @@ StageSummary SummarizeStage(const StageInput& in) {
   set("d50", in.d50, 0.0, p_all, "median grain diameter by number");
   set("r_mean", in.r_mean, 0.0, p_all, "mean grain radius");
   set("R", r_int, 0.0, p_all, in.internal_length > 0.0 ? "given" : "default d50/2");
-  set("mu_ss", out.mu.mean, out.mu.standard_error, prov, "steady mean of tau/sigma_n (plates), Flyvbjerg-Petersen error");
+  {
+    char method[400];
+    if (sv.steady) {
+      std::snprintf(method, sizeof method,
+                    "steady mean of tau/sigma_n (plates); 1 sigma of the mean from batches of 2 correlation strains "
+                    "(%.3g each, %.1f in the window), at least the spectral estimate",
+                    sv.correlation_strain, sv.correlation_lengths);
+    } else {
+      std::snprintf(method, sizeof method, "NOT STEADY: mean of tau/sigma_n over the stage's second half, no error; %s",
+                    sv.Text().c_str());
+    }
+    set("mu_ss", out.mu.mean, out.mu.standard_error, prov, method);
+  }
   set("mu_peak", out.mu_peak.value, out.mu_peak.standard_error, p_all, "max of 5-sample batch means of tau/sigma_n");
   set("gamma_peak", out.mu_peak.strain, 2.5 * dgamma, p_all, "strain of the peak batch");
   if (in.solid_density > 0.0 && in.pressure > 0.0 && !in.height.empty()) {
@@ -373,9 +390,8 @@ std::string StageSummary::Text() const {
   std::snprintf(buf, sizeof buf, "stage %d  steady from gamma = %.3f to %.3f%s\n", prov.stage, steady.start_strain,
                 steady.end_strain, steady.steady ? "" : "  (NO STEADY STATE)");
   o << buf;
-  std::snprintf(buf, sizeof buf, "  mu_ss = %.4f +- %.4f (decorrelation strain %.3g%s)   mu_peak = %.4f at gamma = %.3f\n",
-                mu.mean, mu.standard_error, mu.decorrelation_strain, mu.plateau_found ? "" : ", no plateau: SE is a lower bound",
-                mu_peak.value, mu_peak.strain);
+  o << "  mu_ss = " << steady.value.Text() << "\n";
+  std::snprintf(buf, sizeof buf, "  mu_peak = %.4f at gamma = %.3f\n", mu_peak.value, mu_peak.strain);
   o << buf;
   if (band.windows > 0) {
     std::snprintf(buf, sizeof buf, "  band: t_b = %.4g +- %.2g m, y_c = %.4g +- %.2g m over %d windows%s\n", band.t_b,

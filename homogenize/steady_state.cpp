@@ -72,29 +72,7 @@ BlockAverageResult BlockAverage(const std::vector<double>& x, double dgamma) {
   return r;
 }
 
-int MserTruncation(const std::vector<double>& x, int batch) {
-  const std::size_t m = x.size() / static_cast<std::size_t>(batch);
-  if (m < 4) return 0;
-  std::vector<double> b(m);
-  for (std::size_t j = 0; j < m; ++j) {
-    b[j] = std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(j * batch),
-                           x.begin() + static_cast<std::ptrdiff_t>((j + 1) * batch), 0.0) / batch;
-  }
-  double best = std::numeric_limits<double>::infinity();
-  std::size_t best_d = 0;
-  for (std::size_t d = 0; d <= m / 2; ++d) {
-    const double mean = Mean(b, d);
-    double ss = 0.0;
-    for (std::size_t j = d; j < m; ++j) ss += (b[j] - mean) * (b[j] - mean);
-    const double n = static_cast<double>(m - d);
-    const double stat = ss / (n * n);
-    if (stat < best) {
-      best = stat;
-      best_d = d;
-    }
-  }
-  return static_cast<int>(best_d) * batch;
-}
+int MserTruncation(const std::vector<double>& x, int batch) { return static_cast<int>(MserStart(x, batch)); }
 
 std::pair<double, double> LinearFit(const std::vector<double>& x, const std::vector<double>& y) {
   const double mx = Mean(x), my = Mean(y);
@@ -107,87 +85,26 @@ std::pair<double, double> LinearFit(const std::vector<double>& x, const std::vec
   return {slope, my - slope * mx};
 }
 
-namespace {
-// Trend test of section 1.8 on the window starting at `from`: fills trend, trend_limit, steady.
-void TrendTest(const std::vector<double>& strain, const std::vector<std::vector<double>>& series,
-               std::size_t from, SteadyStateResult& r) {
-  const std::vector<double> g(strain.begin() + static_cast<std::ptrdiff_t>(from), strain.end());
-  const double span = g.back() - g.front();
-  const double dgamma = span / static_cast<double>(g.size() - 1);
-  r.steady = true;
-  r.reason.clear();
-  double worst = -1.0;
-  for (const auto& x : series) {
-    const std::vector<double> y(x.begin() + static_cast<std::ptrdiff_t>(from), x.end());
-    const double slope = LinearFit(g, y).first;
-    const BlockAverageResult ba = BlockAverage(y, dgamma);
-    // 2 standard errors of the trend itself: for a stationary series the least-squares slope times
-    // the span has SE sqrt(12) SE(mean) (Var = 12 s^2 / n_eff), with n_eff from block averaging.
-    const double trend = std::abs(slope) * span, limit = 2.0 * std::sqrt(12.0) * ba.standard_error;
-    if (trend / limit > worst) {
-      worst = trend / limit;
-      r.trend = trend;
-      r.trend_limit = limit;
-    }
-    if (!(trend < limit)) {
-      r.steady = false;
-      r.reason = "trend over the retained window exceeds 2 standard errors";
-    }
-  }
-}
-}  // namespace
-
 SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
                                     const std::vector<std::vector<double>>& series) {
   SteadyStateResult r;
-  if (strain.size() < 40) {
-    r.reason = "fewer than 40 samples";
-    return r;
-  }
-  for (const auto& x : series) {
-    if (x.size() != strain.size()) {
-      throw InputError("time series", "length", std::to_string(x.size()),
-                       "every series must have one sample per strain (" + std::to_string(strain.size()) + ")");
-    }
-  }
-  // MSER-5 on each series, the larger start wins. MSER leaves a bias of the order of the noise,
-  // which the (stricter) trend test can still see: then the start moves on by a tenth of the stage
-  // until the trend test passes, as long as a quarter of the stage and 40 samples remain (a choice
-  // SCIENCE.md leaves open; documented in HOMOGENIZE.md).
-  std::size_t from = 0;
-  for (const auto& x : series) from = std::max(from, static_cast<std::size_t>(MserTruncation(x)));
-  const std::size_t min_keep = std::max<std::size_t>(40, strain.size() / 4);
-  const std::size_t step = std::max<std::size_t>(5, strain.size() / 10);
-  while (true) {
-    if (strain.size() - from < min_keep) {
-      r.steady = false;
-      r.reason = "no steady window: the trend test fails on every window of at least a quarter of the stage";
-      break;
-    }
-    TrendTest(strain, series, from, r);
-    if (r.steady) break;
-    from += step;
-  }
-  from = std::min(from, strain.size() - 1);
-  r.start_index = static_cast<int>(from);
-  r.start_strain = strain[from];
-  r.end_strain = strain.back();
+  if (series.empty()) return r;
+  const std::vector<std::vector<double>> also(series.begin() + 1, series.end());
+  const SteadyValue v = EstimateSteadyValue(strain, series.front(), also);
+  r.steady = v.steady;
+  r.start_index = static_cast<int>(v.start_index);
+  r.start_strain = v.start_strain;
+  r.end_strain = v.end_strain;
+  r.trend = v.trend;
+  r.trend_limit = v.trend_limit;
+  r.reason = v.reason;
+  r.value = v;
   return r;
 }
 
 std::vector<double> ResampleAtStrain(const std::vector<double>& strain, const std::vector<double>& x,
                                      double dgamma, std::vector<double>* new_strain) {
-  std::vector<double> out, gs;
-  if (strain.size() < 2 || !(dgamma > 0.0)) return out;
-  std::size_t i = 1;
-  for (double g = strain.front(); g <= strain.back() + 1e-12 * dgamma; g += dgamma) {
-    while (i + 1 < strain.size() && strain[i] < g) ++i;
-    const double t = (g - strain[i - 1]) / (strain[i] - strain[i - 1]);
-    out.push_back((1.0 - t) * x[i - 1] + t * x[i]);
-    gs.push_back(g);
-  }
-  if (new_strain) *new_strain = gs;
-  return out;
+  return ResampleSeries(strain, x, dgamma, new_strain);
 }
 
 double GammaQ(double a, double x) {

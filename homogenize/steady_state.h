@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "common/steady_value.h"
+
 namespace gouge::homogenize {
 
 /// One level of the Flyvbjerg-Petersen blocking transformation.
@@ -37,20 +39,20 @@ BlockAverageResult BlockAverage(const std::vector<double>& x, double dgamma = 1.
 /// minimises sum_{j>d} (b_j - mean)^2 / (m - d)^2. Returns the first retained sample index (5 d).
 int MserTruncation(const std::vector<double>& x, int batch = 5);
 
-/// Start of steady state for one stage (section 1.8).
+/// Steady window of one stage (section 1.8): the window of the one steady-value definition
+/// (common/steady_value.h, EstimateSteadyValue), whose full result is `value`.
 struct SteadyStateResult {
-  bool steady = false;          ///< a steady state was found and passed the trend test
-  int start_index = 0;          ///< first sample of the steady window
+  bool steady = false;          ///< a window of >= kMinCorrelationLengths correlation strains passed the trend test
+  int start_index = 0;          ///< first sample of the window (not steady: of the stage's second half)
   double start_strain = 0.0;    ///< gamma_ss
   double end_strain = 0.0;      ///< last strain of the window
-  double trend = 0.0;           ///< slope of a linear fit of the retained part times its strain span
-  double trend_limit = 0.0;     ///< 2 SE of the trend = 2 sqrt(12) SE(mean) of the retained part
+  double trend = 0.0;           ///< |slope| times span of the worst series over the last window tried
+  double trend_limit = 0.0;     ///< 2 SE of that trend = 2 sqrt(12) SE(mean)
   std::string reason;           ///< why not steady, empty if steady
+  SteadyValue value;            ///< mean, 1-sigma error (steady only), spread, correlation strain
 };
 
-/// Truncation by MSER-5 on each series (mu and H: take the larger start), then the trend test on
-/// each retained series: |slope| * span < 2 SE of that trend (sqrt(12) SE of the mean, by blocks). If the trend test fails,
-/// the start moves on by a tenth of the stage while a quarter of the stage remains. strain: sample strains.
+/// series.front() is the quantity (mu), the others (H) must be steady over the same window.
 SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
                                     const std::vector<std::vector<double>>& series);
 

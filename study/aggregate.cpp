@@ -217,7 +217,10 @@ std::vector<EnsembleRecord> MakeEnsembles(const StudyPlan& plan, const std::vect
     e.stage = std::get<2>(key);
     e.velocity = members.front()->velocity;
     e.normal_stress = members.front()->normal_stress;
-    for (const StageRecord* m : members) e.runs.push_back(m->run);
+    for (const StageRecord* m : members) {
+      e.runs.push_back(m->run);
+      e.steady_seeds += m->steady ? 1 : 0;
+    }
     for (const auto& n : QuantityNames()) {
       std::vector<double> v;
       double single_se = kNaN;
@@ -363,7 +366,12 @@ std::string SummaryTable(const Study& study, const std::vector<EnsembleRecord>& 
     if (name.empty()) name = s.name;
     if (name.size() > 34) name = name.substr(0, 33) + "~";
     char mu[64];
-    std::snprintf(mu, sizeof mu, "%.4f +- %.4f", e.q.at("mu_ss").mean, e.q.at("mu_ss").se);
+    if (e.steady_seeds == static_cast<int>(e.runs.size())) {
+      std::snprintf(mu, sizeof mu, "%.4f +- %.4f", e.q.at("mu_ss").mean, e.q.at("mu_ss").se);
+    } else {  // a stage that reached no steady state has no steady value to quote an error on
+      std::snprintf(mu, sizeof mu, "%.4f not steady %d/%zu", e.q.at("mu_ss").mean,
+                    static_cast<int>(e.runs.size()) - e.steady_seeds, e.runs.size());
+    }
     std::snprintf(buf, sizeof buf, "%-34s %5d %9.1f %6.1f  %-17s %10.3g %10.3g %8.2f  (%d seeds)\n", name.c_str(),
                   e.stage, e.velocity * 1e6, e.normal_stress * 1e-6, mu, e.q.at("omega_abs_mean").mean,
                   e.q.at("omega_rms").mean, e.q.at("t_b_over_d50").mean, e.q.at("mu_ss").n);

@@ -25,6 +25,7 @@ from compare import cosserat_outcome  # noqa: E402  (compare.py beside this scri
 T0 = time.monotonic()
 
 # Parameters shown in the summary (the report lists all), in this order.
+PLAN_PRECISION = 0.01  # the precision of mu the plan lines ask for (1 sigma)
 SUMMARY_KEYS = ["mu_peak", "mu_ss", "mu_dp", "G", "K", "Gc", "M_roll", "zeta_r", "mu_rho", "chi_r", "chi_v",
                 "beta_peak", "softening", "inertial_number"]
 
@@ -74,6 +75,41 @@ def fmt_value(v, se, unit):
     return f"{v:.4g} +- {se:.2g}{u}"
 
 
+def mu_text(s):
+    """A stage's friction as the run summary and gouge homogenize state it: the steady value +- 1 sigma,
+    or 'not steady' with the mean and spread over the stated window."""
+    if s["mu"] is None:
+        return "n/a"
+    if s["found"]:
+        return fmt_value(s["mu"], s["mu_se"], "")
+    info = s["mu_info"]
+    spread = info.get("spread")
+    txt = f"not steady: mean {s['mu']:.4g}" + (f", spread {spread:.2g}" if spread is not None else "")
+    w = s["steady"]
+    if w.get("strain_begin") is not None:
+        txt += f" over strain {w['strain_begin']:.3f}-{w['strain_end']:.3f}"
+    if info.get("needed_strain") is not None:
+        txt += (f"; needs a stage of strain {'>= ' if info.get('needed_is_lower_bound') else ''}"
+                f"{info['needed_strain']:.2g}")
+    return txt
+
+
+def plan_text(s, precision, seconds_per_strain):
+    """The stage strain and wall time for mu +- precision (1 sigma) from the measured correlation strain."""
+    info = s["mu_info"]
+    ell, spread = info.get("correlation_strain"), info.get("spread")
+    if not ell or spread is None or not math.isfinite(ell) or ell <= 0:
+        return None
+    # as WindowStrainForPrecision (common/steady_value.h), with its minimum window from homogenize
+    window = ell * max((spread / precision) ** 2, info.get("min_correlation_lengths") or 0.0)
+    transient = info.get("transient_strain") or 0.0
+    need = transient + window
+    cost = f", about {duration(need * seconds_per_strain)} wall at this run's speed" if seconds_per_strain else ""
+    return (f"stage {s['stage']}: mu +- {precision:g} needs a steady window of strain {window:.2g} "
+            f"({window / ell:.0f} correlation strains of {ell:.2g}; spread {spread:.2g}), a stage of strain "
+            f"{need:.2g}{cost}")
+
+
 def duration(s):
     if s < 60:
         return f"{s:.1f} s"
@@ -97,8 +133,15 @@ def main():
         mu, mu_se, _ = param(p, "mu_ss")
         tb, tb_se, _ = param(p, "t_b")
         inertial, _, _ = param(p, "inertial_number")
+        sel = ts["stage"] == k
+        g0 = ts["strain"][sel]
+        steps = ts["step"][sel]
         stages.append({"stage": k, "mu": mu, "mu_se": mu_se, "t_b": tb, "t_b_se": tb_se, "I": inertial,
-                       "steady": c["steady"], "failures": c.get("failures", [])})
+                       "steady": c["steady"], "found": bool(c["steady"].get("found")),
+                       "mu_info": c.get("mu_ss", {}), "failures": c.get("failures", []),
+                       "stage_begin": float(g0[0]) if len(g0) else 0.0,
+                       "steps_per_strain": float((steps[-1] - steps[0]) / (g0[-1] - g0[0]))
+                       if len(g0) > 1 and g0[-1] > g0[0] else None})
 
     # the Cosserat layer of the compared stage
     cos = os.path.join(run, "cosserat")
@@ -126,10 +169,14 @@ def main():
         a = w["strain_begin"] if w.get("strain_begin") is not None else g0[0]
         b = w["strain_end"] if w.get("strain_end") is not None else g0[-1]
         col = f"C{i}"
-        ax.fill_between([a, b], s["mu"] - s["mu_se"] if s["mu_se"] else s["mu"],
-                        s["mu"] + s["mu_se"] if s["mu_se"] else s["mu"], color=col, alpha=0.3)
-        ax.plot([a, b], [s["mu"], s["mu"]], color=col, lw=1.5,
-                label=f"stage {s['stage']} steady mu = {fmt_value(s['mu'], s['mu_se'], '')}")
+        if s["found"]:
+            ax.fill_between([a, b], s["mu"] - s["mu_se"] if s["mu_se"] else s["mu"],
+                            s["mu"] + s["mu_se"] if s["mu_se"] else s["mu"], color=col, alpha=0.3)
+            ax.plot([a, b], [s["mu"], s["mu"]], color=col, lw=1.5,
+                    label=f"stage {s['stage']} steady mu = {fmt_value(s['mu'], s['mu_se'], '')}")
+        else:  # no error bar: the mean over the stated window, dotted
+            ax.plot([a, b], [s["mu"], s["mu"]], color=col, lw=1.2, ls=":",
+                    label=f"stage {s['stage']} NOT steady, mean {s['mu']:.4g} over {a:.2f}-{b:.2f}")
     if len(resp["strain"]):
         sel = ts["stage"] == stage
         offset = ts["strain"][sel][0] - ts["stage_strain"][sel][0] if sel.any() else 0.0
@@ -160,16 +207,19 @@ def main():
 
     # the one-screen summary
     lines = [f"== gouge pipeline: {info['scene_name']} ({info['grains']} grains), {run}"]
-    lines.append(f"DEM steady mu, stage {stage}: {fmt_value(mu_ss, mu_se, '')}    "
+    last = [s for s in stages if s["stage"] == stage]
+    last = last[0] if last else None
+    last_steady = last is not None and last["found"]
+    lines.append(f"DEM {'steady ' if last_steady else ''}mu, stage {stage}: {mu_text(last)}    "
                  f"Cosserat layer mu ({at_end}): {cos_mu:.4f}    difference {cos_mu - mu_ss:+.4f}"
-                 if mu_ss is not None else f"DEM steady mu: not found; Cosserat layer mu {cos_mu:.4f}")
+                 if mu_ss is not None and last is not None else f"DEM steady mu: not found; Cosserat layer mu {cos_mu:.4f}")
     if stopped:
         lines.append(f"WARNING: the Cosserat solve stopped early ({outcome.get('reason', '')[:160]}); "
                      "compared where it stopped (cosserat/outcome.json)")
     if len(stages) > 1:
-        lines.append("DEM steady mu per shear stage: " + ", ".join(
-            f"{s['stage']}: {fmt_value(s['mu'], s['mu_se'], '')} (I = {s['I']:.1e})" if s["I"] else
-            f"{s['stage']}: {fmt_value(s['mu'], s['mu_se'], '')}" for s in stages))
+        lines.append("DEM mu per shear stage (steady value +- 1 sigma): " + ", ".join(
+            f"{s['stage']}: {mu_text(s)} (I = {s['I']:.1e})" if s["I"] else
+            f"{s['stage']}: {mu_text(s)}" for s in stages))
     tb_text = f"{tb * 1e3:.3f} +- {tb_se * 1e3:.3f} mm ({tb / d50:.1f} d50)" if tb is not None and tb_se else "n/a"
     cos_text = f"{cos_tb * 1e3:.3f} mm ({cos_tb / d50:.1f} d50)" if cos_tb is not None else "no band (diffuse yielding)"
     lines.append(f"band thickness t_b: DEM {tb_text}, Cosserat {cos_text}")
@@ -186,6 +236,17 @@ def main():
     if row:
         lines.append("  " + ";  ".join(row))
     lines.append(f"consistency checks (homogenize): {check_short}")
+    # planning: the strain and wall time each stage would need for mu +- 0.01 at this run's speed
+    wall_per_step = info["grains"] / info["particle_steps_per_second"] if info.get("particle_steps_per_second") else None
+    plans = []
+    for s in stages:
+        sps = s["steps_per_strain"] * wall_per_step if (s["steps_per_strain"] and wall_per_step) else None
+        t = plan_text(s, PLAN_PRECISION, sps)
+        if t:
+            plans.append(t)
+    if plans:
+        lines.append(f"precision plan (mu +- {PLAN_PRECISION:g}, 1 sigma): " + plans[0])
+        lines += ["  " + t for t in plans[1:]]
     lines.append("wall time: " + ", ".join(f"{p['name']} {duration(p['seconds'])}" for p in phases) +
                  f"; total {duration(total)}")
     lines.append(f"report: {os.path.join(run, 'report.md')}")
@@ -197,9 +258,9 @@ def main():
           f"({info['threads']} thread{'s' if info['threads'] != 1 else ''}).", "",
           "## Friction", "",
           "| quantity | DEM | Cosserat layer | difference |", "|---|---|---|---|"]
-    if mu_ss is not None:
-        n_se = f" ({abs(cos_mu - mu_ss) / mu_se:.1f} SE)" if mu_se else ""
-        md.append(f"| steady friction, stage {stage} | {fmt_value(mu_ss, mu_se, '')} | {cos_mu:.4f} ({at_end}) | "
+    if mu_ss is not None and last is not None:
+        n_se = f" ({abs(cos_mu - mu_ss) / mu_se:.1f} SE)" if (mu_se and last_steady) else ""
+        md.append(f"| {'steady ' if last_steady else ''}friction, stage {stage} | {mu_text(last)} | {cos_mu:.4f} ({at_end}) | "
                   f"{cos_mu - mu_ss:+.4f}{n_se} |")
     md.append(f"| band thickness t_b | {tb_text} | {cos_text} | "
               f"{'ratio %.3f' % (cos_tb / tb) if (cos_tb is not None and tb) else ''} |")
@@ -207,16 +268,25 @@ def main():
         md += ["", f"**The Cosserat solve stopped early** at strain {outcome['strain_reached']:.4g} of "
                f"{outcome['strain_target']:.4g}: {outcome.get('reason', '')}. Its column is the last converged state."]
     md += ["", "![friction against strain, the whole run](mu_strain.png)", "",
-           "Friction over the whole run; each shaded bar is a stage's steady window with its mu_ss +- SE "
-           "(block-averaged standard error); the dashed line is the Cosserat layer on the compared stage.", "",
-           "| stage | steady mu_ss +- SE | inertial number | steady window (cumulative strain) | t_b |", "|---|---|---|---|---|"]
+           "Friction over the whole run; each shaded bar is a stage's steady window with its mu_ss +- 1 sigma "
+           "of the mean (batch means over two correlation strains, at least the spectral estimate); a dotted "
+           "line is a stage that reached no steady state (its mean over the second half, no error); the dashed "
+           "line is the Cosserat layer on the compared stage.", "",
+           "| stage | mu_ss +- 1 sigma | correlation strain | inertial number | steady window (cumulative strain) | t_b |",
+           "|---|---|---|---|---|---|"]
     for s in stages:
         w = s["steady"]
         win = (f"{w['strain_begin']:.3f} to {w['strain_end']:.3f}" if w.get("found") else
                f"not found ({w.get('reason', '')})")
         tbs = f"{s['t_b'] * 1e3:.3f} +- {s['t_b_se'] * 1e3:.3f} mm" if s["t_b"] is not None and s["t_b_se"] else "n/a"
         inertial = f"{s['I']:.2e}" if s["I"] else "n/a"
-        md.append(f"| {s['stage']} | {fmt_value(s['mu'], s['mu_se'], '')} | {inertial} | {win} | {tbs} |")
+        ell = s["mu_info"].get("correlation_strain")
+        ells = f"{ell:.2g} ({s['mu_info'].get('correlation_lengths') or 0:.0f} in the window)" if ell else "n/a"
+        md.append(f"| {s['stage']} | {mu_text(s)} | {ells} | {inertial} | {win} | {tbs} |")
+    if plans:
+        md += ["", f"Precision plan: the strain and wall time a stage needs for mu +- {PLAN_PRECISION:g} (1 sigma) from "
+               "its measured correlation strain and spread, at this run's speed:", ""]
+        md += [f"- {t}" for t in plans]
     md += ["", f"## DEM and Cosserat layer, stage {stage}", "",
            "![friction, DEM and Cosserat](compare/friction.png)", "",
            "![velocity and micro-rotation profiles](compare/profiles.png)", "",

@@ -123,7 +123,8 @@ TEST(SteadyState, ARampHasNoSteadyState) {
   }
   const SteadyStateResult r = DetectSteadyState(strain, {mu});
   EXPECT_FALSE(r.steady);
-  EXPECT_GT(r.trend, r.trend_limit);
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_FALSE(std::isfinite(r.value.standard_error)) << "a stage that is not steady quotes no error";
 }
 
 TEST(SteadyState, SeedEnsembleChi2) {
