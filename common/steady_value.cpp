@@ -164,25 +164,26 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
   for (const auto& y : also) from = std::max(from, MserStart(y));
   const std::size_t mser_from = from;
   const std::size_t step = std::max<std::size_t>(1, n / 20);
+  // Candidate windows keep at least a quarter of the stage: a shorter one says more about where the
+  // series happened to be quiet than about a steady state.
+  const std::size_t min_keep = std::max<std::size_t>(8, n / 4);
   bool any_long_enough = false;
-  double ell_seen = kNaN;
-  while (from + 8 <= n) {
+  double ell_max = kNaN;   // the largest resolved correlation strain among the windows tried
+  std::string first_reason;  // why the longest window with a resolved correlation failed
+  for (; from + min_keep <= n; from += step) {
     const SeriesStatistics s = MeasureSeries(x, from, n, dgamma);
     const double span = strain.back() - strain[from];
+    if (!s.tau_converged) continue;  // drift or wandering on the scale of the window: a later start may do
+    if (!(ell_max >= s.correlation_strain)) ell_max = s.correlation_strain;
     const double lengths = s.correlation_strain > 0.0 ? span / s.correlation_strain : 0.0;
-    if (!std::isfinite(ell_seen) && s.tau_converged) ell_seen = s.correlation_strain;
-    if (!s.tau_converged) {
-      // drift or wandering on the scale of the window: a later start may still be steady
-      r.reason = "the series wanders on the scale of every window (its correlation is not resolved)";
-      from += step;
-      continue;
-    }
     if (lengths < kMinCorrelationLengths) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "window of strain %.3g spans %.1f correlation strains of %.3g (needs %.0f)", span,
-                    lengths, s.correlation_strain, kMinCorrelationLengths);
-      r.reason = buf;
-      break;
+      if (first_reason.empty()) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "the window of strain %.3g spans %.1f correlation strains of %.3g (needs %.0f)",
+                      span, lengths, s.correlation_strain, kMinCorrelationLengths);
+        first_reason = buf;
+      }
+      break;  // later windows are shorter still
     }
     any_long_enough = true;
     // Trend test on every series: |slope| span against 2 SE of the fitted trend (a stationary series'
@@ -219,11 +220,14 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
       r.transient_strain = strain[from] - strain.front();
       return r;
     }
-    r.reason = "the trend test fails on every window of at least " + std::to_string(static_cast<int>(kMinCorrelationLengths)) +
-               " correlation strains";
-    from += step;
+    if (first_reason.empty()) {
+      first_reason = "the trend test fails on every window of at least " +
+                     std::to_string(static_cast<int>(kMinCorrelationLengths)) + " correlation strains";
+    }
   }
-  if (r.reason.empty()) r.reason = "too few samples";
+  r.reason = !first_reason.empty() ? first_reason
+             : n >= 2 * min_keep    ? "the series wanders on the scale of every window (its correlation is not resolved)"
+                                    : "too few samples";
   r.transient_strain = strain[std::min(mser_from, n - 1)] - strain.front();
   // Not steady: the mean and spread over the stage's second half, and the strain a steady value needs.
   const std::size_t half = n / 2;
@@ -233,7 +237,7 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
   r.end_strain = strain.back();
   r.mean = h.mean;
   r.spread = h.spread;
-  r.correlation_strain = h.tau_converged ? h.correlation_strain : ell_seen;
+  r.correlation_strain = std::isfinite(ell_max) ? ell_max : (h.tau_converged ? h.correlation_strain : kNaN);
   r.correlation_lengths = r.correlation_strain > 0.0 ? (strain.back() - strain[half]) / r.correlation_strain : kNaN;
   if (std::isfinite(r.correlation_strain) && r.correlation_strain > 0.0) {
     if (any_long_enough) {

@@ -213,7 +213,8 @@ StageSummary SummarizeStage(const StageInput& in) {
   const SteadyValue& sv = out.steady.value;
   out.mu.mean = sv.mean;
   out.mu.standard_error = sv.standard_error;
-  out.mu.decorrelation_strain = sv.correlation_strain;
+  // the block length of the steady profiles' statistics: the batch length of mu's error
+  out.mu.decorrelation_strain = 2.0 * sv.correlation_strain;
   out.mu.plateau_found = sv.steady;
   out.mu_peak = FindPeak(in.strain, in.mu);
   prov.strain_begin = out.steady.start_strain;

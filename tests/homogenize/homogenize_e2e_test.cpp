@@ -148,7 +148,19 @@ TEST(HomogenizeE2e, TinyRunClosesPlateForceEnergyAndMassChecks) {
   const auto& mu = p.Get("mu_ss");
   EXPECT_GT(mu.value, 0.2);  // sheared rough grains at mu_p = 0.5, mu_r = 0.5
   EXPECT_LT(mu.value, 1.0);
-  EXPECT_GT(mu.standard_error, 0.0);
+  if (c["steady"]["found"].get<bool>()) {
+    EXPECT_GT(mu.standard_error, 0.0);
+  } else {  // no error bar on a stage that is not steady, and the method says so
+    EXPECT_FALSE(mu.standard_error > 0.0) << mu.standard_error;
+    EXPECT_NE(mu.provenance.method.find("NOT STEADY"), std::string::npos) << mu.provenance.method;
+  }
+  // One definition: the run summary states the stage's friction exactly as homogenize does.
+  const std::string tag = "stage 1 mu_ss: ";
+  const auto at = r0.out.find(tag);
+  ASSERT_NE(at, std::string::npos) << r0.out;
+  const std::string stated = r0.out.substr(at + tag.size(), r0.out.find('\n', at) - at - tag.size());
+  EXPECT_NE(r.out.find("mu_ss = " + stated), std::string::npos) << stated << "\n" << r.out;
+  EXPECT_EQ(c["mu_ss"]["text"].get<std::string>(), stated);
   EXPECT_EQ(mu.provenance.stage, 1);
   EXPECT_EQ(mu.provenance.seeds, std::vector<int>{12345});
   for (const char* key : {"t_b", "G", "K", "K0_x", "K0_z", "G_voigt", "Gc", "M_std", "chi_r", "zeta_r", "beta_peak"}) {
