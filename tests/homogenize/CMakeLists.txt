@@ -10,3 +10,5 @@ gouge_add_test(homogenize_timeseries_reader_test SOURCES timeseries_reader_test.
 # `gouge homogenize` on a real tiny run (runs the gouge binary, about 15 s).
 gouge_add_test(homogenize_e2e_test SOURCES homogenize_e2e_test.cpp LIBS gouge_dem gouge_homogenize LABELS e2e)
 add_dependencies(homogenize_e2e_test gouge)
+# The steady value and its error on recorded real series (tests/homogenize/data/) and synthetic ones.
+gouge_add_test(homogenize_steady_value_test SOURCES steady_value_test.cpp LIBS gouge_common LABELS unit)
