@@ -1,5 +1,5 @@
 // The run's time series: one row per output step, written to timeseries.csv and flushed as it grows.
-// Columns and units are listed once here (kTimeseriesColumns, kTimeseriesUnits) and in README.md.
+// Columns and units are listed once here (kTimeseriesColumns, kTimeseriesUnits) and in docs/reference/run-folder.md.
 #pragma once
 
 #include <array>
@@ -33,7 +33,7 @@ struct TimeseriesRow {
   double energy_residual = 0;      // J: plate_work - kinetic - elastic - dissipated
   double energy_residual_rel = 0;  // energy_residual / max(|plate_work|, kinetic + elastic + dissipated)
   std::int64_t neighbor_builds = 0;
-  double spin_ratio = 0;           // omega_rms r50 / max(v_rms, shear rate r50) (watchdog; docs/STABILITY.md)
+  double spin_ratio = 0;           // omega_rms r50 / max(v_rms, shear rate r50) (watchdog; docs/theory/time-integration.md)
   int watchdog = 0;                // bit flags: 1 ledger drift, 2 spin ratio, 4 non-finite state
 };
 
