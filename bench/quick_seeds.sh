@@ -2,8 +2,9 @@
 # Does the default scene reach a steady state and pass its checks on more than its own seed? Runs
 # data/scenes/quick.toml with seeds 1..N (default 5) one at a time, homogenizes each run, and prints
 # per seed and shear stage mu's steady value (or "not steady") and the failed checks, the CPU and wall
-# time of each run, and how many seeds passed every check (the target: at least 4 of 5). Exit 1 below
-# that. Run it under nice; a rerun skips the seeds already homogenized.
+# time of each DEM run, and how many seeds passed every check (the target: at least 4 of 5). Exit 1
+# below that. Run it under nice; a rerun keeps finished runs and homogenizes those without
+# homogenize_checks.json (delete those files to redo the analysis with a new build).
 # Usage: bash bench/quick_seeds.sh [BUILD_DIR] [OUT_DIR] [SEEDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,13 +14,16 @@ seeds=${3:-5}
 mkdir -p "$out"
 for s in $(seq 1 "$seeds"); do
   dir="$out/seed$s"
-  if [ -f "$dir/homogenize_checks.json" ]; then continue; fi
-  sed -e "s/^seed = .*/seed = $s/" data/scenes/quick.toml > "$out/seed$s.toml"
-  start=$(date +%s.%N)
-  /usr/bin/env time -f "%U %S" -o "$dir.cpu" "$build/apps/gouge" run "$out/seed$s.toml" --out "$dir" --force --quiet \
-    > "$dir.run.log" 2>&1
-  "$build/apps/gouge" homogenize "$dir" > "$dir.homogenize.log" 2>&1 || true   # exit 1: a check failed
-  echo "$start $(date +%s.%N)" > "$dir.wall"
+  if [ ! -f "$dir.wall" ]; then   # a finished run is kept; its homogenization is redone if missing
+    sed -e "s/^seed = .*/seed = $s/" data/scenes/quick.toml > "$out/seed$s.toml"
+    start=$(date +%s.%N)
+    /usr/bin/env time -f "%U %S" -o "$dir.cpu" "$build/apps/gouge" run "$out/seed$s.toml" --out "$dir" --force --quiet \
+      > "$dir.run.log" 2>&1
+    echo "$start $(date +%s.%N)" > "$dir.wall"
+  fi
+  if [ ! -f "$dir/homogenize_checks.json" ]; then
+    "$build/apps/gouge" homogenize "$dir" > "$dir.homogenize.log" 2>&1 || true   # exit 1: a check failed
+  fi
 done
 python3 - "$out" "$seeds" <<'PY'
 import json, sys
@@ -33,7 +37,7 @@ for s in range(1, seeds + 1):
     ok = all(not c["failures"] for c in checks["stages"])
     passed += ok
     print(f"seed {s}: {'all checks passed' if ok else 'FAILED'}; DEM run {user + system:.0f} s CPU, "
-          f"run + homogenize {t1 - t0:.0f} s wall")
+          f"{t1 - t0:.0f} s wall")
     for c in checks["stages"]:
         m = c["mu_ss"]
         mu = (f"{m['value']:.4f} +- {m['standard_error']:.4f} ({m['correlation_lengths']:.0f} correlation strains)"

@@ -170,6 +170,7 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
   bool any_long_enough = false;
   double ell_max = kNaN;   // the largest resolved correlation strain among the windows tried
   std::string first_reason;  // why the longest window with a resolved correlation failed
+  double short_start = kNaN;  // where the first window too short for its correlation began (stage strain)
   for (; from + min_keep <= n; from += step) {
     const SeriesStatistics s = MeasureSeries(x, from, n, dgamma);
     const double span = strain.back() - strain[from];
@@ -178,6 +179,7 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
     const double lengths = s.correlation_strain > 0.0 ? span / s.correlation_strain : 0.0;
     if (lengths < kMinCorrelationLengths) {
       if (first_reason.empty()) {
+        short_start = strain[from] - strain.front();
         char buf[200];
         std::snprintf(buf, sizeof buf, "the window of strain %.3g spans %.1f correlation strains of %.3g (needs %.0f)",
                       span, lengths, s.correlation_strain, kMinCorrelationLengths);
@@ -244,6 +246,8 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
       // the trend persisted on every long window: the transient lasts at least the whole stage
       r.transient_strain = span_all;
       r.needed_is_lower_bound = true;
+    } else if (std::isfinite(short_start)) {
+      r.transient_strain = std::max(r.transient_strain, short_start);  // the window that fell short began there
     }
     r.needed_strain = r.transient_strain + kMinCorrelationLengths * r.correlation_strain;
   }

@@ -24,9 +24,10 @@ inline double PlateFrictionRatio(double top_fx, double bottom_fx, double top_fy,
 }
 
 /// A window shorter than this many (measured) correlation strains carries no error bar: its correlation
-/// strain and so its error are too uncertain, and biased low, to be quoted. bench/steady_coverage.sh
-/// checks the errors on windows above it.
-inline constexpr double kMinCorrelationLengths = 20.0;
+/// strain and so its error are too uncertain, and biased low, to be quoted. On 10 seeds of the tiny
+/// scene (bench/steady_coverage.sh) the errors of windows above it match the seeds' scatter at stage
+/// strains 1.5 and 3 (tests/homogenize/steady_value_test.cpp checks it on the recorded series).
+inline constexpr double kMinCorrelationLengths = 15.0;
 
 /// On a window of L correlation strains the error is widened by sqrt(1 + kShortWindowWidening / L):
 /// the correlation strain measured on a short window is biased low, and a window tends to be accepted
