@@ -1,5 +1,6 @@
-// `gouge keys`: every scene key with its unit, range, effect and help (the schema of scene_schema.cpp),
-// as a plain table or as the Markdown page docs/reference/scene-keys.md (`--format markdown`).
+// `gouge keys`: every scene key with its unit, range, effect, help and default (the schema of
+// scene_schema.cpp), as a plain table or as the Markdown page docs/reference/scene-keys.md
+// (`--format markdown`).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -18,36 +19,47 @@ std::string Number(double v) {
   return b;
 }
 
-std::string AllowedRange(const dem::KeyDecl& d) {
-  if (d.kind == dem::KeyKind::kBool) return "true|false";
-  if (d.kind == dem::KeyKind::kString) return d.choices;
+std::string AllowedRange(const KeyDecl& d) {
+  if (d.kind == KeyKind::kBool) return "true|false";
+  if (d.kind == KeyKind::kString) return d.choices;
   return std::string(d.min_open ? "(" : "[") + Number(d.min) + ", " + Number(d.max) + (d.max_open ? ")" : "]");
 }
 
-const char* KindName(dem::KeyKind kind) {
+const char* KindName(KeyKind kind) {
   switch (kind) {
-    case dem::KeyKind::kDouble: return "number";
-    case dem::KeyKind::kInteger: return "integer";
-    case dem::KeyKind::kBool: return "bool";
-    case dem::KeyKind::kString: return "string";
-    case dem::KeyKind::kDoubleList: return "list of numbers";
+    case KeyKind::kDouble: return "number";
+    case KeyKind::kInteger: return "integer";
+    case KeyKind::kBool: return "bool";
+    case KeyKind::kString: return "string";
+    case KeyKind::kDoubleList: return "list of numbers";
   }
   return "";
 }
 
 /// The key's other spellings with a unit in the name, e.g. "box.lx_mm".
-std::string Aliases(const dem::KeyDecl& d, const char* quote) {
+std::string Aliases(const KeyDecl& d, const char* quote) {
   std::string aliases;
-  for (const char* s : dem::UnitAliases(d.unit)) {
+  for (const char* s : UnitAliases(d.unit)) {
     aliases += std::string(aliases.empty() ? "" : ", ") + quote + d.path + s + quote;
   }
   return aliases;
 }
 
-void PrintText(const dem::KeyDecl& d) {
+/// The help text with the declared default ("; default X") or "; required".
+std::string Meaning(const KeyDecl& d) {
+  std::string help = d.help;
+  if (d.default_value == kRequired) {
+    help += "; required";
+  } else if (!std::string(d.default_value).empty()) {
+    help += std::string("; default ") + d.default_value;
+  }
+  return help;
+}
+
+void PrintText(const KeyDecl& d) {
   const std::string aliases = Aliases(d, "");
   std::printf("%-30s %-7s %-15s %-20s %s%s%s\n", d.path, d.unit, AllowedRange(d).c_str(),
-              std::string(d.effect).empty() ? "" : (std::string("needs ") + d.effect).c_str(), d.help,
+              std::string(d.needs).empty() ? "" : (std::string("needs ") + d.needs).c_str(), Meaning(d).c_str(),
               aliases.empty() ? "" : "; also ", aliases.c_str());
 }
 
@@ -61,11 +73,11 @@ std::string Cell(const std::string& s) {
   return out;
 }
 
-void PrintMarkdownRow(const dem::KeyDecl& d) {
+void PrintMarkdownRow(const KeyDecl& d) {
   const std::string aliases = Aliases(d, "`");
   std::printf("| `%s` | %s | %s | %s | %s | %s%s%s |\n", d.path, KindName(d.kind),
               std::string(d.unit).empty() ? "-" : Cell(d.unit).c_str(), Cell(AllowedRange(d)).c_str(),
-              std::string(d.effect).empty() ? "" : ("`" + std::string(d.effect) + "`").c_str(), Cell(d.help).c_str(),
+              std::string(d.needs).empty() ? "" : ("`" + std::string(d.needs) + "`").c_str(), Cell(Meaning(d)).c_str(),
               aliases.empty() ? "" : "; also ", aliases.c_str());
 }
 
