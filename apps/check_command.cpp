@@ -1,5 +1,6 @@
-// `gouge check SCENE`: validate a scene, print it resolved with its derived numbers and a wall-time
-// estimate from a few hundred timed steps.
+// `gouge check SCENE`: validate a scene, start it as `gouge run` would (insertion, neighbour grid, first
+// force pass; nothing written), print it resolved with its derived numbers and a wall-time estimate
+// from a few hundred timed steps.
 #include <cstdio>
 #include <algorithm>
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "dem/estimate.h"
+#include "dem/preflight.h"
 #include "dem/run.h"
 #include "dem/scene.h"
 
@@ -24,6 +26,11 @@ void AddCheckCommand(CLI::App& app) {
     const dem::Scene scene = dem::ParseSceneFile(scene_path);
     std::printf("%s\n", dem::ResolvedSceneToml(scene).c_str());
     std::printf("%s", dem::DescribeScene(scene).c_str());
+    // the run's own start: insertion, the neighbour grid and the first force pass
+    const dem::PreflightResult pre = dem::PreflightScene(scene);
+    std::printf("  start as a run does it: %d grains inserted, %zu pairs in the neighbour list, %.4g grid cells, "
+                "engine state about %.3g MB\n",
+                pre.grains, pre.pairs, pre.grid_cells, pre.memory_bytes * 1e-6);
     if (!no_estimate) {
       const double sec = dem::MeasureSecondsPerStep(scene, steps);
       double shear_steps = 0.0, compress_steps = 0.0;

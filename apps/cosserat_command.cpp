@@ -31,6 +31,7 @@ struct CosseratOptions {
   std::string params, out, config;
   int cells = 0;
   double strain_max = 0, dgamma = 0;
+  bool strain_max_given = false, dgamma_given = false;  // given on the command line (any value)
   std::vector<double> profiles_at;
   bool force = false;
 };
@@ -154,11 +155,17 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
   // Settings: TOML over defaults, then the command line.
   cs::SolverSettings settings = o.config.empty() ? cs::SolverSettings{} : cs::LoadSolverSettings(o.config);
   if (o.cells > 0) settings.cells = o.cells;
-  if (o.strain_max > 0) {
+  // a value given is used or refused, never replaced by the default
+  auto positive = [](bool given, double v, const char* name, const char* allowed) {
+    if (given && !(std::isfinite(v) && v > 0.0)) throw InputError("command line", name, cs::FormatValue(v), allowed);
+  };
+  positive(o.strain_max_given, o.strain_max, "--strain-max", "a finite shear strain > 0");
+  positive(o.dgamma_given, o.dgamma, "--dgamma", "a finite strain step > 0");
+  if (o.strain_max_given) {
     settings.strain_max = o.strain_max;
     settings.stages.clear();
   }
-  if (o.dgamma > 0) {
+  if (o.dgamma_given) {
     settings.control.dgamma = o.dgamma;
     settings.control.dgamma_max = std::max(settings.control.dgamma_max, o.dgamma);
     settings.control.dgamma_min = std::min(settings.control.dgamma_min, 0.5 * o.dgamma);
@@ -287,7 +294,11 @@ void AddCosseratCommand(CLI::App& app) {
   cmd->add_flag("--force", opts->force, "overwrite results in --out");
   cmd->allow_extras();
   cmd->footer("Other arguments go to PETSc, e.g. -cosserat_snes_monitor -cosserat_ksp_type gmres.");
-  cmd->callback([opts, cmd]() { RunCosserat(*opts, cmd->remaining()); });
+  cmd->callback([opts, cmd]() {
+    opts->strain_max_given = cmd->count("--strain-max") > 0;
+    opts->dgamma_given = cmd->count("--dgamma") > 0;
+    RunCosserat(*opts, cmd->remaining());
+  });
 }
 
 }  // namespace gouge::apps

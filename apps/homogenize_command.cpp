@@ -21,6 +21,7 @@
 #include "dem/scene.h"
 #include "common/input_error.h"
 #include "dem/writers/run_h5.h"
+#include "dem/writers/run_integrity.h"
 #include "dem/writers/timeseries_reader.h"
 #include "homogenize/affine_moduli.h"
 #include "homogenize/balance_checks.h"
@@ -112,8 +113,10 @@ RunData ReadRun(const std::string& dir, const Options& o, std::size_t run_index,
                      "at least one snapshot (snapshots/NNNNNN.h5); run the scene with output.hdf5 = true and "
                      "output.snapshot_strain > 0");
   }
+  std::vector<std::int64_t> steps;
   for (std::size_t i = 0; i < names.size(); ++i) {
     dem::Snapshot s = dem::ReadSnapshot(dir, names[i]);
+    steps.push_back(s.step);
     if (s.stage < 0 || s.stage >= static_cast<int>(r.scene.stages.size())) {
       throw InputError((fs::path(dir) / "snapshots" / (names[i] + ".h5")).string(), "stage", std::to_string(s.stage),
                        "a stage index of the run's scene (0.." + std::to_string(r.scene.stages.size() - 1) + ")");
@@ -124,6 +127,9 @@ RunData ReadRun(const std::string& dir, const Options& o, std::size_t run_index,
                  std::to_string(i + 1) + "/" + std::to_string(names.size()),
              i + 1 == names.size());
   }
+  // nothing is averaged over a folder that is not the run as it was written
+  const std::string checked = dem::CheckRunIntegrity(dir, r.scene, r.ts, names, steps);
+  Progress(o, "homogenize: " + dir + ": " + checked, true);
   for (auto& [k, v] : r.snapshots) {
     std::stable_sort(v.begin(), v.end(), [](const dem::Snapshot& a, const dem::Snapshot& b) { return a.strain < b.strain; });
   }

@@ -1,9 +1,9 @@
 #include "common/toml_input.h"
 
-#include <fstream>
 #include <sstream>
 
 #include "common/input_error.h"
+#include "common/input_limits.h"
 
 namespace gouge {
 
@@ -51,6 +51,7 @@ toml::value ParseTomlText(const std::string& text, const std::string& source) {
                      "not valid TOML: line " + std::to_string(bad->line) + ", column " +
                          std::to_string(bad->column) + " is not UTF-8 (TOML files must be UTF-8 text)");
   }
+  CheckTextShape(text, source, TextSyntax::kToml);
   try {
     std::istringstream in(text);
     return toml::parse(in, source);
@@ -62,12 +63,7 @@ toml::value ParseTomlText(const std::string& text, const std::string& source) {
 }
 
 toml::value ParseTomlFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "", "a readable TOML file (it cannot be opened)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "", "a readable TOML file (reading it failed)");
-  return ParseTomlText(text.str(), path);
+  return ParseTomlText(ReadBoundedFile(path, kMaxTomlBytes, "a readable TOML file"), path);
 }
 
 }  // namespace gouge

@@ -25,10 +25,12 @@ struct Utf8Fault {
 std::optional<Utf8Fault> FirstInvalidUtf8(std::string_view text);
 
 /// Parses `text` (read from `source`, a file name or "command line") as TOML. Throws InputError with
-/// key "(syntax)" for invalid UTF-8 or invalid TOML; never anything else.
+/// key "(syntax)" for invalid UTF-8, invalid TOML or text past the limits of common/input_limits.h
+/// (checked first: size, nesting depth, array length, line length); never anything else.
 toml::value ParseTomlText(const std::string& text, const std::string& source);
 
-/// Reads the file at `path` and parses it as ParseTomlText does; an unreadable file is a InputError too.
+/// Reads the file at `path` (at most kMaxTomlBytes) and parses it as ParseTomlText does; an unreadable
+/// or larger file is an InputError too.
 toml::value ParseTomlFile(const std::string& path);
 
 }  // namespace gouge

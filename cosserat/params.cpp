@@ -1,4 +1,5 @@
 #include "cosserat/params.h"
+#include "common/json_input.h"
 #include "common/toml_input.h"
 
 #include <algorithm>
@@ -62,14 +63,7 @@ std::string RangeText(const KeySpec& k) {
 ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warnings) {
   ParamsFile out;
   out.source = path;
-  std::ifstream in(path);
-  if (!in) ThrowInput(path, "", "", "cannot open the parameter file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInput(path, "", "", std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ParseJsonFile(path, "a readable parameter file (JSON)");
   if (!j.is_object()) ThrowInput(path, "", "", "the top level must be an object of parameter entries");
   // The params.json that `gouge homogenize` writes keeps the entries under "parameters" (beside
   // "schema" and "source") with "standard_error"; a hand-written file may give them at the top level.

@@ -1,5 +1,7 @@
 #include "dem/neighbor_list.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cstring>
 #include <cmath>
@@ -490,6 +492,22 @@ bool NeighborList::CloseGrainsMayHaveMet(const Particles& p, const PeriodicBox& 
 void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                            int history_size, double skin, const Eigen::Matrix3Xd& x_at_build,
                            std::int64_t builds) {
+  // a damaged file must not leave indices that the force loop follows out of the arrays
+  const auto n = static_cast<std::size_t>(x_at_build.cols());
+  if (offsets.size() != n + 1 || offsets.front() != 0 || history_size < 0 || history_size > 64 ||
+      static_cast<std::size_t>(offsets.back()) != partners.size() ||
+      history.size() != partners.size() * static_cast<std::size_t>(history_size) || !(skin >= 0.0) || builds < 0) {
+    throw std::invalid_argument("neighbour list of inconsistent sizes");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (offsets[i + 1] < offsets[i]) throw std::invalid_argument("neighbour list offsets not increasing");
+    for (int k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const int j = partners[static_cast<std::size_t>(k)];
+      if (j <= static_cast<int>(i) || static_cast<std::size_t>(j) >= n) {
+        throw std::invalid_argument("neighbour list partner index out of range");
+      }
+    }
+  }
   offsets_ = std::move(offsets);
   partners_ = std::move(partners);
   history_ = std::move(history);

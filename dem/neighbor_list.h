@@ -102,7 +102,9 @@ class NeighborList {
   /// Same, with the caller's scratch for the sort keys (no allocation once it has grown).
   static void SpatialOrder(const Particles& p, const PeriodicBox& box, double skin, std::vector<int>& order,
                            std::vector<std::uint64_t>& keys);
-  /// Restores a list exactly (restart files).
+  /// Restores a list exactly (restart files). Throws std::invalid_argument, leaving the list as it was,
+  /// unless the offsets rise from 0 to partners.size() over x_at_build.cols() rows, every partner of a
+  /// row is a later grain, and the history has history_size entries per partner.
   void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
   const Eigen::Matrix3Xd& x_at_build() const { return x_at_build_; }

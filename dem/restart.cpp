@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -14,11 +15,29 @@ namespace gouge::dem {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'O', 'U', 'G', 'E', 'R', 'S', 'T'};
-constexpr std::uint32_t kVersion = 4;  // 3: inv_inertia_eff (time.rotation = "stable"); 4: inv_mass_eff, mass_scaling_work
+// 3: inv_inertia_eff (time.rotation = "stable"); 4: inv_mass_eff, mass_scaling_work; 5: sections with a
+// checksum each, the run's identity (run_id) in the progress
+constexpr std::uint32_t kVersion = 5;
+
+// The file is the magic, the version and then these sections in this order, each as tag, payload
+// length (u64), FNV-1a hash of the payload (u64) and the payload: a flipped bit anywhere is found
+// before a number of the state is used.
+enum Section : std::uint32_t { kHead = 1, kGrains, kPlates, kList, kNear, kTail };
+const char* SectionName(std::uint32_t tag) {
+  switch (tag) {
+    case kHead: return "header (step and run progress)";
+    case kGrains: return "grains";
+    case kPlates: return "box and plates";
+    case kList: return "neighbour list";
+    case kNear: return "plate contacts";
+    case kTail: return "time, energy budget and servo";
+    default: return "unknown";
+  }
+}
 
 class Writer {
  public:
-  explicit Writer(std::ofstream& out) : out_(out) {}
+  explicit Writer(std::ostream& out) : out_(out) {}
   template <class T>
   void Pod(const T& v) { out_.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
   template <class T>
@@ -33,12 +52,12 @@ class Writer {
   void V3(const Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) Pod(v[k]); }
 
  private:
-  std::ofstream& out_;
+  std::ostream& out_;
 };
 
 class Reader {
  public:
-  Reader(std::ifstream& in, const std::string& path) : in_(in), path_(path) {}
+  Reader(std::istream& in, const std::string& path) : in_(in), path_(path) {}
   template <class T>
   void Pod(T& v) {
     in_.read(reinterpret_cast<char*>(&v), sizeof(T));
@@ -48,7 +67,7 @@ class Reader {
   void Vec(std::vector<T>& v) {
     std::uint64_t n = 0;
     Pod(n);
-    if (n > (1ULL << 34)) Fail("corrupt length");
+    if (n > (1ULL << 34) || n * sizeof(T) > Available()) Fail("corrupt length");
     v.resize(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     Check();
@@ -56,23 +75,69 @@ class Reader {
   void Mat(Eigen::Matrix3Xd& m) {
     std::uint64_t n = 0;
     Pod(n);
-    if (n > (1ULL << 32)) Fail("corrupt length");
+    if (n > (1ULL << 32) || n * 3 * sizeof(double) > Available()) Fail("corrupt length");
     m.resize(3, static_cast<Eigen::Index>(n));
     in_.read(reinterpret_cast<char*>(m.data()), static_cast<std::streamsize>(m.size() * sizeof(double)));
     Check();
   }
   void V3(Eigen::Vector3d& v) { for (int k = 0; k < 3; ++k) Pod(v[k]); }
   [[noreturn]] void Fail(const std::string& why) {
-    throw InputError(path_, "restart", "", "not a usable restart file: " + why);
+    throw InputError(path_, "restart", "", "not a usable restart file: " + why +
+                                               " (move it out of restart/ to resume from an earlier one, or start "
+                                               "the run afresh)");
   }
 
  private:
   void Check() {
     if (!in_) Fail("truncated");
   }
-  std::ifstream& in_;
+  // bytes left to read (the payload of a section is in memory, so the count is exact)
+  std::uint64_t Available() const {
+    const std::streamsize n = in_.rdbuf()->in_avail();
+    return n > 0 ? static_cast<std::uint64_t>(n) : 0;
+  }
+  std::istream& in_;
   std::string path_;
 };
+
+// One section read from the file with its hash checked; the payload's reader fails as the file's does.
+class SectionIn {
+ public:
+  SectionIn(std::istream& file, Reader& file_reader, std::uint64_t file_left, std::uint32_t tag, const std::string& path)
+      : reader_(payload_, path) {
+    std::uint32_t got = 0;
+    std::uint64_t length = 0, hash = 0;
+    file_reader.Pod(got);
+    if (got != tag) file_reader.Fail(std::string("expected the ") + SectionName(tag) + " section, found tag " + std::to_string(got));
+    file_reader.Pod(length);
+    file_reader.Pod(hash);
+    if (length > file_left) file_reader.Fail(std::string(SectionName(tag)) + " section longer than the file");
+    std::string bytes(length, '\0');
+    file.read(bytes.data(), static_cast<std::streamsize>(length));
+    if (!file) file_reader.Fail("truncated");
+    if (HashText(bytes) != hash) {
+      file_reader.Fail(std::string("the ") + SectionName(tag) + " section does not match its checksum (the file is damaged)");
+    }
+    payload_.str(std::move(bytes));
+  }
+  Reader& reader() { return reader_; }
+  /// The payload must have been read to its end.
+  void End() {
+    if (payload_.peek() != std::char_traits<char>::eof()) reader_.Fail("bytes past the end of a section");
+  }
+
+ private:
+  std::istringstream payload_;
+  Reader reader_;
+};
+
+void WriteSection(std::ostream& out, std::uint32_t tag, const std::string& payload) {
+  const std::uint64_t length = payload.size(), hash = HashText(payload);
+  out.write(reinterpret_cast<const char*>(&tag), sizeof tag);
+  out.write(reinterpret_cast<const char*>(&length), sizeof length);
+  out.write(reinterpret_cast<const char*>(&hash), sizeof hash);
+  out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+}
 
 void Plate(Writer& w, const PlateState& p) {
   w.Pod(p.base_y);
@@ -107,20 +172,31 @@ void Progress(IO& io, P& p) {
   io.Pod(p.wall_seconds);
   io.Pod(p.stage_wall_seconds);
   io.Pod(p.scene_hash);
+  io.Pod(p.run_id);
   io.Vec(p.finished);
 }
 
 // The fixed part of the file: magic, version, the step (so that the newest restart can be chosen
 // without reading the state) and the run progress.
-void Header(Reader& r, const std::string& path, std::int64_t& step, RunProgress& progress, std::ifstream& in) {
+void Header(Reader& r, const std::string& path, std::int64_t& step, RunProgress& progress, std::istream& in,
+            std::uint64_t file_size) {
   char magic[8];
   in.read(magic, sizeof(magic));
   if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) r.Fail("wrong magic");
   std::uint32_t version = 0;
   r.Pod(version);
   if (version != kVersion) r.Fail("version " + std::to_string(version) + ", this gouge reads " + std::to_string(kVersion));
-  r.Pod(step);
-  Progress(r, progress);
+  SectionIn head(in, r, file_size, kHead, path);
+  head.reader().Pod(step);
+  Progress(head.reader(), progress);
+  head.End();
+}
+
+std::uint64_t FileSize(const std::string& path) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path, "restart", "", "cannot be read");
+  return n;
 }
 
 // The plate slots are stored per near grain (PlateContactSlots); files written before the eighth
@@ -155,14 +231,14 @@ std::uint64_t HashText(const std::string& text) {
 
 void WriteRestart(const std::string& path, const EngineState& s, const RunProgress& progress) {
   const std::string tmp = path + ".tmp";
+  std::ostringstream sec[6];
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    Writer w(out);
-    out.write(kMagic, sizeof(kMagic));
-    w.Pod(kVersion);
+    Writer w(sec[0]);
     w.Pod(s.step);
     Progress(w, progress);
+  }
+  {
+    Writer w(sec[1]);
     const Particles& p = s.particles;
     for (const auto* m : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.theta}) w.Mat(*m);
     w.Vec(p.image_x);
@@ -174,10 +250,16 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Vec(p.inv_inertia);
     w.Vec(p.id);
     w.Vec(p.size_class);
+  }
+  {
+    Writer w(sec[2]);
     w.Pod(s.box.lx);
     w.Pod(s.box.lz);
     Plate(w, s.bottom);
     Plate(w, s.top);
+  }
+  {
+    Writer w(sec[3]);
     w.Vec(s.list.offsets());
     w.Vec(s.list.partners());
     w.Vec(s.list.history());
@@ -185,9 +267,15 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Pod(s.list.skin());
     w.Mat(s.list.x_at_build());
     w.Pod(s.list.builds());
+  }
+  {
+    Writer w(sec[4]);
     w.Vec(s.near_plates);
     w.Vec(s.plate_slots.key);
     w.Vec(s.plate_slots.history);
+  }
+  {
+    Writer w(sec[5]);
     w.Pod(s.top_base_at_build);
     w.Pod(s.step);
     w.Pod(s.time);
@@ -197,6 +285,14 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
     w.Vec(s.inv_inertia_eff);
     w.Vec(s.inv_mass_eff);
     w.Pod(s.mass_scaling_work);
+  }
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out.write(kMagic, sizeof(kMagic));
+    out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+    const std::uint32_t tags[6] = {kHead, kGrains, kPlates, kList, kNear, kTail};
+    for (int k = 0; k < 6; ++k) WriteSection(out, tags[k], sec[k].str());
     out.flush();
     if (!out) throw std::runtime_error("write failed: " + tmp);
   }
@@ -205,15 +301,18 @@ void WriteRestart(const std::string& path, const EngineState& s, const RunProgre
 
 void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, EngineState& s,
                  RunProgress& progress) {
+  const std::uint64_t size = FileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "restart", "", "cannot be read");
-  Reader r(in, path);
+  Reader file(in, path);
   std::int64_t header_step = 0;
-  Header(r, path, header_step, progress, in);
+  Header(file, path, header_step, progress, in, size);
   if (progress.scene_hash != expected_scene_hash) {
     throw InputError(path, "restart", "", "written for another scene (the resolved scene differs); "
                                           "resume only with the scene.toml of the same run folder");
   }
+  SectionIn grains(in, file, size, kGrains, path);
+  Reader& r = grains.reader();
   Particles& p = s.particles;
   for (auto* m : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.theta}) r.Mat(*m);
   r.Vec(p.image_x);
@@ -225,47 +324,81 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   r.Vec(p.inv_inertia);
   r.Vec(p.id);
   r.Vec(p.size_class);
-  r.Pod(s.box.lx);
-  r.Pod(s.box.lz);
-  Plate(r, s.bottom);
-  Plate(r, s.top);
+  {
+    // every per-grain array has one entry per grain: the engine indexes them all by grain
+    const auto n = static_cast<std::size_t>(p.x.cols());
+    bool same = true;
+    for (const auto* m : {&p.v, &p.w, &p.f, &p.t, &p.theta}) same = same && static_cast<std::size_t>(m->cols()) == n;
+    for (std::size_t k : {p.image_x.size(), p.image_z.size(), p.r.size(), p.m.size(), p.inv_m.size(),
+                          p.inertia.size(), p.inv_inertia.size(), p.id.size(), p.size_class.size()}) {
+      same = same && k == n;
+    }
+    if (!same) r.Fail("per-grain arrays of different lengths");
+  }
+  grains.End();
+  SectionIn plates(in, file, size, kPlates, path);
+  plates.reader().Pod(s.box.lx);
+  plates.reader().Pod(s.box.lz);
+  Plate(plates.reader(), s.bottom);
+  Plate(plates.reader(), s.top);
+  plates.End();
   std::vector<int> offsets, partners;
   std::vector<double> history;
   int history_size = 0;
   double skin = 0.0;
   Eigen::Matrix3Xd x_at_build;
   std::int64_t builds = 0;
-  r.Vec(offsets);
-  r.Vec(partners);
-  r.Vec(history);
-  r.Pod(history_size);
-  r.Pod(skin);
-  r.Mat(x_at_build);
-  r.Pod(builds);
-  s.list.Restore(std::move(offsets), std::move(partners), std::move(history), history_size, skin, x_at_build, builds);
-  r.Vec(s.near_plates);
-  r.Vec(s.plate_slots.key);
-  r.Vec(s.plate_slots.history);
+  SectionIn list(in, file, size, kList, path);
+  list.reader().Vec(offsets);
+  list.reader().Vec(partners);
+  list.reader().Vec(history);
+  list.reader().Pod(history_size);
+  list.reader().Pod(skin);
+  list.reader().Mat(x_at_build);
+  list.reader().Pod(builds);
+  list.End();
+  if (x_at_build.cols() != p.x.cols()) r.Fail("neighbour list for another number of grains");
+  try {
+    s.list.Restore(std::move(offsets), std::move(partners), std::move(history), history_size, skin, x_at_build,
+                   builds);
+  } catch (const std::invalid_argument& e) {
+    r.Fail(e.what());
+  }
+  SectionIn near(in, file, size, kNear, path);
+  near.reader().Vec(s.near_plates);
+  near.reader().Vec(s.plate_slots.key);
+  near.reader().Vec(s.plate_slots.history);
+  near.End();
+  for (int i : s.near_plates) {
+    if (i < 0 || i >= p.size()) r.Fail("near-plate grain index out of range");
+  }
   PlateSlotsOfNearGrains(r, p.size(), s.near_plates, s.plate_slots);
-  r.Pod(s.top_base_at_build);
-  r.Pod(s.step);
-  r.Pod(s.time);
-  r.Pod(s.dissipation);
-  r.Pod(s.plate_work);
-  r.Pod(s.servo_integral);
-  r.Vec(s.inv_inertia_eff);
-  r.Vec(s.inv_mass_eff);
-  r.Pod(s.mass_scaling_work);
+  SectionIn tail(in, file, size, kTail, path);
+  Reader& t = tail.reader();
+  t.Pod(s.top_base_at_build);
+  t.Pod(s.step);
+  t.Pod(s.time);
+  t.Pod(s.dissipation);
+  t.Pod(s.plate_work);
+  t.Pod(s.servo_integral);
+  t.Vec(s.inv_inertia_eff);
+  t.Vec(s.inv_mass_eff);
+  t.Pod(s.mass_scaling_work);
+  tail.End();
+  for (const auto* v : {&s.inv_inertia_eff, &s.inv_mass_eff}) {
+    if (!v->empty() && v->size() != static_cast<std::size_t>(p.size())) r.Fail("per-grain arrays of different lengths");
+  }
   if (s.step != header_step) r.Fail("step in the header and in the state differ");
   char end = 0;
   if (in.read(&end, 1)) r.Fail("trailing bytes");
 }
 
 void ReadRestartHeader(const std::string& path, std::int64_t& step, RunProgress& progress) {
+  const std::uint64_t size = FileSize(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "restart", "", "cannot be read");
   Reader r(in, path);
-  Header(r, path, step, progress, in);
+  Header(r, path, step, progress, in, size);
 }
 
 }  // namespace gouge::dem

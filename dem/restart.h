@@ -1,5 +1,7 @@
 // Restart files: the complete engine state plus the run's progress, written atomically (temporary
-// name, then rename), so that a run can continue bit for bit.
+// name, then rename), so that a run can continue bit for bit. The file is in sections, each with a
+// checksum, and carries the run's identity (scene hash, run id, step): a damaged file or one from
+// another run folder is refused before any of its numbers is used.
 #pragma once
 
 #include <cstdint>
@@ -42,6 +44,7 @@ struct RunProgress {
   double wall_seconds = 0.0;        ///< wall time of the run before this point, s
   double stage_wall_seconds = 0.0;  ///< same, of the current stage
   std::uint64_t scene_hash = 0;     ///< hash of the resolved scene the state belongs to
+  std::uint64_t run_id = 0;         ///< the run folder's identity (its run.id), drawn when the run starts
   std::vector<FinishedStage> finished;  ///< one per stage already finished
 };
 
@@ -50,7 +53,8 @@ std::uint64_t HashText(const std::string& text);
 
 /// Writes state and progress to path atomically (path.tmp, then rename).
 void WriteRestart(const std::string& path, const EngineState& state, const RunProgress& progress);
-/// Reads a restart file; throws InputError if it is not one, is truncated, or belongs to another scene.
+/// Reads a restart file; throws InputError if it is not one, is truncated or damaged (a section that
+/// does not match its checksum, sizes or indices that do not fit together), or belongs to another scene.
 void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, EngineState& state,
                  RunProgress& progress);
 /// Reads only the step and progress of a restart file (to choose which one to resume from).

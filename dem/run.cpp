@@ -9,11 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
 
 #include "dem/insertion.h"
+#include "dem/preflight.h"
+#include "dem/replaced_run.h"
 #include "dem/restart.h"
 #include "dem/resume.h"
 #include "common/input_error.h"
@@ -63,7 +66,24 @@ void WriteTextAtomically(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
+constexpr const char* kRunIdFile = "run.id";
+
+// A run's identity: 64 random bits, written in hex to run.id and into every restart file.
+std::uint64_t NewRunId() {
+  std::random_device device;
+  const std::uint64_t a = device(), b = device();
+  const auto now = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
+  return ((a << 32) ^ b ^ now) | 1;  // never 0 (the value of a progress that has none)
+}
+
+std::string RunIdText(std::uint64_t id) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
+  return buf;
+}
+
+// --force moves the earlier run's outputs aside (ReplacedRun) instead of removing them.
+void PrepareRunFolder(const Scene& scene, const RunOptions& o, ReplacedRun& replaced) {
   std::error_code ec;
   const fs::path dir(o.out_dir);
   if (fs::exists(dir, ec)) {
@@ -72,12 +92,7 @@ void PrepareRunFolder(const Scene& scene, const RunOptions& o) {
       throw InputError("command line", "--out", o.out_dir,
                        "run folder exists and is not empty: choose another folder or pass --force to overwrite");
     }
-    if (o.force) {
-      for (const char* f : {"timeseries.csv", "scene.toml", "summary.txt", "run.h5"}) fs::remove(dir / f, ec);
-      fs::remove_all(dir / "restart", ec);
-      fs::remove_all(dir / "snapshots", ec);
-      fs::remove_all(dir / "vtk", ec);
-    }
+    if (o.force && !fs::is_empty(dir, ec)) replaced.MoveAside(dir);
   }
   fs::create_directories(dir / "restart", ec);
   if (ec) throw InputError("command line", "--out", o.out_dir, "cannot create the run folder: " + ec.message());
@@ -135,6 +150,24 @@ class StageRunner {
       : scene_(scene), options_(options), dir_(options.out_dir) {}
 
   RunSummary Run() {
+    try {
+      return RunStages();
+    } catch (const InputError&) {
+      replaced_.Restore();
+      throw;
+    } catch (const std::exception& e) {
+      if (!replaced_.pending()) throw;
+      const bool back = replaced_.Restore();
+      throw std::runtime_error(std::string(e.what()) +
+                               (back ? ". The run this one was to replace (--force) is back in " + dir_.string() +
+                                           " (the failed run's files were removed)"
+                                     : ". The run this one was to replace (--force) is in " +
+                                           (dir_ / ReplacedRun::kAside).string()));
+    }
+  }
+
+ private:
+  RunSummary RunStages() {
     std::unique_ptr<Engine> engine = options_.resume ? Resume() : Start();
     // SIGINT / SIGTERM: the step loop sees it, flushes the outputs, writes restart/latest.restart and
     // returns (RunSummary::stop_signal)
@@ -185,16 +218,22 @@ class StageRunner {
     summary.hdf5_seconds = h5_seconds_;
     summary.vtk_seconds = vtk_seconds_;
     WriteTextAtomically(dir_ / "summary.txt", FormatSummary(scene_, summary));
+    replaced_.Discard();  // a run without restart files that ended (a --max-steps cut) has started too
     return summary;
   }
 
- private:
+  // The grains are inserted and the engine initialised (cell grid, first force pass) before the run
+  // folder is touched: a scene that cannot start leaves the folder as it was.
   std::unique_ptr<Engine> Start() {
-    PrepareRunFolder(scene_, options_);
-    scene_text_ = ResolvedSceneToml(scene_);
-    WriteTextAtomically(dir_ / "scene.toml", scene_text_);
+    CheckRunnable(scene_);
     InsertedLayer layer = InsertGrains(scene_);
     auto engine = std::make_unique<Engine>(scene_, std::move(layer.grains), layer.bottom_base_y, layer.top_base_y);
+    CheckInitialForces(*engine);
+    PrepareRunFolder(scene_, options_, replaced_);
+    scene_text_ = ResolvedSceneToml(scene_);
+    WriteTextAtomically(dir_ / "scene.toml", scene_text_);
+    progress_.run_id = NewRunId();
+    WriteTextAtomically(dir_ / kRunIdFile, RunIdText(progress_.run_id) + "\n");
     ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), false);
     if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, false);
     if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii);
@@ -213,6 +252,20 @@ class StageRunner {
     const std::string restart = ChooseRestart(dir_.string());
     EngineState state;
     ReadRestart(restart, HashText(scene_text_), state, progress_);
+    {
+      // the restart must be this folder's own: one copied from another run of the same scene would
+      // continue a time series it does not belong to
+      std::ifstream id_in(dir_ / kRunIdFile);
+      std::string id;
+      id_in >> id;
+      if (id != RunIdText(progress_.run_id)) {
+        throw InputError(restart, "--resume", dir_.string(),
+                         "the restart file belongs to run " + RunIdText(progress_.run_id) + " but this folder holds run " +
+                             (id.empty() ? std::string("(no ") + kRunIdFile + ")" : id) +
+                             ": it was copied from another run folder; put back this folder's own restart files, or "
+                             "start afresh with --force");
+      }
+    }
     if (progress_.stage >= static_cast<int>(scene_.stages.size())) {
       throw InputError(restart, "--resume", dir_.string(),
                        "the run is complete (its last stage ended at step " + std::to_string(state.step) +
@@ -293,6 +346,7 @@ class StageRunner {
     progress_.wall_seconds = WallSeconds();
     progress_.stage_wall_seconds = progress_.stage_started ? StageWallSeconds() : 0.0;
     WriteRestart(path, engine.state(), progress_);
+    replaced_.Discard();  // the new run has started: the one it replaces (--force) goes
   }
 
   double WallSeconds() const { return progress_wall_before_ + Seconds(t0_, Clock::now()); }
@@ -666,8 +720,11 @@ class StageRunner {
 
   void CheckFinite(const Engine& engine, const TimeseriesRow& row) const {
     const EngineState& s = engine.state();
+    // the watchdog's non-finite flag (energy budget, plate force, spin ratio) is part of the test: a
+    // non-finite state always stops, whatever guards.stop_on_guard says
     const bool finite = std::isfinite(row.ke_translational) && std::isfinite(row.ke_rotational) &&
-                        std::isfinite(row.top_fy) && std::isfinite(row.height) && std::isfinite(row.elastic_energy);
+                        std::isfinite(row.top_fy) && std::isfinite(row.height) && std::isfinite(row.elastic_energy) &&
+                        (row.watchdog & kGuardNonFinite) == 0;
     const double y_lo = engine.bottom_surface().MeanHeight(s.bottom.base_y) - engine.bottom_surface().height();
     const double y_hi = engine.top_surface().MeanHeight(s.top.base_y) + engine.top_surface().height();
     int escaped = -1;
@@ -679,6 +736,7 @@ class StageRunner {
       const fs::path path = fs::path(options_.out_dir) / "restart" / "failed.restart";
       RunProgress p;
       p.scene_hash = HashText(scene_text_);
+      p.run_id = progress_.run_id;
       // the last output state that was still finite, if there is one (for inspection; resume
       // never picks failed.restart)
       const bool have_finite = last_finite_.has_value();
@@ -737,6 +795,7 @@ class StageRunner {
   const Scene& scene_;
   const RunOptions& options_;
   fs::path dir_;
+  ReplacedRun replaced_;  // --force: the earlier run, until this one has written a restart file
   std::string scene_text_;
   RunProgress progress_;
   std::vector<StageStats> rows_;  // output rows of each stage, for the summary

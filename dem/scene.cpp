@@ -16,6 +16,8 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "common/input_limits.h"
+#include "dem/scene_checks.h"
 #include "dem/scene_schema.h"
 #include "dem/time_step.h"
 
@@ -607,6 +609,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
       st.settle_velocity = 1e-2 * std::sqrt(st.normal_stress / s.material.density);
     }
   }
+  CheckDerivedNumbers(s);
   return s;
 }
 
@@ -614,12 +617,7 @@ Scene ParseSceneFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path, "", "", "no such file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "", "is a folder, not a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "", "cannot be read (permissions?)");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "", "cannot be read");
-  return ParseSceneText(buf.str(), path);
+  return ParseSceneText(ReadBoundedFile(path, kMaxTomlBytes, "a readable scene file (TOML)"), path);
 }
 
 std::string ResolvedSceneToml(const Scene& s) {

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 
 #include "dem/contact/effective.h"
 #include "dem/spin_inertia.h"
@@ -113,6 +114,8 @@ double StepGrowth(double w2, double g, double dt) {
   m.row(0) = theta_new;
   m.row(1) = omega_h + h * a_new;
   m.row(2) = a_new;
+  // Eigen's real Schur iteration does not end on a matrix with an inf or NaN entry
+  if (!m.allFinite()) return std::numeric_limits<double>::infinity();
   return m.eigenvalues().cwiseAbs().maxCoeff();
 }
 }  // namespace
@@ -120,9 +123,17 @@ double StepGrowth(double w2, double g, double dt) {
 double DampedModeStepLimit(double omega0_sq, double gamma) {
   // in units of 1/omega0, so that the map's entries are of order one; the radius grows through 1
   // once and for all at the limit: bisect on a bracket
+  // no finite positive frequency or no finite damping (under- or overflow of the scene's numbers):
+  // no bracket to bisect; the closed form gives the answer or NaN, which the scene check refuses
+  if (!(omega0_sq > 0.0 && std::isfinite(omega0_sq) && gamma >= 0.0 && std::isfinite(gamma))) {
+    return DampedModeStepLimitClosedForm(omega0_sq, gamma);
+  }
   const double w0 = std::sqrt(omega0_sq), g = gamma / w0;
+  if (!std::isfinite(g)) return DampedModeStepLimitClosedForm(omega0_sq, gamma);
   double lo = 0.0, hi = 1.0;
-  while (StepGrowth(1.0, g, hi) <= 1.0 + 1e-9) hi *= 2.0;
+  // the limit in units of 1/omega0 is at most 2 (undamped) and shrinks with g: the doubling ends
+  // within a few steps; the cap only guards against a growth that never passes 1
+  for (int k = 0; k < 64 && StepGrowth(1.0, g, hi) <= 1.0 + 1e-9; ++k) hi *= 2.0;
   for (int k = 0; k < 200 && hi - lo > 1e-13 * hi; ++k) {
     const double mid = 0.5 * (lo + hi);
     (StepGrowth(1.0, g, mid) <= 1.0 + 1e-9 ? lo : hi) = mid;

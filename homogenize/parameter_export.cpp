@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "common/json_input.h"
 
 namespace gouge::homogenize {
 
@@ -191,15 +192,7 @@ void WriteParams(const std::string& path, const ParameterSet& p) {
 }
 
 ParameterSet ReadParams(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "", "an existing, readable params.json");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, "", "", std::string("valid JSON: ") + e.what());
-  }
-  return FromJson(j, path);
+  return FromJson(ParseJsonFile(path, "an existing, readable params.json"), path);
 }
 
 std::array<double, 4> DualCoefficients(const std::array<double, 4>& h) {

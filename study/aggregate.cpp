@@ -14,6 +14,7 @@
 
 #include "dem/scene.h"
 #include "common/input_error.h"
+#include "common/json_input.h"
 #include "dem/writers/timeseries_reader.h"
 
 namespace gouge::study {
@@ -24,13 +25,7 @@ namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 nlohmann::json ReadJsonFile(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "", "", "a file written by gouge homogenize (is the run homogenized?)");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path.string(), "(json)", "", std::string("valid JSON: ") + e.what());
-  }
+  return ParseJsonFile(path.string(), "a file written by gouge homogenize (is the run homogenized?)");
 }
 
 double Num(const nlohmann::json& j, const char* key) {

@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/json_input.h"
 #include "dem/resume.h"
 #include "dem/run.h"
 #include "dem/scene.h"
@@ -95,12 +96,12 @@ void WriteText(const fs::path& path, const std::string& text) {
 }
 
 bool ReadJson(const fs::path& path, nlohmann::json* j) {
-  std::ifstream in(path);
-  if (!in) return false;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return false;
   try {
-    *j = nlohmann::json::parse(in);
+    *j = ParseJsonFile(path.string());
     return true;
-  } catch (const std::exception&) {
+  } catch (const InputError&) {
     return false;
   }
 }

@@ -1,14 +1,17 @@
 #include "study/study_file.h"
 #include "common/toml_input.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "dem/preflight.h"
 #include "dem/scene.h"
 #include "common/input_error.h"
+#include "common/input_limits.h"
 
 namespace gouge::study {
 
@@ -206,9 +209,7 @@ Study ParseStudyFile(const std::string& path) {
   {
     std::ifstream in(s.base_path, std::ios::binary);
     if (!in) throw InputError(Where(path, *Find(*st, "base")), "study.base", base, "an existing scene file (relative to the study file)");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    s.base_text = ss.str();
+    s.base_text = ReadBoundedFile(s.base_path, kMaxTomlBytes, "a readable scene file (TOML)");
   }
   const dem::Scene base_scene = dem::ParseSceneText(s.base_text, s.base_path);
   if (const toml::value* h = Find(*st, "homogenize")) {
@@ -255,6 +256,21 @@ Study ParseStudyFile(const std::string& path) {
       s.sets.push_back(p);
     }
   }
+  // The number of runs, before a single one is planned: the product of each set's axis lengths and
+  // seeds, in floating point so that no study overflows the count.
+  double runs = 0.0;
+  for (const auto& set : s.sets) {
+    double n = static_cast<double>(set.seeds.size());
+    for (const auto& a : set.axes) n *= static_cast<double>(a.points.size());
+    runs += n;
+  }
+  if (runs > static_cast<double>(kMaxStudyRuns)) {
+    char n[32];
+    std::snprintf(n, sizeof n, "%.6g", runs);
+    throw InputError(path, "axes", std::string(n) + " runs",
+                     "at most " + std::to_string(kMaxStudyRuns) +
+                         " runs per study (sets x axis points x seeds): split it into several studies");
+  }
   // Every run's scene must parse: the whole study is checked before anything runs.
   (void)MakePlan(s, "study-check");
   return s;
@@ -289,6 +305,7 @@ StudyPlan MakePlan(const Study& study, const std::string& out_dir) {
         const std::string source = study.source + ": run " + id;
         const std::string text = ApplyOverrides(study.base_text, study.base_path, o, source);
         dem::Scene resolved = dem::ParseSceneText(text, source);
+        dem::CheckRunnable(resolved);
         resolved.source.clear();
         resolved.name.clear();
         const std::string key = dem::ResolvedSceneToml(resolved);

@@ -11,6 +11,8 @@ set(fuzz_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scene.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene.cpp
     ${PROJECT_SOURCE_DIR}/dem/scene_schema.cpp
+    ${PROJECT_SOURCE_DIR}/dem/scene_checks.cpp
+    ${PROJECT_SOURCE_DIR}/common/input_limits.cpp
     ${PROJECT_SOURCE_DIR}/common/input_error.cpp
     ${PROJECT_SOURCE_DIR}/common/toml_input.cpp
     ${PROJECT_SOURCE_DIR}/dem/time_step.cpp)
