@@ -310,6 +310,11 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   if (!(out.normal_stress > 0)) ThrowInput(p.source, "P", "(missing)", "normal stress in (0, 1e10] Pa, in params.json or [material] normal_stress");
   out.K0 = p.Get("K0", 1.0);
   const double h_default = m.Classical() ? p.Get("d50") / 4 : m.R / 4;  // default h = R/4 (3.7)
+  // elements of R/4 must fit the mesh limit, else the length is below what the layer can resolve
+  if (!(out.height / h_default <= 1e6)) {
+    ThrowInput(p.source, m.Classical() ? "d50" : "R", FormatValue(4 * h_default),
+               "at least H0 / 250000 = " + FormatValue(out.height / 2.5e5) + " m (elements of R/4 over H0, at most 1e6)");
+  }
   out.cells = s.cells > 0 ? s.cells : std::max(40, static_cast<int>(std::ceil(out.height / h_default)));
   // Rotation condition from eta_omega (3.6).
   const double eta = p.Get("eta_omega", 0.0);

@@ -44,6 +44,13 @@ bool ReplacedRun::Restore() {
   const fs::path aside = dir_ / kAside;
   bool ok = true;
   std::error_code ec;
+  // the failed run's last good state stays for inspection, beside the earlier run's restart files
+  // (resume never picks failed.restart)
+  const fs::path failed = dir_ / "restart" / "failed.restart";
+  if (fs::exists(failed, ec)) {
+    fs::create_directories(aside / "restart", ec);
+    fs::rename(failed, aside / "restart" / "failed.restart", ec);
+  }
   for (const char* name : kOutputs) {
     if (!fs::exists(aside / name, ec)) {
       fs::remove_all(dir_ / name, ec);  // the new run's own, where the earlier run had none

@@ -20,7 +20,8 @@ class ReplacedRun {
   /// The new run has written a restart file: the earlier run is removed.
   void Discard();
   /// The new run failed before its first restart: its outputs are removed and the earlier run's put
-  /// back. Never throws; returns false if something could not be moved back (it is then in .replaced).
+  /// back, with the failed run's restart/failed.restart (if any) in the earlier run's restart/. Never
+  /// throws; returns false if something could not be moved back (it is then in .replaced).
   bool Restore();
   /// True between MoveAside and Discard or Restore.
   bool pending() const { return pending_; }

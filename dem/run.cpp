@@ -160,7 +160,7 @@ class StageRunner {
       const bool back = replaced_.Restore();
       throw std::runtime_error(std::string(e.what()) +
                                (back ? ". The run this one was to replace (--force) is back in " + dir_.string() +
-                                           " (the failed run's files were removed)"
+                                           " (the failed run's files were removed but failed.restart)"
                                      : ". The run this one was to replace (--force) is in " +
                                            (dir_ / ReplacedRun::kAside).string()));
     }

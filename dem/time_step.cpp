@@ -97,7 +97,8 @@ double DampedModeGrowth(double omega0_sq, double gamma, double dt) { return Step
 
 double DampedModeStepLimitClosedForm(double omega0_sq, double gamma) {
   if (omega0_sq <= 0.0) return gamma > 0.0 ? 2.0 / gamma : 0.0;
-  return (std::sqrt(gamma * gamma + 4.0 * omega0_sq) - gamma) / omega0_sq;
+  // (sqrt(g^2 + 4 w0^2) - g) / w0^2 written without the cancellation and the overflow of g^2
+  return 4.0 / (std::hypot(gamma, 2.0 * std::sqrt(omega0_sq)) + gamma);
 }
 
 namespace {
