@@ -25,6 +25,9 @@ inline constexpr std::size_t kMaxJsonBytes = 16 * 1024 * 1024;  ///< a params.js
 inline constexpr int kMaxNestingDepth = 64;
 inline constexpr std::size_t kMaxArrayLength = 10000;  ///< entries of one TOML array or inline table
 inline constexpr std::size_t kMaxStudyRuns = 10000;    ///< runs of one study (sets x points x seeds)
+/// [[stages]] of one scene: every key's line is looked up from the start of the text, so the cost of a
+/// scene grows with stages x size (bench/parse_time.sh)
+inline constexpr std::size_t kMaxSceneStages = 256;
 
 enum class TextSyntax { kToml, kJson };
 

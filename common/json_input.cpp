@@ -1,5 +1,6 @@
 #include "common/json_input.h"
 
+#include <cmath>
 #include <set>
 #include <vector>
 
@@ -19,6 +20,9 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& source)
       open.emplace_back();
     } else if (event == Event::object_end) {
       if (!open.empty()) open.pop_back();
+    } else if (event == Event::value && parsed.is_number_float() && !std::isfinite(parsed.get<double>())) {
+      // 1e400 reads as inf: a number no double holds is refused, not carried on as inf (or as null)
+      throw InputError(source, "(syntax)", "a number past 1.8e308", "numbers within the range of a double");
     } else if (event == Event::key && !open.empty()) {
       const std::string key = parsed.get<std::string>();
       if (!open.back().insert(key).second) {

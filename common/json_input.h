@@ -12,7 +12,7 @@
 namespace gouge {
 
 /// Parses `text` (read from `source`) as JSON. Throws InputError with key "(syntax)" for text past the
-/// limits, invalid JSON or a duplicate key; never anything else.
+/// limits, invalid JSON, a duplicate key or a number outside the range of a double; never anything else.
 nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
 
 /// Reads the file at `path` (at most kMaxJsonBytes) and parses it as ParseJsonText does; `what` says

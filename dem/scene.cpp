@@ -594,6 +594,10 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   if (stages == nullptr || stages->as_array().empty()) {
     throw InputError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
   }
+  if (stages->as_array().size() > kMaxSceneStages) {
+    throw InputError(Where(source, *stages), "stages", std::to_string(stages->as_array().size()) + " entries",
+                     "at most " + std::to_string(kMaxSceneStages) + " [[stages]] entries (the limit of a scene)");
+  }
   double previous_stress = 0.0;
   std::size_t k = 0;
   for (const auto& e : stages->as_array()) {

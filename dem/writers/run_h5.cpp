@@ -64,6 +64,7 @@ void WriteArray(hid_t group, const char* name, hid_t type, const void* data, hsi
     const hsize_t chunk[2] = {std::min<hsize_t>(rows, 65536), cols};
     H5Pset_chunk(plist, cols > 1 ? 2 : 1, chunk);
     H5Pset_deflate(plist, 1);
+    H5Pset_fletcher32(plist);  // a checksum per chunk, checked by every read: a damaged file fails to read
   }
   const hid_t ds = CheckId(H5Dcreate2(group, name, type, space, H5P_DEFAULT, plist, H5P_DEFAULT), name);
   if (rows > 0) Check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
@@ -363,7 +364,9 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
     H5Gclose(cg);
   } catch (const std::exception& e) {
     H5Fclose(f);
-    throw InputError(path, "", "", std::string("incomplete snapshot: ") + e.what());
+    throw InputError(path, "", "",
+                     std::string("a damaged or incomplete snapshot (a dataset fails its checksum or is missing): ") +
+                         e.what());
   }
   H5Fclose(f);
   return s;

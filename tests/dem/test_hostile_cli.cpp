@@ -281,6 +281,18 @@ TEST(HostileCli, HomogenizeRefusesADamagedRunFolder) {
     ExpectRefused(Gouge("homogenize " + d.string()), "000002.h5 expected here", "a deleted snapshot");
   }
   {
+    // two damaged stretches of 64 bytes in a snapshot's data: a chunk fails its checksum on reading
+    const fs::path d = damaged("flipped");
+    const fs::path snap = d / "snapshots" / "000001.h5";
+    std::string bytes = Slurp(snap);
+    ASSERT_GT(bytes.size(), 4096u);
+    for (const std::size_t at : {bytes.size() * 3 / 10, bytes.size() * 4 / 10}) {
+      for (std::size_t i = at; i < at + 64; ++i) bytes[i] = static_cast<char>(bytes[i] ^ 0x10);
+    }
+    std::ofstream(snap, std::ios::binary | std::ios::trunc) << bytes;
+    ExpectRefused(Gouge("homogenize " + d.string()), "000001.h5", "a flipped byte in a snapshot");
+  }
+  {
     const fs::path d = damaged("duplicated");
     std::size_t n = 0;
     while (fs::exists(d / "snapshots" / (std::string(n < 10 ? "00000" : "0000") + std::to_string(n) + ".h5"))) ++n;

@@ -166,3 +166,21 @@ TEST(HostileRestart, NeighbourListIndicesAreCheckedOnRestore) {
 
 }  // namespace
 }  // namespace gouge::dem
+
+namespace gouge::dem {
+namespace {
+
+TEST(HostileScenes, StagesAreCappedBeforeTheyAreRead) {
+  std::string text = Tiny();
+  for (int k = 0; k < 300; ++k) text += "\n[[stages]]\ntype = \"shear\"\nvelocity_mm_per_s = 1.5\nstrain = 0.01\n";
+  try {
+    (void)ParseSceneText(text, "many.toml");
+    ADD_FAILURE() << "302 stages were read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "stages");
+    EXPECT_NE(std::string(e.what()).find("at most 256"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gouge::dem

@@ -157,7 +157,7 @@ TEST(StableTranslation, RestartOfTheFormerVersionIsRefusedWithTheVersionMessage)
     ReadRestart(path, 42, s, read);
     ADD_FAILURE() << "read a version 3 restart";
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("version 3, this gouge reads 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 3, this gouge reads 5"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
 }
