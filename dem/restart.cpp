@@ -199,8 +199,8 @@ std::uint64_t FileSize(const std::string& path) {
   return n;
 }
 
-// The plate slots are stored per near grain (PlateContactSlots); files written before the eighth
-// session hold them for every grain and are converted here (the same contacts, the same numbers).
+// The plate slots are stored per near grain (PlateContactSlots); files of the older layout hold them
+// for every grain and are converted here (the same contacts, the same numbers).
 void PlateSlotsOfNearGrains(Reader& r, int n, const std::vector<int>& near, PlateContactSlots& slots) {
   constexpr std::size_t k = PlateContactSlots::kSlots;
   const std::size_t stored = slots.key.size() / k;
