@@ -199,7 +199,7 @@ std::string ReadBoundedFile(const std::string& path, std::size_t max_bytes, cons
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "", what + " (this is a folder)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "", what + " (it cannot be opened: missing, or no permission?)");
+  if (!in) throw InputError(path, "", "", what + " (it cannot be read: missing, or no permission?)");
   std::string text;
   char chunk[65536];
   while (in) {

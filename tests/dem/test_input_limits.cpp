@@ -92,7 +92,7 @@ TEST(InputLimits, UnboundedFilesAreReadOnlyToTheLimit) {
   EXPECT_NE(Refusal([] { ParseJsonFile("/dev/zero"); }).find("at most 16 MiB"), std::string::npos);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
   EXPECT_NE(Refusal([] { ParseTomlFile("/"); }).find("folder"), std::string::npos);
-  EXPECT_NE(Refusal([] { ParseTomlFile("/nonexistent/x.toml"); }).find("cannot be opened"), std::string::npos);
+  EXPECT_NE(Refusal([] { ParseTomlFile("/nonexistent/x.toml"); }).find("cannot be read"), std::string::npos);
 }
 
 // The parse time of the largest accepted documents: arrays broken over lines and many tables.
