@@ -3,7 +3,7 @@
 //
 // The text is checked to be UTF-8 before toml11 sees it. TOML requires UTF-8, and toml11 3.7.1 (Debian 12)
 // reads past its buffer when a literal string ('...') holds an invalid byte sequence: its error path
-// rewinds one buffer with an iterator of another (found by tests/fuzz, issue 5). Checking first also
+// rewinds one buffer with an iterator of another (found by tests/fuzz). Checking first also
 // gives the user the line and column of the bad byte instead of a parser message.
 #pragma once
 
