@@ -374,7 +374,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
     throw InputError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
   }
   if (stages->as_array().size() > kMaxSceneStages) {
-    throw InputError(Where(source, *stages), "stages", std::to_string(stages->as_array().size()) + " entries",
+    throw InputError(WhereInToml(source, *stages), "stages", std::to_string(stages->as_array().size()) + " entries",
                      "at most " + std::to_string(kMaxSceneStages) + " [[stages]] entries (the limit of a scene)");
   }
   double previous_stress = 0.0;
