@@ -1,4 +1,6 @@
 #include "cosserat/params.h"
+#include "common/json_input.h"
+#include "common/toml_input.h"
 
 #include <algorithm>
 #include <cmath>
@@ -106,14 +108,7 @@ std::span<const KeyDecl> SolverStageKeys() { return kStageKeys; }
 ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warnings) {
   ParamsFile out;
   out.source = path;
-  std::ifstream in(path);
-  if (!in) ThrowInput(path, "", "", "cannot open the parameter file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInput(path, "", "", std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ParseJsonFile(path, "a readable parameter file (JSON)");
   if (!j.is_object()) ThrowInput(path, "", "", "the top level must be an object of parameter entries");
   // The params.json that `gouge homogenize` writes keeps the entries under "parameters" (beside
   // "schema" and "source") with "standard_error"; a hand-written file may give them at the top level.
@@ -324,6 +319,11 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   if (!(out.normal_stress > 0)) ThrowInput(p.source, "P", "(missing)", "normal stress in (0, 1e10] Pa, in params.json or [material] normal_stress");
   out.K0 = p.Get("K0", 1.0);
   const double h_default = m.Classical() ? p.Get("d50") / 4 : m.R / 4;  // default h = R/4 (docs/theory/cosserat.md#discretisation-and-solution)
+  // elements of R/4 must fit the mesh limit, else the length is below what the layer can resolve
+  if (!(out.height / h_default <= 1e6)) {
+    ThrowInput(p.source, m.Classical() ? "d50" : "R", FormatValue(4 * h_default),
+               "at least H0 / 250000 = " + FormatValue(out.height / 2.5e5) + " m (elements of R/4 over H0, at most 1e6)");
+  }
   out.cells = s.cells > 0 ? s.cells : std::max(40, static_cast<int>(std::ceil(out.height / h_default)));
   // Rotation condition from eta_omega (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
   const double eta = p.Get("eta_omega", 0.0);

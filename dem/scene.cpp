@@ -16,6 +16,8 @@
 
 #include "common/constants.h"
 #include "common/input_error.h"
+#include "common/input_limits.h"
+#include "dem/scene_checks.h"
 #include "common/toml_input.h"
 #include "common/toml_keys.h"
 #include "dem/scene_schema.h"
@@ -376,6 +378,10 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   if (stages == nullptr || stages->as_array().empty()) {
     throw InputError(source, "stages", "(missing)", "at least one [[stages]] entry (compress first)");
   }
+  if (stages->as_array().size() > kMaxSceneStages) {
+    throw InputError(WhereInToml(source, *stages), "stages", std::to_string(stages->as_array().size()) + " entries",
+                     "at most " + std::to_string(kMaxSceneStages) + " [[stages]] entries (the limit of a scene)");
+  }
   double previous_stress = 0.0;
   std::size_t k = 0;
   for (const auto& e : stages->as_array()) {
@@ -391,6 +397,7 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
       st.settle_velocity = 1e-2 * std::sqrt(st.normal_stress / s.material.density);
     }
   }
+  CheckDerivedNumbers(s);
   return s;
 }
 
@@ -398,12 +405,7 @@ Scene ParseSceneFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path, "", "", "no such file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "", "is a folder, not a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "", "cannot be read (permissions?)");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "", "cannot be read");
-  return ParseSceneText(buf.str(), path);
+  return ParseSceneText(ReadBoundedFile(path, kMaxTomlBytes, "a readable scene file (TOML)"), path);
 }
 
 std::string ResolvedSceneToml(const Scene& s) {
