@@ -7,12 +7,15 @@ set -eu
 gouge=$1; src=$2; work=$3
 fail() { echo "FAIL: $*" >&2; exit 1; }
 rm -rf "$work"; mkdir -p "$work"
+# sheared to strain 3, so that every point has a steady window of 15 correlation strains and its error
+sed 's/^strain = 0.3$/strain = 3.0/' "$src/data/scenes/tiny.toml" > "$work/tiny_long.toml"
+grep -q '^strain = 3.0$' "$work/tiny_long.toml" || fail "could not lengthen the tiny scene"
 set +e
 "$gouge" bench accuracy "$src/data/scenes/tiny.toml" --out "$work/bad" --axes dt,bogus > "$work/bad.txt" 2>&1; code=$?
 set -e
 [ "$code" -eq 2 ] || fail "an unknown axis gave exit code $code, not 2"
 [ ! -e "$work/bad" ] || fail "an unknown axis wrote $work/bad"
-"$gouge" bench accuracy "$src/data/scenes/tiny.toml" --out "$work/sweep" --axes dt,cg_width --points 3 \
+"$gouge" bench accuracy "$work/tiny_long.toml" --out "$work/sweep" --axes dt,cg_width --points 3 \
   --reference dt=0.15 --values dt=0.15,0.21,0.3 > "$work/accuracy.txt" 2>&1 ||
   { tail -30 "$work/accuracy.txt" >&2; fail "gouge bench accuracy"; }
 for f in accuracy.csv summary.txt accuracy_pareto.png accuracy_values.png recommended.md; do
@@ -39,12 +42,18 @@ for name, pts in axes.items():
     ref = refs[0]
     assert float(ref["dmu"]) == 0.0 and float(ref["domega_rel"]) == 0.0 and float(ref["dt_b_rel"]) == 0.0, ref
     assert ref["mu_verdict"] == "reference"
+    assert float(ref["mu_se"]) > 0, ref
     for p in pts:
-        assert math.isfinite(float(p["mu"])) and float(p["mu_se"]) > 0, p
+        assert math.isfinite(float(p["mu"])), p
         assert float(p["wall_s"]) > 0, p
+        if p["mu_verdict"] == "not steady":
+            # no steady window: no error is quoted, and the run says so
+            assert p["mu_se"] == "" and p["status"] == "no steady state", p
+        else:
+            assert float(p["mu_se"]) > 0, p
         if p is not ref:
             assert abs(float(p["dmu"]) - (float(p["mu"]) - float(ref["mu"]))) < 1e-9, p
-            assert p["mu_verdict"] in ("within noise", "significant", "same run"), p
+            assert p["mu_verdict"] in ("within noise", "significant", "same run", "not steady"), p
 dt = sorted(axes["dt"], key=lambda p: float(p["value"]))
 assert [float(p["value"]) for p in dt] == [0.15, 0.21, 0.3], [p["value"] for p in dt]
 assert dt[0]["reference"] == "1"

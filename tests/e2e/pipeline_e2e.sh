@@ -1,13 +1,13 @@
 #!/bin/sh
-# gouge pipeline on the tiny scene (sheared to strain 1 so that homogenize finds a steady state): the
+# gouge pipeline on the tiny scene (sheared to strain 3 so that homogenize finds a steady state: a window of 15 correlation strains): the
 # report and the one-screen summary are written and well formed; bad input writes nothing.
 # Usage: GOUGE SOURCE_DIR WORK_DIR
 set -eu
 gouge=$1; src=$2; work=$3
 fail() { echo "FAIL: $*" >&2; exit 1; }
 rm -rf "$work"; mkdir -p "$work"
-sed 's/^strain = 0.3$/strain = 1.0/' "$src/data/scenes/tiny.toml" > "$work/tiny_long.toml"
-grep -q '^strain = 1.0$' "$work/tiny_long.toml" || fail "could not lengthen the tiny scene"
+sed 's/^strain = 0.3$/strain = 3.0/' "$src/data/scenes/tiny.toml" > "$work/tiny_long.toml"
+grep -q '^strain = 3.0$' "$work/tiny_long.toml" || fail "could not lengthen the tiny scene"
 
 # bad input: exit 2 and no folder
 set +e
