@@ -4,6 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 builddir=build
-for a in "$@"; do case "$a" in -B*) builddir="${a#-B}";; esac; done
+prev=""
+for a in "$@"; do
+  case "$prev" in -B) builddir="$a";; esac
+  case "$a" in -B?*) builddir="${a#-B}";; esac
+  prev="$a"
+done
 cmake -S . -B "$builddir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" "$@" >/dev/null
 cmake --build "$builddir" -j"$(nproc)"
