@@ -18,7 +18,6 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PATTERNS = os.path.join(HERE, "history_patterns.txt")
-EXCLUDED = {"tests/repo/history_patterns.txt"}
 MAX_BYTES = 5 << 20
 
 
@@ -28,7 +27,7 @@ def load_rules(path=PATTERNS):
         for n, line in enumerate(f, 1):
             line = line.rstrip("\n")
             if line.startswith("re: "):
-                parts = line[4:].split("\t")
+                parts = line[4:].replace("{}", "").split("\t")
                 if len(parts) != 3:
                     sys.exit(f"{path}:{n}: a rule is FLAGS<TAB>REGEX<TAB>EXAMPLE")
                 flags = re.IGNORECASE if parts[0] == "i" else 0
@@ -61,8 +60,6 @@ def list_files(root):
 def scan(root, rules):
     hits = []
     for rel in list_files(root):
-        if rel.replace(os.sep, "/") in EXCLUDED:
-            continue
         path = os.path.join(root, rel)
         if not os.path.isfile(path) or os.path.getsize(path) > MAX_BYTES:
             continue
