@@ -25,3 +25,12 @@ html_title = f"gouge {release}"
 html_show_sourcelink = False
 html_static_path = ["_static"]
 html_css_files = ["gouge.css"]
+
+# Formulas render offline with Debian's libjs-mathjax (MathJax 2): scripts/build_manual.sh links it into
+# the output's _static/mathjax. MyST marks each page "mathjax_ignore" and each formula "math" (the
+# MathJax 3 way), so MathJax 2 is told the same with processClass. Without the package Sphinx loads
+# MathJax 3 from its CDN.
+if Path("/usr/share/javascript/mathjax/MathJax.js").exists():
+    mathjax_path = "mathjax/MathJax.js?config=TeX-AMS_CHTML"
+    mathjax2_config = {"tex2jax": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]],
+                                   "processClass": "math", "ignoreClass": "tex2jax_ignore|mathjax_ignore"}}

@@ -14,4 +14,6 @@ if ! "$python" -c "import sphinx, myst_parser, sphinx_rtd_theme" 2>/dev/null; th
   exit 77
 fi
 "$python" -m sphinx -W --keep-going -E -q -b html "$root/docs" "$out"
+# The local MathJax that conf.py names (Debian's libjs-mathjax), linked rather than copied (41 MB).
+if [ -f /usr/share/javascript/mathjax/MathJax.js ]; then ln -sfn /usr/share/javascript/mathjax "$out/_static/mathjax"; fi
 echo "build_manual: $out/index.html"

@@ -12,7 +12,7 @@ packages=(
   libgtest-dev googletest libcli11-dev libtoml11-dev nlohmann-json3-dev
   openmpi-bin libopenmpi-dev
   python3-numpy python3-matplotlib python3-h5py
-  python3-sphinx python3-sphinx-rtd-theme python3-myst-parser
+  python3-sphinx python3-sphinx-rtd-theme python3-myst-parser libjs-mathjax
   xvfb xauth
   debootstrap iproute2
 )
