@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "common/mpi_leak_pause.h"
 #include "cosserat/errors.h"
 #include "cosserat/output.h"
 #include "cosserat/params.h"
@@ -206,10 +207,16 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
   argv.push_back(nullptr);
   int argc = static_cast<int>(args.size());
   char** argv_p = argv.data();
-  if (PetscInitialize(&argc, &argv_p, nullptr, "gouge cosserat: 1D Cosserat shear layer") != 0)
-    throw std::runtime_error("cosserat: PETSc initialisation failed");
+  {
+    const gouge::LeakCheckPause pause;  // OpenMPI's own allocations (common/mpi_leak_pause.h)
+    if (PetscInitialize(&argc, &argv_p, nullptr, "gouge cosserat: 1D Cosserat shear layer") != 0)
+      throw std::runtime_error("cosserat: PETSc initialisation failed");
+  }
   struct Finalize {
-    ~Finalize() { PetscFinalize(); }
+    ~Finalize() {
+      const gouge::LeakCheckPause pause;
+      PetscFinalize();
+    }
   } finalize;
   int rank = 0, size = 1;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);

@@ -26,11 +26,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/input_error.h"
 #include "common/json_input.h"
+#include "common/mpi_leak_pause.h"
 #include "dem/resume.h"
 #include "dem/run.h"
 #include "dem/scene.h"
-#include "common/input_error.h"
 #include "dem/stop_signal.h"
 #include "dem/threads.h"
 
@@ -55,10 +56,14 @@ void EnsureMpi() {
   MPI_Initialized(&initialized);
   if (initialized) return;
   int provided = 0;
-  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  {
+    const LeakCheckPause pause;  // OpenMPI's own allocations (common/mpi_leak_pause.h)
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  }
   std::atexit([] {
     int finalized = 0;
     MPI_Finalized(&finalized);
+    const LeakCheckPause pause;
     if (!finalized) MPI_Finalize();
   });
 }

@@ -22,8 +22,7 @@ add_test(NAME cosserat_mpi_two_ranks
          COMMAND mpiexec --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_cosserat_mpi>)
 set_tests_properties(cosserat_mpi_two_ranks PROPERTIES LABELS "physics" TIMEOUT 120)
 
-# `gouge cosserat` end to end through a driver that holds only that sub-command (the DEM commands of
-# the real `gouge` binary live on other branches).
+# `gouge cosserat` end to end through the gouge binary.
 add_test(NAME cosserat_cli_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/e2e_cli.sh $<TARGET_FILE:gouge>
                  ${PROJECT_SOURCE_DIR}/data/cosserat ${CMAKE_CURRENT_BINARY_DIR}/e2e)
