@@ -1,5 +1,6 @@
 #include "dem/resume.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,14 @@ std::vector<std::array<double, kTimeseriesColumnCount>> TruncateTimeseriesCsv(co
   std::string header;
   for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) header += std::string(k ? "," : "") + kTimeseriesColumns[k];
   if (text.compare(0, header.size() + 1, header + "\n") != 0) {
+    const std::string first = text.substr(0, text.find('\n'));
+    if (first.rfind("step,time,", 0) == 0) {  // a gouge time series, of another version's columns
+      const auto columns = std::count(first.begin(), first.end(), ',') + 1;
+      throw InputError(path, "--resume", std::to_string(columns) + " columns",
+                       "the " + std::to_string(kTimeseriesColumnCount) +
+                           " columns of this gouge's time series: the run was written by another version; "
+                           "run it anew");
+    }
     throw InputError(path, "--resume", "", "not a gouge time series (header differs)");
   }
   std::vector<std::array<double, kTimeseriesColumnCount>> rows;

@@ -599,14 +599,16 @@ class StageRunner {
     r.servo_error = target > 0 ? (top.y() - target) / target : 0.0;
     r.ke_translational = engine.TranslationalEnergy();
     r.ke_rotational = engine.RotationalEnergy();
-    double wz = 0.0, wabs = 0.0, w2 = 0.0;
+    double wz = 0.0, wz_abs = 0.0, wabs = 0.0, w2 = 0.0;
     for (int i = 0; i < p.size(); ++i) {
       wz += p.w(2, i);
+      wz_abs += std::abs(p.w(2, i));
       wabs += p.w.col(i).norm();
       w2 += p.w.col(i).squaredNorm();
     }
     const double n = std::max(1, p.size());
     r.omega_z_mean = wz / n;
+    r.omega_z_abs_mean = wz_abs / n;
     r.omega_abs_mean = wabs / n;
     r.omega_rms = std::sqrt(w2 / n);
     const int contacts = rec.particle_contacts + rec.plate_contacts;

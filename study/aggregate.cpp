@@ -103,7 +103,7 @@ void WriteH5Group(hid_t file, const char* group, const std::vector<Column>& cols
 
 const std::vector<std::string>& QuantityNames() {
   static const std::vector<std::string> names = {
-      "mu_ss",          "omega_z_mean",       "omega_abs_mean",     "omega_rms",       "height",
+      "mu_ss",          "omega_z_mean",       "omega_z_abs_mean",   "omega_abs_mean",  "omega_rms", "height",
       "t_b",            "t_b_over_d50",       "f_sliding",          "f_rolling_plastic", "f_rolling_viscous",
       "f_normal_viscous", "f_tangential_viscous"};
   return names;
@@ -183,7 +183,7 @@ std::vector<StageRecord> ReadRunRecords(const std::string& run_dir, std::size_t 
       rows.push_back(i);
     }
     if (!std::isfinite(begin) && rows.size() > 1) rows.erase(rows.begin(), rows.begin() + static_cast<long>(rows.size() / 2));
-    for (const char* col : {"omega_z_mean", "omega_abs_mean", "omega_rms", "height"}) {
+    for (const char* col : {"omega_z_mean", "omega_z_abs_mean", "omega_abs_mean", "omega_rms", "height"}) {
       if (rows.empty()) continue;
       double s = 0.0;
       for (std::size_t i : rows) s += ts.Column(col)[i];
@@ -350,7 +350,7 @@ std::string SummaryTable(const Study& study, const std::vector<EnsembleRecord>& 
   std::ostringstream o;
   char buf[512];
   std::snprintf(buf, sizeof buf, "%-34s %5s %9s %6s  %-17s %10s %10s %8s\n", "set / point", "stage", "V um/s",
-                "P MPa", "mu_ss +- SE", "<|w|> r/s", "w_rms r/s", "t_b/d50");
+                "P MPa", "mu_ss +- SE", "<|w_z|> r/s", "w_rms r/s", "t_b/d50");
   o << buf;
   for (const EnsembleRecord& e : ensembles) {
     const ParameterSet& s = study.sets[e.set];
@@ -368,7 +368,7 @@ std::string SummaryTable(const Study& study, const std::vector<EnsembleRecord>& 
                     static_cast<int>(e.runs.size()) - e.steady_seeds, e.runs.size());
     }
     std::snprintf(buf, sizeof buf, "%-34s %5d %9.1f %6.1f  %-17s %10.3g %10.3g %8.2f  (%d seeds)\n", name.c_str(),
-                  e.stage, e.velocity * 1e6, e.normal_stress * 1e-6, mu, e.q.at("omega_abs_mean").mean,
+                  e.stage, e.velocity * 1e6, e.normal_stress * 1e-6, mu, e.q.at("omega_z_abs_mean").mean,
                   e.q.at("omega_rms").mean, e.q.at("t_b_over_d50").mean, e.q.at("mu_ss").n);
     o << buf;
   }

@@ -7,9 +7,10 @@
 //   mu_ss, mu_ss_se        homogenize_checks.json (the steady value, common/steady_value.h: 1 sigma of
 //                                             the mean with the correlation; not steady: the mean over
 //                                             the stage's second half and no error, steady = 0)
-//   omega_z_mean, omega_abs_mean, omega_rms   timeseries.csv rows of the stage inside the window of
-//                                             mu_ss (homogenize's steady window, or the second half when
-//                                             the stage was not steady), means of the per-row values, rad/s
+//   omega_z_mean, omega_z_abs_mean, omega_abs_mean, omega_rms
+//                          timeseries.csv rows of the stage inside the window of mu_ss (homogenize's
+//                          steady window, or the second half when the stage was not steady), means of
+//                          the per-row values, rad/s
 //   height                 same rows, mean layer height, m
 //   t_b, t_b_over_d50      params_stage_K.json (band thickness, erf fit)
 //   f_sliding, f_rolling_plastic, f_rolling_viscous, f_normal_viscous, f_tangential_viscous
@@ -71,7 +72,7 @@ std::vector<EnsembleRecord> MakeEnsembles(const StudyPlan& plan, const std::vect
 void WriteResults(const Study& study, const StudyPlan& plan, const std::vector<StageRecord>& records,
                   const std::vector<EnsembleRecord>& ensembles, const std::string& out_dir);
 
-/// The one-screen table of ensemble means (mu_ss +- SE, omega_abs_mean, t_b/d50 per point and stage);
+/// The one-screen table of ensemble means (mu_ss +- SE, omega_z_abs_mean, t_b/d50 per point and stage);
 /// an ensemble with a member that reached no steady state shows its mean marked "not steady k/n", no error.
 std::string SummaryTable(const Study& study, const std::vector<EnsembleRecord>& ensembles);
 

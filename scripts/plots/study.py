@@ -7,9 +7,9 @@ of every run folder, and writes STUDY_DIR/figures/:
   mu_strain_<set>.png     mu against shear strain for every run of the set, stage boundaries dashed
   mu_vs_mu_r.png          steady mu (ensemble mean +- SE) against mu_r, one curve per eta_r, one panel per speed
   mu_vs_speed.png         the same against the shear speed, one panel per mu_r
-  omega_vs_mu_r.png       mean |angular velocity| of the grains against mu_r, like mu_vs_mu_r.png
+  omega_vs_mu_r.png       mean |omega_z| of the grains against mu_r, like mu_vs_mu_r.png
   mu_vs_eta_r_per_P.png   steady mu against eta_r, one curve per normal stress P, one panel per speed
-  omega_table.png/.csv    mean |angular velocity| of the grains per (P, eta_r, speed)
+  omega_table.png/.csv    mean |omega_z| of the grains per (P, eta_r, speed)
   mu_strain_psd.png       mu against strain per size distribution (a set with a "psd" axis)
 Axes are recognised by their labels in the study file: mu_r, eta_r, P, psd. A figure whose axes the
 study does not have is skipped (and said so).
@@ -23,6 +23,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+
+# The grains' spin the published shear-cell studies tabulate as "mean angular velocity omega_z":
+# the mean of abs(omega_z) (results.csv column omega_z_abs_mean).
+OMEGA = "omega_z_abs_mean"
 
 
 def num(x):
@@ -139,12 +144,11 @@ def omega_table(ens, out_png, out_csv):
     cells, body = {}, []
     for r in rows:
         k = (num(r["normal_stress_mpa"]), num(r["eta_r_value"]), r.get("mu_r", ""))
-        cells.setdefault((k[0], k[1]), {})[num(r["velocity_um_per_s"])] = (num(r["omega_abs_mean"]),
-                                                                            num(r["omega_abs_mean_se"]))
+        cells.setdefault((k[0], k[1]), {})[num(r["velocity_um_per_s"])] = (num(r[OMEGA]), num(r[OMEGA + "_se"]))
     pe = sorted({(k[0], k[1]) for k in keys})
     with open(out_csv, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["P_mpa", "eta_r"] + [f"omega_abs_mean_rad_s_at_{v:g}_um_s" for v in speeds])
+        w.writerow(["P_mpa", "eta_r"] + [f"{OMEGA}_rad_s_at_{v:g}_um_s" for v in speeds])
         for p, e in pe:
             vals = [cells[(p, e)].get(v, (math.nan, math.nan))[0] for v in speeds]
             w.writerow([f"{p:g}", f"{e:g}"] + [f"{x:.4g}" for x in vals])
@@ -188,7 +192,7 @@ def main():
          "mu_vs_mu_r.png", "needs axes mu_r and eta_r")
     note(curve_plot(both, "mu_r", "eta_r", "velocity_um_per_s", "mu_r_value", os.path.join(figs, "omega_vs_mu_r.png"),
                     xname="rolling friction mu_r", panel_fmt=lambda v: f"V = {num(v):g} um/s",
-                    y_key="omega_abs_mean", y_name="mean |omega| of the grains (rad/s)") if both else False,
+                    y_key=OMEGA, y_name="mean |omega_z| of the grains (rad/s)") if both else False,
          "omega_vs_mu_r.png", "needs axes mu_r and eta_r")
     speeds = {r["velocity_um_per_s"] for r in both}
     note(curve_plot(both, "speed", "eta_r", "mu_r", "velocity_um_per_s", os.path.join(figs, "mu_vs_speed.png"),

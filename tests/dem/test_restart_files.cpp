@@ -178,6 +178,15 @@ TEST(Resume, TimeseriesIsCutBackToTheRestartStep) {
   EXPECT_EQ(TruncateTimeseriesCsv(csv.string(), 1000).size(), 1u);
   std::ofstream(csv) << "not,a,gouge,file\n";
   EXPECT_THROW(TruncateTimeseriesCsv(csv.string(), 1000), InputError);
+  // another version's columns (one fewer): refused with the count and what to do
+  std::ofstream(csv) << header.substr(0, header.rfind(',')) << "\n" << row(100);
+  try {
+    TruncateTimeseriesCsv(csv.string(), 1000);
+    ADD_FAILURE() << "a time series of other columns was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.value(), std::to_string(kTimeseriesColumnCount - 1) + " columns");
+    EXPECT_NE(std::string(e.what()).find("another version"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -184,9 +184,9 @@ void FakeRun(const fs::path& dir, const std::string& scene_text, double mu, doub
     ts << (i ? "," : "") << gouge::dem::kTimeseriesColumns[i];
   }
   ts << "\n";
-  // rows: (stage, strain, height mm, omega_z_mean, omega_abs_mean, omega_rms)
-  const double rows[][6] = {{0, 0.0, 3.0, 9, 9, 9},      {1, 0.05, 2.9, 1, 2, 3},  {1, 0.10, 2.8, 2, 4, 6},
-                            {1, 0.15, 2.7, 3, 6, 9},     {1, 0.20, 2.6, 4, 8, 12}};
+  // rows: (stage, strain, height mm, omega_z_mean, omega_abs_mean, omega_rms, omega_z_abs_mean)
+  const double rows[][7] = {{0, 0.0, 3.0, 9, 9, 9, 9},  {1, 0.05, 2.9, 1, 2, 3, 1.5}, {1, 0.10, 2.8, 2, 4, 6, 2.5},
+                            {1, 0.15, 2.7, 3, 6, 9, 3.5}, {1, 0.20, 2.6, 4, 8, 12, 4.5}};
   for (const auto& r : rows) {
     for (std::size_t i = 0; i < gouge::dem::kTimeseriesColumns.size(); ++i) {
       const std::string c = gouge::dem::kTimeseriesColumns[i];
@@ -197,6 +197,7 @@ void FakeRun(const fs::path& dir, const std::string& scene_text, double mu, doub
       if (c == "omega_z_mean") v = r[3] + omega_shift;
       if (c == "omega_abs_mean") v = r[4] + omega_shift;
       if (c == "omega_rms") v = r[5] + omega_shift;
+      if (c == "omega_z_abs_mean") v = r[6] + omega_shift;
       ts << (i ? "," : "") << v;
     }
     ts << "\n";
@@ -234,6 +235,7 @@ TEST(StudyAggregate, RunRecordsAndEnsemblesByHand) {
   // the steady window 0.10..0.20 holds the rows at 0.10, 0.15, 0.20
   EXPECT_DOUBLE_EQ(r0[0].q.at("omega_z_mean"), (2 + 3 + 4) / 3.0);
   EXPECT_DOUBLE_EQ(r0[0].q.at("omega_abs_mean"), (4 + 6 + 8) / 3.0);
+  EXPECT_DOUBLE_EQ(r0[0].q.at("omega_z_abs_mean"), (2.5 + 3.5 + 4.5) / 3.0);
   EXPECT_DOUBLE_EQ(r0[0].q.at("omega_rms"), (6 + 9 + 12) / 3.0);
   EXPECT_NEAR(r0[0].q.at("height"), 2.7e-3, 1e-15);
   EXPECT_DOUBLE_EQ(r0[0].q.at("mu_ss"), 0.60);
