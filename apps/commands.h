@@ -30,6 +30,8 @@ void AddPipelineCommand(CLI::App& app);
 void AddHomogenizeCommand(CLI::App& app);
 /// Adds `gouge help` (every command and option, as text or as the Markdown page docs/reference/cli.md).
 void AddHelpCommand(CLI::App& app);
+/// Adds `gouge steady` (the steady value of a column of any CSV table, gouge's one definition).
+void AddSteadyCommand(CLI::App& app);
 /// Adds `gouge study` (parameter studies over MPI ranks, resumable, aggregated and plotted).
 void AddStudyCommand(CLI::App& app);
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   gouge::apps::AddHomogenizeCommand(app);
   gouge::apps::AddPipelineCommand(app);
   gouge::apps::AddStudyCommand(app);
+  gouge::apps::AddSteadyCommand(app);
   gouge::apps::AddHelpCommand(app);
   try {
     app.parse(argc, argv);

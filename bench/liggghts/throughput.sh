@@ -17,7 +17,7 @@ model="rolling_friction epsd"; [ "$mur" = 0 ] && model=""
 packed=restart/packed_mur${mur}_etar${etar}.restart
 if [ ! -f "$packed" ]; then
   liggghts -in in.compact -var mur "$mur" -var etar "$etar" -var seed 49979687 -var dtc 1.5e-6 \
-    -var nc1 16000 -var nc2 40000 -var pname "packed_mur${mur}_etar${etar}" \
+    -var nc1 16000 -var nc2 40000 -var pname "packed_mur${mur}_etar${etar}" -var rho 2.0e6 -var vmax 0.5 \
     -log logs/compact.log > logs/compact.out 2>&1
 fi
 /usr/bin/time -f "%U %S" -o logs/timing.cpu liggghts -in in.timing -var restart "$packed" -var mur "$mur" \

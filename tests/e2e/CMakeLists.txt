@@ -19,3 +19,8 @@ add_test(NAME throughput_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/throughput_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/throughput_work)
 set_tests_properties(throughput_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 300)
+# `gouge steady` on a stage of a tiny run gives the run summary's mu_ss line; bad tables exit 2.
+add_test(NAME steady_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/steady_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/steady_work)
+set_tests_properties(steady_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 300)
