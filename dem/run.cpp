@@ -613,6 +613,7 @@ class StageRunner {
     r.omega_rms = std::sqrt(w2 / n);
     const int contacts = rec.particle_contacts + rec.plate_contacts;
     r.coordination = (2.0 * rec.particle_contacts + rec.plate_contacts) / n;
+    r.pair_coordination = 2.0 * rec.particle_contacts / n;
     r.sliding_fraction = contacts > 0 ? static_cast<double>(rec.sliding) / contacts : 0.0;
     r.rolling_fraction = contacts > 0 ? static_cast<double>(rec.rolling_at_cap) / contacts : 0.0;
     r.plate_work = s.plate_work;

@@ -24,7 +24,7 @@ std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& r) {
   return {static_cast<double>(r.step), r.time, static_cast<double>(r.stage), r.strain, r.stage_strain, r.height,
           r.top_fx, r.top_fy, r.top_fz, r.bottom_fx, r.bottom_fy, r.bottom_fz, r.mu, r.normal_stress,
           r.shear_stress, r.servo_error, r.ke_translational, r.ke_rotational, r.omega_z_mean, r.omega_z_abs_mean,
-          r.omega_abs_mean, r.omega_rms, r.coordination, r.sliding_fraction, r.rolling_fraction, r.plate_work, r.elastic_energy,
+          r.omega_abs_mean, r.omega_rms, r.coordination, r.pair_coordination, r.sliding_fraction, r.rolling_fraction, r.plate_work, r.elastic_energy,
           r.dissipated_sliding, r.dissipated_rolling_plastic, r.dissipated_rolling_viscous,
           r.dissipated_normal_viscous, r.dissipated_tangential_viscous, r.energy_residual, r.energy_residual_rel,
           static_cast<double>(r.neighbor_builds), r.spin_ratio, static_cast<double>(r.watchdog)};

@@ -28,6 +28,7 @@ struct TimeseriesRow {
   double omega_abs_mean = 0;      // rad/s, mean of |omega| (all three components)
   double omega_rms = 0;           // rad/s, sqrt of the mean of |omega|^2
   double coordination = 0;         // (2 pair contacts + plate contacts) / grains
+  double pair_coordination = 0;    // 2 pair contacts / grains (LIGGGHTS' compute contact/atom, averaged)
   double sliding_fraction = 0, rolling_fraction = 0;
   double plate_work = 0;           // J, cumulative work of plates (and gravity) on the grains
   double elastic_energy = 0;       // J
@@ -45,21 +46,21 @@ inline constexpr int kGuardEnergyDrift = 1;
 inline constexpr int kGuardSpin = 2;
 inline constexpr int kGuardNonFinite = 4;
 
-inline constexpr std::size_t kTimeseriesColumnCount = 37;
+inline constexpr std::size_t kTimeseriesColumnCount = 38;
 
 /// Column names, in file order.
 inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesColumns = {
     "step", "time", "stage", "strain", "stage_strain", "height", "top_fx", "top_fy", "top_fz", "bottom_fx",
     "bottom_fy", "bottom_fz", "mu", "normal_stress", "shear_stress", "servo_error", "ke_translational",
-    "ke_rotational", "omega_z_mean", "omega_z_abs_mean", "omega_abs_mean", "omega_rms", "coordination", "sliding_fraction",
-    "rolling_fraction", "plate_work", "elastic_energy", "dissipated_sliding", "dissipated_rolling_plastic",
-    "dissipated_rolling_viscous", "dissipated_normal_viscous", "dissipated_tangential_viscous",
-    "energy_residual", "energy_residual_rel", "neighbor_builds", "spin_ratio", "watchdog"};
+    "ke_rotational", "omega_z_mean", "omega_z_abs_mean", "omega_abs_mean", "omega_rms", "coordination",
+    "pair_coordination", "sliding_fraction", "rolling_fraction", "plate_work", "elastic_energy",
+    "dissipated_sliding", "dissipated_rolling_plastic", "dissipated_rolling_viscous", "dissipated_normal_viscous",
+    "dissipated_tangential_viscous", "energy_residual", "energy_residual_rel", "neighbor_builds", "spin_ratio", "watchdog"};
 
 /// SI unit of each column ("1" for dimensionless, counts and ids).
 inline constexpr std::array<const char*, kTimeseriesColumnCount> kTimeseriesUnits = {
     "1", "s", "1", "1", "1", "m", "N", "N", "N", "N", "N", "N", "1", "Pa", "Pa", "1", "J", "J", "rad/s", "rad/s",
-    "rad/s", "rad/s", "1", "1", "1", "J", "J", "J", "J", "J", "J", "J", "J", "1", "1", "1", "1"};
+    "rad/s", "rad/s", "1", "1", "1", "1", "J", "J", "J", "J", "J", "J", "J", "J", "1", "1", "1", "1"};
 
 /// The row's values in column order.
 std::array<double, kTimeseriesColumnCount> RowValues(const TimeseriesRow& row);
