@@ -282,6 +282,7 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   in.pressure = spec.normal_stress;
   in.plate_velocity = spec.velocity;
   in.h0 = r.ts.Column("height")[stage_start];
+  in.stage_strain = spec.strain;
   in.rolling_friction = r.scene.effects.rolling_resistance ? r.scene.material.rolling_friction : 0.0;
   in.energy_tolerance = 0.01;
 

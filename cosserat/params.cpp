@@ -49,6 +49,9 @@ constexpr KeyDecl kParamsKeys[] = {
     {"K0", K::kDouble, "", 0, 3, kOpen, kClosed, "", "1", "", "earth-pressure ratio (default: mean of K0_x and K0_z)"},
     {"P", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "normal stress (or [material] normal_stress)"},
     {"H0", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "layer height (or [material] height)"},
+    {"V", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed (or [loading] velocity; default 1e-5 m/s)"},
+    {"strain_stage", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "strain to reach (or [loading] strain_max; default 1)"},
+    {"rho_s", K::kDouble, "kg/m^3", 0, 1e16, kOpen, kClosed, "", "", "", "grain density (needed by the mu(I) law)"},
 };
 
 // Solver settings (the TOML file); their defaults are SolverSettings' initial values.
@@ -217,7 +220,8 @@ void Assign(const KeyValue& v, std::vector<double>* dst) { *dst = v.list; }
 
 // Keys whose 0 means "not set": the value then comes from params.json or from R.
 bool ZeroMeansUnset(const std::string& key) {
-  return key == "mesh.cells" || key == "material.normal_stress" || key == "material.height";
+  return key == "mesh.cells" || key == "material.normal_stress" || key == "material.height" ||
+         key == "loading.strain_max" || key == "loading.velocity";
 }
 
 void Check(const KeyDecl& d, double v, const std::string& src) {
@@ -258,6 +262,7 @@ SolverSettings LoadSolverSettings(const std::string& path) {
       KeyValues entry(kStageKeys);
       ReadTomlKeys(st, "loading.stage", path, entry);
       entry.CheckRequired(WhereInToml(path, st));
+      // 0: the velocity MakeSetup resolves ([loading] velocity, else params.json V)
       s.stages.push_back(Stage{entry.At("loading.stage.strain").number, entry.NumberOr("loading.stage.velocity", s.velocity)});
     }
   }
@@ -274,7 +279,7 @@ void ValidateSettings(const SolverSettings& s) {
     ThrowInput(src, "loading.dgamma_max", FormatValue(s.control.dgamma_max), "at least loading.dgamma = " + FormatValue(s.control.dgamma));
   for (const Stage& st : s.stages) {
     CheckNumber(DeclOf(kStageKeys, "loading.stage.strain"), st.strain, src);
-    CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
+    if (st.velocity != 0) CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
   }
 }
 
@@ -352,7 +357,15 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   out.rtol = s.rtol;
   out.atol = s.atol;
   out.max_iterations = s.max_iterations;
-  if (stages) *stages = s.stages.empty() ? std::vector<Stage>{Stage{s.strain_max, s.velocity}} : s.stages;
+  // The loading: the settings where given, else the stage that params.json describes, else defaults.
+  const double velocity = s.velocity > 0 ? s.velocity : p.Get("V", 1e-5);
+  const double strain_max = s.strain_max > 0 ? s.strain_max : p.Get("strain_stage", 1.0);
+  if (stages) {
+    *stages = s.stages.empty() ? std::vector<Stage>{Stage{strain_max, velocity}} : s.stages;
+    for (Stage& st : *stages) {
+      if (st.velocity == 0) st.velocity = velocity;
+    }
+  }
   return out;
 }
 

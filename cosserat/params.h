@@ -49,8 +49,8 @@ ParamsFile LoadParams(const std::string& path, std::vector<std::string>* warning
 struct SolverSettings {
   std::string source = "defaults";  ///< where they came from
   int cells = 0;                     ///< 0: H0 / (R/4), at least 40
-  double strain_max = 1.0;           ///< one stage to this strain when `stages` is empty, -
-  double velocity = 1e-5;            ///< plate speed, m/s
+  double strain_max = 0;             ///< one stage to this strain when `stages` is empty, - (0: params strain_stage, else 1)
+  double velocity = 0;               ///< plate speed, m/s (0: params V, else 1e-5)
   std::vector<Stage> stages;         ///< explicit velocity stages
   StepControl control;               ///< step size control
   std::vector<double> profiles_at = {0.1, 0.5, 1.0};  ///< strains of profile output, -

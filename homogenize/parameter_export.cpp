@@ -73,6 +73,12 @@ constexpr KeyDecl kParameterKeys[] = {
     {"y_c", K::kDouble, "m", -kInf, kInf, kClosed, kClosed, "", "", "", "band centre"},
     {"couple_ratio", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "<tau_m>_b / <tau_s>_b"},
     {"mu_roll_dem", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "DEM rolling friction coefficient mu_r (alongside zeta_r)"},
+    // The problem the stage solved, so that `gouge cosserat params.json` solves the same layer.
+    {"H0", K::kDouble, "m", 0.0, 10.0, kClosed, kClosed, "", "", "", "layer height at the start of the stage"},
+    {"P", K::kDouble, "Pa", 0.0, 1e10, kClosed, kClosed, "", "", "", "normal stress the plates hold"},
+    {"V", K::kDouble, "m/s", 0.0, 1e3, kClosed, kClosed, "", "", "", "plate speed of the stage"},
+    {"strain_stage", K::kDouble, "", 0.0, 1e3, kClosed, kClosed, "", "", "", "shear strain U/H0 the stage applies"},
+    {"rho_s", K::kDouble, "kg/m^3", 0.0, 1e16, kClosed, kClosed, "", "", "", "grain density (inertial number)"},
 };
 
 }  // namespace

@@ -326,6 +326,12 @@ StageSummary SummarizeStage(const StageInput& in) {
       put("inertial_number_band", ib, "<gamma_dot>_b d50 sqrt(rho_s/P)");
     }
   }
+  // The problem of the stage (plates, load, grains), for the layer that solves it again.
+  set("H0", in.h0 > 0.0 ? in.h0 : kNaN, 0.0, p_all, "plate gap at the start of the stage (time series)");
+  set("P", in.pressure > 0.0 ? in.pressure : kNaN, 0.0, p_all, "normal stress of the stage (scene)");
+  set("V", in.plate_velocity > 0.0 ? in.plate_velocity : kNaN, 0.0, p_all, "plate speed of the stage (scene)");
+  set("strain_stage", in.stage_strain > 0.0 ? in.stage_strain : kNaN, 0.0, p_all, "stage strain (scene)");
+  set("rho_s", in.solid_density > 0.0 ? in.solid_density : kNaN, 0.0, p_all, "grain density (scene)");
   if (in.rolling_friction > 0.0) set("mu_roll_dem", in.rolling_friction, 0.0, p_all, "DEM rolling friction (scene)");
 
   // Moduli.

@@ -90,6 +90,7 @@ struct StageInput {
   double pressure = 0.0;            ///< target normal stress P, Pa
   double plate_velocity = 0.0;      ///< V, m/s
   double h0 = 0.0;                  ///< layer height at the start of shear, m
+  double stage_strain = 0.0;        ///< shear strain U/H0 the stage applies (0: unknown)
   double internal_length = 0.0;     ///< R, m (<= 0: d50/2)
   double rolling_friction = 0.0;    ///< DEM mu_r (exported alongside zeta_r)
   std::optional<AffineModuli> affine;

@@ -19,3 +19,8 @@ add_test(NAME throughput_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/throughput_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/throughput_work)
 set_tests_properties(throughput_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 300)
+# `gouge cosserat` on the params.json that `gouge homogenize` wrote for a tiny run, 1 and 2 ranks.
+add_test(NAME homogenize_cosserat_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/homogenize_cosserat_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/homogenize_cosserat_work)
+set_tests_properties(homogenize_cosserat_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
