@@ -26,6 +26,7 @@
 #include "homogenize/affine_moduli.h"
 #include "homogenize/balance_checks.h"
 #include "homogenize/dissipation.h"
+#include "homogenize/mu_of_i_fit.h"
 #include "homogenize/parameter_export.h"
 #include "homogenize/profile_output.h"
 #include "homogenize/profile_vtr.h"
@@ -487,6 +488,51 @@ void WriteText(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
+// The rate law mu(I) over the run's shear stages (the last summary of each stage is this run's), added
+// to every stage's parameters when the data choose one; returns the summary line.
+std::string AddRateLaw(const RunData& r, const std::vector<int>& stages, std::map<int, std::vector<hz::StageSummary>>* by_stage) {
+  if (stages.size() < 2) return "";
+  std::vector<hz::RatePoint> points;
+  for (int k : stages) {
+    const hz::StageSummary& m = (*by_stage)[k].back();
+    hz::RatePoint q;
+    q.stage = k;
+    q.mu = m.mu.mean;
+    q.se = m.mu.standard_error;
+    q.steady = m.steady.steady;
+    const char* key = m.params.Has("inertial_number_band") ? "inertial_number_band" : "inertial_number";
+    q.inertial = m.params.Has(key) ? m.params.Get(key).value : kNaN;
+    points.push_back(q);
+  }
+  const hz::MuOfIFit fit = hz::FitMuOfI(points);
+  std::string list, out;
+  for (int k : fit.stages) list += (list.empty() ? "" : ", ") + std::to_string(k);
+  std::string left;
+  for (int k : fit.left_out) left += (left.empty() ? "" : ", ") + std::to_string(k);
+  out = "rate law over stages " + (list.empty() ? std::string("(none)") : list) +
+        (left.empty() ? "" : " (not steady, left out: " + left + ")") + ": " + fit.why + "\n";
+  if (!fit.chosen) return out;
+  out += "  " + fit.law.Text() + "\n";
+  hz::Provenance prov = Prov(r, -1, kNaN, kNaN, "");
+  prov.method = "weighted fit of steady mu_ss against the band inertial number over stages " + list + ": " + fit.why;
+  for (int k : stages) {
+    hz::ParameterSet& p = (*by_stage)[k].back().params;
+    const MuOfI& law = fit.law;
+    if (law.form == MuOfI::Form::kLogarithmic) {
+      p.Set("mu_I_ref", law.mu_ref, fit.se_mu_ref, prov);
+      p.Set("mu_I_slope", law.slope, fit.se_slope, prov);
+      p.Set("I_ref", law.i_ref, 0.0, prov);
+    } else {
+      p.Set("mu_I_s", law.mu_s, fit.se_mu_s, prov);
+      p.Set("mu_I_2", law.mu_2, fit.se_mu_2, prov);
+      p.Set("I_0", law.i0, fit.se_i0, prov);
+    }
+    p.Set("I_min", law.i_min, 0.0, prov);
+    p.Set("I_max", law.i_max, 0.0, prov);
+  }
+  return out;
+}
+
 int Run(const Options& o) {
   std::vector<RunData> runs;
   for (std::size_t i = 0; i < o.run_dirs.size(); ++i) {
@@ -552,10 +598,14 @@ int Run(const Options& o) {
                     m.energy ? m.energy->relative_residual : kNaN, m.ok() ? "ok" : "FAILED");
       table += row;
       ok = ok && s.summary.ok();
-      hz::WriteParams((fs::path(r.dir) / ("params_stage_" + std::to_string(k) + ".json")).string(), s.summary.params);
       by_stage[k].push_back(std::move(s.summary));
     }
     run_text += "initial state (all stages):\n" + moduli + table;
+    run_text += AddRateLaw(r, stages, &by_stage);
+    for (int k : stages) {
+      hz::WriteParams((fs::path(r.dir) / ("params_stage_" + std::to_string(k) + ".json")).string(),
+                      by_stage[k].back().params);
+    }
     // params.json of the run: the selected stage, or the last shear stage (the fastest in quick.toml).
     hz::WriteParams((fs::path(r.dir) / "params.json").string(), by_stage[stages.back()].back().params);
     WriteText(fs::path(r.dir) / "homogenize_summary.txt", run_text);

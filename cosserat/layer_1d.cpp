@@ -155,7 +155,7 @@ void Layer1D::Element(int e, const Node& a, const Node& b, double* re, double* k
     dg(1, 0) = -om - gp.g_yx;
     dg(1, 1) = duy - gp.g_yy;
     dk(2, 1) = dw - gp.k_zy;
-    const ReturnResult r = ReturnMap(m, gp.state, dg, dk, gp.imperfection);
+    const ReturnResult r = ReturnMap(m, gp.state, dg, dk, gp.imperfection, dt_);
     if (r.apex && apex) ++*apex;
     const double s[4] = {r.state.sigma(0, 1), r.state.sigma(1, 0), r.state.sigma(1, 1), r.state.mu(2, 1)};
     // B_a maps (u_x, u_y, omega) of node a to (gamma_xy, gamma_yx, gamma_yy, kappa_zy).
@@ -453,7 +453,7 @@ PetscErrorCode Layer1D::CommitImpl() {
       dg(1, 0) = gyx - gp.g_yx;
       dg(1, 1) = gyy - gp.g_yy;
       dk(2, 1) = kzy - gp.k_zy;
-      const ReturnResult r = ReturnMap(m, gp.state, dg, dk, gp.imperfection);
+      const ReturnResult r = ReturnMap(m, gp.state, dg, dk, gp.imperfection, dt_);
       const Tensor dgp = r.state.gamma_p - gp.state.gamma_p;
       const Tensor dkp = r.state.kappa_p - gp.state.kappa_p;
       const double d_sig = (r.state.sigma.array() * dgp.array()).sum();
@@ -495,8 +495,12 @@ PetscErrorCode Layer1D::CommitImpl() {
   apex_points_ = gcounts[1];
 
   // External work of the plate reactions and the top traction, trapezoidal in the step.
+  // the reactions of the committed state: its stresses, no further step (dt 0 for the rate law)
+  const double dt = dt_;
+  dt_ = 0;
   Boundary b;
   PetscCall(InternalForces(x_, &b));
+  dt_ = dt;
   const Boundary& o = boundary_committed_;
   for (int c = 0; c < 3; ++c) {
     work_external_ += 0.5 * (o.f0[c] + b.f0[c]) * (b.u0[c] - o.u0[c]);

@@ -91,6 +91,8 @@ class Layer1D {
   Layer1D(const Layer1D&) = delete;
   Layer1D& operator=(const Layer1D&) = delete;
 
+  /// Duration of the next step, s: the plastic rate of the mu(I) law is its increment over dt.
+  void SetTimeStep(double dt) { dt_ = dt; }
   /// Solves for bottom displacement U (m) from the committed state; the state is not committed.
   SolveInfo Solve(double U);
   /// Accepts the last converged solve as the new committed state.
@@ -142,6 +144,7 @@ class Layer1D {
   LayerSetup setup_;
   double h_ = 0;                 // element length, m
   double U_trial_ = 0;           // bottom displacement of the current solve, m
+  double dt_ = 0;                // duration of the current step, s (rate law only)
   double U_committed_ = 0, U_previous_ = 0;
   DM da_ = nullptr;
   SNES snes_ = nullptr;

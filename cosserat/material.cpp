@@ -48,7 +48,7 @@ void SplitGroups(const Tensor& sigma, const Tensor& mu, Tensor x[5]) {
 
 // The scalar problem r(x) of 3.5 evaluated at x, with its derivative.
 struct ScalarEval {
-  double tau, dtau, dlambda, ddlambda, p, r, dr, mu_f, dmu_f, beta, dbeta;
+  double tau, dtau, dlambda, ddlambda, p, r, dr, mu_f, dmu_f, beta, dbeta, inertial, dmu_ddl, dmu_dp;
 };
 
 }  // namespace
@@ -84,6 +84,26 @@ void Friction(const Material& m, double gp_eq, double imperfection, double* mu_f
   }
   *mu_f = m.mu_ss;
   *dmu_f = 0.0;
+}
+
+double RateFriction(const Material& m, double gp_eq, double dlambda, double p, double dt, double imperfection,
+                    double* dmu_dgp, double* dmu_ddl, double* dmu_dp, double* inertial) {
+  double mu_f = 0;
+  Friction(m, gp_eq, imperfection, &mu_f, dmu_dgp);
+  *dmu_ddl = *dmu_dp = *inertial = 0;
+  if (!m.rate_law) return mu_f;
+  if (!(dt > 0)) return mu_f - m.mu_ss + m.mu_of_i.Value(0.0, nullptr);  // no duration: the quasi-static surface
+  // I = (dlambda / dt) d50 sqrt(rho_s / p): linear in dlambda, so dI/d dlambda = I / dlambda stays
+  // finite at the onset of flow; a non-positive p (tension) is held at a small positive value.
+  const double pp = std::max(p, 1e-12 * std::max(m.K, 1.0));
+  const double k = m.d50 * std::sqrt(m.rho_s / pp) / dt;
+  const double i = std::max(dlambda, 0.0) * k;
+  double dmu_di = 0;
+  const double mu_i = m.mu_of_i.Value(i, &dmu_di);
+  *inertial = i;
+  *dmu_ddl = dmu_di * k;
+  *dmu_dp = p >= pp ? -0.5 * dmu_di * i / pp : 0.0;
+  return mu_f - m.mu_ss + mu_i;
 }
 
 void Dilatancy(const Material& m, double gp_eq, double* beta, double* dbeta) {
@@ -142,7 +162,7 @@ double ElasticEnergy(const Material& m, const Tensor& sigma, const Tensor& mu) {
 }
 
 ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dgamma,
-                       const Tensor& dkappa, double imperfection) {
+                       const Tensor& dkappa, double imperfection, double dt) {
   ReturnResult res;
   GroupWeights(m, res.a);
   double e[5];
@@ -161,7 +181,8 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   double tau_tr2 = 0;
   for (int k = 0; k < 5; ++k) tau_tr2 += res.a[k] * nrm2[k];
   const double tau_tr = std::sqrt(std::max(tau_tr2, 0.0));
-  Friction(m, n.gp_eq, imperfection, &res.mu_f, &res.dmu_f);
+  // the yield surface at zero plastic rate (with the rate law: mu(I -> 0))
+  res.mu_f = RateFriction(m, n.gp_eq, 0.0, p_tr, dt, imperfection, &res.dmu_f, &res.dmu_ddl, &res.dmu_dp, &res.inertial);
   Dilatancy(m, n.gp_eq, &res.beta, &res.dbeta);
   const double f_tr = tau_tr - res.mu_f * p_tr - m.cohesion;
 
@@ -172,7 +193,9 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   res.tau = tau_tr;
   res.p = p_tr;
   res.yield = f_tr;
-  if (f_tr <= 0.0) return res;
+  // With the rate law a step without duration is no plastic step: the forces of a committed solution
+  // are evaluated so (a return at zero rate would relax the stress to mu(0)).
+  if (f_tr <= 0.0 || (m.rate_law && !(dt > 0))) return res;
   res.plastic = true;
 
   auto eval = [&](double x) {
@@ -189,12 +212,12 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
     s.dlambda = x * s.tau;
     s.ddlambda = s.tau > 0 ? dd / s.tau : 0.0;  // = tau + x tau' (positive)
     const double gp = n.gp_eq + s.dlambda;
-    Friction(m, gp, imperfection, &s.mu_f, &s.dmu_f);
     Dilatancy(m, gp, &s.beta, &s.dbeta);
     s.p = p_tr + m.K * s.beta * s.dlambda;
+    s.mu_f = RateFriction(m, gp, s.dlambda, s.p, dt, imperfection, &s.dmu_f, &s.dmu_ddl, &s.dmu_dp, &s.inertial);
     const double dp = m.K * (s.beta + s.dbeta * s.dlambda) * s.ddlambda;
     s.r = s.tau - s.mu_f * s.p - m.cohesion;
-    s.dr = s.dtau - s.dmu_f * s.p * s.ddlambda - s.mu_f * dp;
+    s.dr = s.dtau - (s.dmu_f + s.dmu_ddl) * s.p * s.ddlambda - (s.mu_f + s.dmu_dp * s.p) * dp;
     return s;
   };
 
@@ -250,6 +273,9 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   res.dmu_f = s.dmu_f;
   res.beta = s.beta;
   res.dbeta = s.dbeta;
+  res.inertial = s.inertial;
+  res.dmu_ddl = s.dmu_ddl;
+  res.dmu_dp = s.dmu_dp;
   res.yield = s.r;
   for (int k = 0; k < 5; ++k) res.groups[k] = xtr[k] / (1.0 + res.b[k] * x);
   const Tensor s_dev = res.groups[0] + res.groups[1];
@@ -296,10 +322,12 @@ void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, co
   }
   a1 /= tau;
   a2 /= tau;
-  // dr = 0 with dtau = A1 - A2 dx, dlambda' = tau dx + x dtau, dp = dp_tr + K (beta + beta' dl) dl'.
+  // dr = 0 with dtau = A1 - A2 dx, dlambda' = tau dx + x dtau, dp = dp_tr + K (beta + beta' dl) dl';
+  // mu_f depends on dlambda through gamma^p_eq (dmu_f) and the rate (dmu_ddl), and on p (dmu_dp).
   const double kb = m.K * (r.beta + r.dbeta * r.dlambda);
-  const double q = r.dmu_f * r.p + r.mu_f * kb;
-  const double dx = ((1.0 - q * x) * a1 - r.mu_f * dp_tr) / ((1.0 - q * x) * a2 + q * tau);
+  const double c2 = r.mu_f + r.dmu_dp * r.p;
+  const double q = (r.dmu_f + r.dmu_ddl) * r.p + c2 * kb;
+  const double dx = ((1.0 - q * x) * a1 - c2 * dp_tr) / ((1.0 - q * x) * a2 + q * tau);
   const double dtau = a1 - a2 * dx;
   const double ddl = tau * dx + x * dtau;
   const double dp = dp_tr + kb * ddl;

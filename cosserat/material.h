@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "common/mu_of_i.h"
+
 namespace gouge::cosserat {
 
 using Tensor = Eigen::Matrix3d;
@@ -36,6 +38,12 @@ struct Material {
   double beta_peak = 0;   ///< dilatancy at gamma^p = 0, -
   double gamma_beta = 1;  ///< exponential dilatancy decay strain, -
   double cohesion = 0;    ///< cohesion c, Pa (constant)
+  /// Viscoplastic friction (docs/theory/cosserat.md#rate-dependence-mu-i): when on, the steady friction
+  /// mu_ss of the friction law is replaced by mu(I) of the plastic rate, I = (dlambda/dt) d50 sqrt(rho_s/p).
+  bool rate_law = false;
+  MuOfI mu_of_i;          ///< the law
+  double d50 = 0;         ///< grain diameter of I, m
+  double rho_s = 0;       ///< grain density of I, kg/m^3
 
   /// True for R = 0: no couple stress, no curvature term, omega dropped.
   bool Classical() const { return R == 0.0; }
@@ -70,6 +78,8 @@ struct ReturnResult {
   double b[5] = {0, 0, 0, 0, 0};  ///< b_k = a_k E_k
   double mu_f = 0, dmu_f = 0;     ///< friction and its slope at the end of the step
   double beta = 0, dbeta = 0;     ///< dilatancy and its slope at the end of the step
+  double inertial = 0;            ///< inertial number of the step's plastic rate (rate law), -
+  double dmu_ddl = 0, dmu_dp = 0; ///< rate-law parts of d mu_f / d dlambda (beyond dmu_f) and d mu_f / dp
 };
 
 /// Friction mu_f(gamma^p_eq) and its derivative; `imperfection` reduces the initial friction by that
@@ -90,9 +100,16 @@ double YieldFunction(const Material& m, const Tensor& sigma, const Tensor& mu, d
 /// Elastic energy density sum_k |X_k|^2 / (2 E_k) of a stress state, J/m^3.
 double ElasticEnergy(const Material& m, const Tensor& sigma, const Tensor& mu);
 
-/// Backward-Euler return map (docs/theory/cosserat.md#return-mapping-and-consistent-tangent) from committed state `n` for strain increments (dgamma, dkappa).
+/// Friction at the end of a step of length dt (s) with plastic increment dlambda at pressure p: the
+/// strain law Friction(), its steady value replaced by mu(I) when m.rate_law (then dt > 0). Returns
+/// mu_f; *dmu_dgp its slope in gamma^p_eq, *dmu_ddl the rate part of d/d dlambda, *dmu_dp d/dp, *inertial I.
+double RateFriction(const Material& m, double gp_eq, double dlambda, double p, double dt, double imperfection,
+                    double* dmu_dgp, double* dmu_ddl, double* dmu_dp, double* inertial);
+
+/// Backward-Euler return map (docs/theory/cosserat.md#return-mapping-and-consistent-tangent) from committed state `n` for strain increments (dgamma, dkappa)
+/// over a step of dt seconds (used only by the rate law; with it, dt <= 0 returns the elastic trial: no time, no flow).
 ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dgamma,
-                       const Tensor& dkappa, double imperfection);
+                       const Tensor& dkappa, double imperfection, double dt = 0.0);
 /// Directional derivative of the map: (dsigma, dmu) for increments (dg, dk) of the strain increments.
 void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, const Tensor& dk,
                   Tensor* dsigma, Tensor* dmu);

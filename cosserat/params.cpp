@@ -52,6 +52,16 @@ constexpr KeyDecl kParamsKeys[] = {
     {"V", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed (or [loading] velocity; default 1e-5 m/s)"},
     {"strain_stage", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "strain to reach (or [loading] strain_max; default 1)"},
     {"rho_s", K::kDouble, "kg/m^3", 0, 1e16, kOpen, kClosed, "", "", "", "grain density (needed by the mu(I) law)"},
+    // mu(I) (docs/theory/cosserat.md#rate-dependence-mu-i): the logarithmic form (mu_I_ref, mu_I_slope,
+    // I_ref, I_min, I_max) or the Jop form (mu_I_s, mu_I_2, I_0); with none of them the layer is rate-independent.
+    {"mu_I_ref", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "logarithmic mu(I): mu at I_ref"},
+    {"mu_I_slope", K::kDouble, "", -2, 2, kClosed, kClosed, "", "", "", "logarithmic mu(I): d mu / d ln I"},
+    {"I_ref", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "logarithmic mu(I): reference inertial number"},
+    {"mu_I_s", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "Jop mu(I): quasi-static friction"},
+    {"mu_I_2", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "Jop mu(I): friction at large I"},
+    {"I_0", K::kDouble, "", 0, 1e3, kOpen, kClosed, "", "", "", "Jop mu(I): inertial number scale"},
+    {"I_min", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "mu(I): smallest I fitted (logarithmic: held below)"},
+    {"I_max", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "mu(I): largest I fitted (logarithmic: held above)"},
 };
 
 // Solver settings (the TOML file); their defaults are SolverSettings' initial values.
@@ -283,6 +293,43 @@ void ValidateSettings(const SolverSettings& s) {
   }
 }
 
+namespace {
+
+// The mu(I) law of the record, if it gives one (all keys of one form, with rho_s and d50).
+void ResolveRateLaw(const ParamsFile& p, Material* m) {
+  const bool log_form = p.Has("mu_I_ref") || p.Has("mu_I_slope") || p.Has("I_ref");
+  const bool jop_form = p.Has("mu_I_s") || p.Has("mu_I_2") || p.Has("I_0");
+  if (!log_form && !jop_form) return;
+  if (log_form && jop_form)
+    ThrowInput(p.source, "mu_I_ref/mu_I_s", "both", "one mu(I) form: logarithmic (mu_I_ref, mu_I_slope, I_ref) or Jop (mu_I_s, mu_I_2, I_0)");
+  const std::vector<const char*> need = log_form ? std::vector<const char*>{"mu_I_ref", "mu_I_slope", "I_ref", "I_min", "I_max", "rho_s"}
+                                                 : std::vector<const char*>{"mu_I_s", "mu_I_2", "I_0", "rho_s"};
+  for (const char* k : need) {
+    if (!p.Has(k)) ThrowInput(p.source, k, "(missing)", std::string("required by the mu(I) law: ") + AllowedText(DeclOf(kParamsKeys, k)));
+  }
+  MuOfI& law = m->mu_of_i;
+  if (log_form) {
+    law.form = MuOfI::Form::kLogarithmic;
+    law.mu_ref = p.Get("mu_I_ref");
+    law.slope = p.Get("mu_I_slope");
+    law.i_ref = p.Get("I_ref");
+    law.i_min = p.Get("I_min");
+    law.i_max = p.Get("I_max");
+    if (!(law.i_min > 0) || !(law.i_max >= law.i_min))
+      ThrowInput(p.source, "I_min", FormatValue(law.i_min), "> 0 and at most I_max = " + FormatValue(law.i_max));
+  } else {
+    law.form = MuOfI::Form::kJop;
+    law.mu_s = p.Get("mu_I_s");
+    law.mu_2 = p.Get("mu_I_2");
+    law.i0 = p.Get("I_0");
+  }
+  m->rate_law = true;
+  m->rho_s = p.Get("rho_s");
+  m->d50 = p.Get("d50");
+}
+
+}  // namespace
+
 LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<Stage>* stages) {
   LayerSetup out;
   Material& m = out.material;
@@ -318,6 +365,7 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   m.beta_peak = p.Get("beta_peak", 0.0);
   m.gamma_beta = p.Get("beta_decay", 1.0);
   m.cohesion = s.cohesion;
+  ResolveRateLaw(p, &m);
   out.height = s.height > 0 ? s.height : p.Get("H0", 0.0);
   if (!(out.height > 0)) ThrowInput(p.source, "H0", "(missing)", "layer height in (0, 10] m, in params.json or [material] height");
   out.normal_stress = s.normal_stress > 0 ? s.normal_stress : p.Get("P", 0.0);

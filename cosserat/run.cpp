@@ -67,6 +67,7 @@ RunSummary RunLayer(Layer1D& layer, const std::vector<Stage>& stages, const Step
         if (ahead > tol && ahead < d) d = ahead;
       }
       const double target = (std::abs(stage.strain - gamma) - d <= tol) ? stage.strain : gamma + dir * d;
+      layer.SetTimeStep(std::abs(target - gamma) * h0 / std::max(stage.velocity, 1e-300));
       const SolveInfo info = layer.Solve(target * h0);
       if (!info.converged) {
         ++summary.cuts;

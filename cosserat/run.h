@@ -14,7 +14,7 @@ namespace gouge::cosserat {
 /// One velocity stage of the bottom plate: drive to a target strain U/H0 at plate speed `velocity`.
 struct Stage {
   double strain = 0;    ///< target cumulative strain U/H0 (may be below the current one: reversal), -
-  double velocity = 0;  ///< plate speed |V|, m/s (sets pseudo-time only: the model is rate-independent)
+  double velocity = 0;  ///< plate speed |V|, m/s (pseudo-time; the plastic rate of the mu(I) law when it is on)
 };
 
 /// Step control.

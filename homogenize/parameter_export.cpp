@@ -79,6 +79,15 @@ constexpr KeyDecl kParameterKeys[] = {
     {"V", K::kDouble, "m/s", 0.0, 1e3, kClosed, kClosed, "", "", "", "plate speed of the stage"},
     {"strain_stage", K::kDouble, "", 0.0, 1e3, kClosed, kClosed, "", "", "", "shear strain U/H0 the stage applies"},
     {"rho_s", K::kDouble, "kg/m^3", 0.0, 1e16, kClosed, kClosed, "", "", "", "grain density (inertial number)"},
+    // The rate law mu(I) over the run's steady stages (homogenize/mu_of_i_fit.h), when the data choose one.
+    {"mu_I_ref", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", "", "", "logarithmic mu(I): mu at I_ref"},
+    {"mu_I_slope", K::kDouble, "", -5.0, 5.0, kClosed, kClosed, "", "", "", "logarithmic mu(I): d mu / d ln I"},
+    {"I_ref", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "logarithmic mu(I): reference inertial number"},
+    {"mu_I_s", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", "", "", "Jop mu(I): quasi-static friction mu_s"},
+    {"mu_I_2", K::kDouble, "", 0.0, 5.0, kClosed, kClosed, "", "", "", "Jop mu(I): limit mu_2 at large I"},
+    {"I_0", K::kDouble, "", 0.0, 1e3, kClosed, kClosed, "", "", "", "Jop mu(I): inertial number scale I0"},
+    {"I_min", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): smallest inertial number fitted"},
+    {"I_max", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): largest inertial number fitted"},
 };
 
 }  // namespace

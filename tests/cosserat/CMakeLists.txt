@@ -14,6 +14,9 @@ gouge_cosserat_test(test_cosserat_unit SOURCES test_material.cpp test_newton.cpp
 gouge_cosserat_test(test_cosserat_physics SOURCES test_elastic.cpp test_plastic.cpp test_band.cpp
                     LABELS physics)
 gouge_cosserat_test(test_cosserat_stability SOURCES test_stability.cpp LABELS stability)
+# The mu(I) law: its fit (homogenize/), the rate-dependent return map and the layer.
+gouge_cosserat_test(test_cosserat_rate_law SOURCES test_rate_law.cpp LABELS physics)
+target_link_libraries(test_cosserat_rate_law PRIVATE gouge_homogenize)
 
 # The same problem on 1 and 2 MPI ranks (relative agreement 1e-10).
 add_executable(test_cosserat_mpi test_mpi.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)

@@ -1,4 +1,4 @@
-// The same softening problem on all ranks of PETSC_COMM_WORLD (run with 2) and on one rank alone
+// The same softening problem (rate-independent and with the mu(I) law) on all ranks of PETSC_COMM_WORLD (run with 2) and on one rank alone
 // gives the same answer to 1e-10 relative.
 #include <gtest/gtest.h>
 
@@ -16,15 +16,27 @@ struct Result {
   Profile profile;
 };
 
-Result Solve(MPI_Comm comm) {
+Result Solve(MPI_Comm comm, bool rate_law = false) {
   LayerSetup s = testing::SofteningSetup(60, 1e-4);
   s.material.beta_peak = 0.1;
+  double velocity = 1e-5;
+  if (rate_law) {  // mu(I) of the Jop form at I ~ 1e-3 (docs/theory/cosserat.md#rate-dependence-mu-i)
+    Material& m = s.material;
+    m.rate_law = true;
+    m.mu_of_i.form = MuOfI::Form::kJop;
+    m.mu_of_i.mu_s = 0.4;
+    m.mu_of_i.mu_2 = 0.9;
+    m.mu_of_i.i0 = 3e-3;
+    m.d50 = 2e-4;
+    m.rho_s = 2e8;
+    velocity = 1e-3 / (m.d50 * std::sqrt(m.rho_s / s.normal_stress)) * s.height;
+  }
   s.rotation_bottom = RotationBc::kLocked;
   s.rotation_top = RotationBc::kFollow;
   Layer1D layer(comm, s);
   StepControl c;
   c.dgamma = c.dgamma_max = 2e-4;
-  const RunSummary run = RunLayer(layer, testing::To(0.01), c, {}, nullptr);
+  const RunSummary run = RunLayer(layer, {Stage{0.01, velocity}}, c, {}, nullptr);
   Result r;
   for (const StepRecord& st : run.steps) r.tau.push_back(st.tau);
   r.profile = layer.GatherProfile();
@@ -40,14 +52,16 @@ double RelDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return den > 0 ? num / den : num;
 }
 
-TEST(CosseratMpi, OneAndTwoRanksAgree) {
+class CosseratMpi : public ::testing::TestWithParam<bool> {};
+
+TEST_P(CosseratMpi, OneAndTwoRanksAgree) {
   int size, rank;
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   ASSERT_EQ(size, 2) << "run under mpiexec -np 2";
-  const Result par = Solve(PETSC_COMM_WORLD);
+  const Result par = Solve(PETSC_COMM_WORLD, GetParam());
   if (rank != 0) return;
-  const Result ser = Solve(PETSC_COMM_SELF);
+  const Result ser = Solve(PETSC_COMM_SELF, GetParam());
   ASSERT_EQ(par.tau.size(), ser.tau.size());
   const double d_tau = RelDiff(ser.tau, par.tau);
   const double d_ux = RelDiff(ser.profile.ux, par.profile.ux);
@@ -63,6 +77,9 @@ TEST(CosseratMpi, OneAndTwoRanksAgree) {
   EXPECT_LT(d_sig, 1e-10);
   EXPECT_GT(*std::max_element(par.profile.gp_eq.begin(), par.profile.gp_eq.end()), 0.0);
 }
+
+// rate-independent, and with the mu(I) law
+INSTANTIATE_TEST_SUITE_P(Laws, CosseratMpi, ::testing::Values(false, true));
 
 }  // namespace
 }  // namespace gouge::cosserat
