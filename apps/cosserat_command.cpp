@@ -126,7 +126,9 @@ std::string ResolvedJson(const cs::ParamsFile& p, const cs::SolverSettings& s, c
                    {"gamma_s", m.gamma_s}, {"mu_hardening", m.h_mu}, {"mu_floor", m.mu_floor},
                    {"dilatancy_law", s.dilatancy_law}, {"beta_peak", m.beta_peak}, {"gamma_beta", m.gamma_beta},
                    {"cohesion_Pa", m.cohesion},
-                   {"rate_law", m.rate_law ? m.mu_of_i.Text() : std::string("off (rate-independent)")}};
+                   {"rate_law", m.rate_law ? m.mu_of_i.Text() : std::string("off (rate-independent)")},
+                   {"mechanisms", m.two_mechanism ? "two (sliding and rolling)" : "single surface"},
+                   {"mu_rho", m.mu_rho}};
   nlohmann::json st = nlohmann::json::array();
   for (const cs::Stage& x : stages) st.push_back({{"strain", x.strain}, {"velocity_m_s", x.velocity}});
   j["stages"] = st;
@@ -225,6 +227,8 @@ void RunCosserat(const CosseratOptions& o, const std::vector<std::string>& extra
     std::printf("  rotation at the plates: %s; mu %.3f -> %.3f; M = %.4g N\n",
                 setup.material.Classical() ? "none (classical limit, omega dropped)" : BcName(setup.rotation_bottom),
                 setup.material.mu_peak, setup.material.mu_ss, setup.material.BendingModulus());
+    if (setup.material.two_mechanism)
+      std::printf("  sliding and rolling mechanisms, rolling friction mu_rho = %.4f\n", setup.material.mu_rho);
     if (setup.material.rate_law) std::printf("  steady friction from the rate law %s\n", setup.material.mu_of_i.Text().c_str());
   }
   double total = 0, g = 0;

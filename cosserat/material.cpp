@@ -161,12 +161,71 @@ double ElasticEnergy(const Material& m, const Tensor& sigma, const Tensor& mu) {
   return w;
 }
 
+namespace {
+
+// Rolling return of the two-mechanism form (docs/theory/cosserat.md#sliding-and-rolling-mechanisms), after the
+// sliding one has fixed p: the couple groups X_k (k = 2..4) scale as X_k^tr / (1 + b_k x_r) until
+// tau_m(x_r) = mu_rho p. tau_m is convex and decreasing in x_r, so Newton from 0 rises monotonically to the root.
+void RollingReturn(const Material& m, const PointState& n, ReturnResult* r) {
+  if (m.Classical()) return;
+  double nrm2[5] = {0, 0, 0, 0, 0}, t2 = 0;
+  for (int k = 2; k < 5; ++k) {
+    nrm2[k] = Dot(r->groups[k], r->groups[k]);
+    t2 += r->a_r[k] * nrm2[k];
+  }
+  r->tau_m = std::sqrt(std::max(t2, 0.0));
+  const double limit = m.mu_rho * r->p;
+  if (!(r->tau_m > limit) || !(limit > 0)) return;
+  // groups without stiffness (b = 0, e.g. the spherical couple of the default bending tensor) do not
+  // shrink: if they alone exceed the limit there is no root, flagged like the apex
+  double floor2 = 0;
+  for (int k = 2; k < 5; ++k) {
+    if (!(r->b_r[k] > 0)) floor2 += r->a_r[k] * nrm2[k];
+  }
+  if (std::sqrt(floor2) >= limit) {
+    r->apex = true;
+    return;
+  }
+  r->rolling = true;
+  double x = 0, tau = r->tau_m;
+  for (int it = 0; it < kMaxScalarIterations; ++it) {
+    double s2 = 0, ds = 0;  // tau_m^2 and sum a b |X|^2 / (1 + b x)^3
+    for (int k = 2; k < 5; ++k) {
+      const double q = 1.0 + r->b_r[k] * x;
+      s2 += r->a_r[k] * nrm2[k] / (q * q);
+      ds += r->a_r[k] * r->b_r[k] * nrm2[k] / (q * q * q);
+    }
+    tau = std::sqrt(s2);
+    const double g = tau - limit;
+    if (std::abs(g) <= 1e-14 * limit || ds <= 0) break;
+    x -= g / (-ds / tau);
+  }
+  r->x_r = x;
+  r->tau_m = tau;
+  r->dlambda_r = x * tau;
+  for (int k = 2; k < 5; ++k) r->groups[k] /= (1.0 + r->b_r[k] * x);
+  const Tensor mu_new = r->groups[2] + r->groups[3] + r->groups[4];
+  r->state.mu = mu_new;
+  r->state.kappa_p = n.kappa_p + r->dlambda_r * (m.h3 * mu_new + m.h4 * mu_new.transpose()) / (m.R * m.R * tau);
+  r->state.gp_roll = n.gp_roll + r->dlambda_r;
+}
+
+}  // namespace
+
 ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dgamma,
                        const Tensor& dkappa, double imperfection, double dt) {
   ReturnResult res;
   GroupWeights(m, res.a);
   double e[5];
   GroupModuli(m, e);
+  if (m.two_mechanism) {
+    // the sliding surface sees the stress groups only; the couple groups go to the rolling surface
+    for (int k = 2; k < 5; ++k) {
+      res.a_r[k] = res.a[k];
+      res.b_r[k] = res.a[k] * e[k];
+      res.a[k] = 0.0;
+    }
+  }
   for (int k = 0; k < 5; ++k) res.b[k] = res.a[k] * e[k];
 
   // Elastic predictor.
@@ -195,7 +254,10 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   res.yield = f_tr;
   // With the rate law a step without duration is no plastic step: the forces of a committed solution
   // are evaluated so (a return at zero rate would relax the stress to mu(0)).
-  if (f_tr <= 0.0 || (m.rate_law && !(dt > 0))) return res;
+  if (f_tr <= 0.0 || (m.rate_law && !(dt > 0))) {
+    if (m.two_mechanism && !(m.rate_law && !(dt > 0))) RollingReturn(m, n, &res);
+    return res;
+  }
   res.plastic = true;
 
   auto eval = [&](double x) {
@@ -285,15 +347,39 @@ ReturnResult ReturnMap(const Material& m, const PointState& n, const Tensor& dga
   if (res.tau > 0) {
     res.state.gamma_p = n.gamma_p + res.dlambda * ((m.h1 * s_dev + m.h2 * s_dev.transpose()) / res.tau +
                                                    kThird * res.beta * Tensor::Identity());
-    if (!m.Classical()) {
+    if (!m.Classical() && !m.two_mechanism) {
       const Tensor& mu_new = res.state.mu;
       res.state.kappa_p =
           n.kappa_p + res.dlambda * (m.h3 * mu_new + m.h4 * mu_new.transpose()) / (m.R * m.R * res.tau);
     }
   }
   res.state.gp_eq = n.gp_eq + res.dlambda;
+  if (m.two_mechanism) RollingReturn(m, n, &res);
   return res;
 }
+
+namespace {
+
+// d mu of the rolling return for trial couple increment dmu_tr and pressure increment dp:
+// dX_k = (dX_k^tr - b_k X_k dx_r) / (1 + b_k x_r) with dx_r from d tau_m = mu_rho dp.
+void RollingTangent(const ReturnResult& r, const Tensor& dmu_tr, double dp, double mu_rho, Tensor* dmu) {
+  Tensor x_tr[5];
+  SplitGroups(Tensor::Zero(), dmu_tr, x_tr);
+  double a1 = 0, a2 = 0;
+  for (int k = 2; k < 5; ++k) {
+    const double q = 1.0 + r.b_r[k] * r.x_r;
+    a1 += r.a_r[k] * Dot(r.groups[k], x_tr[k]) / q;
+    a2 += r.a_r[k] * r.b_r[k] * Dot(r.groups[k], r.groups[k]) / q;
+  }
+  a1 /= r.tau_m;
+  a2 /= r.tau_m;
+  const double dx = a2 > 0 ? (a1 - mu_rho * dp) / a2 : 0.0;
+  Tensor out = Tensor::Zero();
+  for (int k = 2; k < 5; ++k) out += (x_tr[k] - r.b_r[k] * r.groups[k] * dx) / (1.0 + r.b_r[k] * r.x_r);
+  *dmu = out;
+}
+
+}  // namespace
 
 void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, const Tensor& dk,
                   Tensor* dsigma, Tensor* dmu) {
@@ -302,6 +388,7 @@ void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, co
   if (!r.plastic) {
     *dsigma = dsig_tr;
     *dmu = dmu_tr;
+    if (r.rolling) RollingTangent(r, dmu_tr, -kThird * dsig_tr.trace(), m.mu_rho, dmu);
     return;
   }
   if (r.apex) {
@@ -335,6 +422,7 @@ void TangentApply(const Material& m, const ReturnResult& r, const Tensor& dg, co
   for (int k = 0; k < 5; ++k) dx_k[k] = (dxtr[k] - r.b[k] * r.groups[k] * dx) / (1.0 + r.b[k] * x);
   *dsigma = dx_k[0] + dx_k[1] - dp * Tensor::Identity();
   *dmu = dx_k[2] + dx_k[3] + dx_k[4];
+  if (r.rolling) RollingTangent(r, dmu_tr, dp, m.mu_rho, dmu);
 }
 
 Tangent18 FullTangent(const Material& m, const ReturnResult& r) {

@@ -38,12 +38,17 @@ struct Material {
   double beta_peak = 0;   ///< dilatancy at gamma^p = 0, -
   double gamma_beta = 1;  ///< exponential dilatancy decay strain, -
   double cohesion = 0;    ///< cohesion c, Pa (constant)
-  /// Viscoplastic friction (docs/theory/cosserat.md#rate-dependence-mu-i): when on, the steady friction
+  /// Viscoplastic friction (docs/theory/cosserat.md#rate-dependence): when on, the steady friction
   /// mu_ss of the friction law is replaced by mu(I) of the plastic rate, I = (dlambda/dt) d50 sqrt(rho_s/p).
   bool rate_law = false;
   MuOfI mu_of_i;          ///< the law
   double d50 = 0;         ///< grain diameter of I, m
   double rho_s = 0;       ///< grain density of I, kg/m^3
+  /// Two mechanisms (docs/theory/cosserat.md#sliding-and-rolling-mechanisms): sliding F_s = tau_s - mu_f p - c
+  /// on the stress part of tau, with the dilatancy; rolling F_r = tau_m - mu_rho p on its couple part,
+  /// without dilatancy. Off: the single surface on the whole tau.
+  bool two_mechanism = false;
+  double mu_rho = 0;      ///< rolling friction, -
 
   /// True for R = 0: no couple stress, no curvature term, omega dropped.
   bool Classical() const { return R == 0.0; }
@@ -59,7 +64,8 @@ struct PointState {
   Tensor mu = Tensor::Zero();       ///< couple stress, N/m
   Tensor gamma_p = Tensor::Zero();  ///< plastic Cosserat strain, -
   Tensor kappa_p = Tensor::Zero();  ///< plastic curvature, 1/m
-  double gp_eq = 0;                 ///< equivalent plastic strain gamma^p_eq, -
+  double gp_eq = 0;                 ///< equivalent plastic strain gamma^p_eq, - (two mechanisms: the sliding one)
+  double gp_roll = 0;               ///< two mechanisms: accumulated rolling multiplier, -
 };
 
 /// Outcome of one return map; carries what the consistent tangent needs.
@@ -80,6 +86,10 @@ struct ReturnResult {
   double beta = 0, dbeta = 0;     ///< dilatancy and its slope at the end of the step
   double inertial = 0;            ///< inertial number of the step's plastic rate (rate law), -
   double dmu_ddl = 0, dmu_dp = 0; ///< rate-law parts of d mu_f / d dlambda (beyond dmu_f) and d mu_f / dp
+  // Two mechanisms: the rolling return (groups 2..4 with the full weights).
+  bool rolling = false;           ///< the rolling surface was active
+  double x_r = 0, tau_m = 0, dlambda_r = 0;  ///< its multiplier over tau_m, tau_m at the end, its multiplier
+  double a_r[5] = {0, 0, 0, 0, 0}, b_r[5] = {0, 0, 0, 0, 0};  ///< rolling weights and a_k E_k
 };
 
 /// Friction mu_f(gamma^p_eq) and its derivative; `imperfection` reduces the initial friction by that

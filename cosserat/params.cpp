@@ -52,7 +52,7 @@ constexpr KeyDecl kParamsKeys[] = {
     {"V", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed (or [loading] velocity; default 1e-5 m/s)"},
     {"strain_stage", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "strain to reach (or [loading] strain_max; default 1)"},
     {"rho_s", K::kDouble, "kg/m^3", 0, 1e16, kOpen, kClosed, "", "", "", "grain density (needed by the mu(I) law)"},
-    // mu(I) (docs/theory/cosserat.md#rate-dependence-mu-i): the logarithmic form (mu_I_ref, mu_I_slope,
+    // mu(I) (docs/theory/cosserat.md#rate-dependence): the logarithmic form (mu_I_ref, mu_I_slope,
     // I_ref, I_min, I_max) or the Jop form (mu_I_s, mu_I_2, I_0); with none of them the layer is rate-independent.
     {"mu_I_ref", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "logarithmic mu(I): mu at I_ref"},
     {"mu_I_slope", K::kDouble, "", -2, 2, kClosed, kClosed, "", "", "", "logarithmic mu(I): d mu / d ln I"},
@@ -62,6 +62,7 @@ constexpr KeyDecl kParamsKeys[] = {
     {"I_0", K::kDouble, "", 0, 1e3, kOpen, kClosed, "", "", "", "Jop mu(I): inertial number scale"},
     {"I_min", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "mu(I): smallest I fitted (logarithmic: held below)"},
     {"I_max", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "mu(I): largest I fitted (logarithmic: held above)"},
+    {"mu_rho", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "rolling friction of the two-mechanism form"},
 };
 
 // Solver settings (the TOML file); their defaults are SolverSettings' initial values.
@@ -80,6 +81,8 @@ constexpr KeyDecl kSolverKeys[] = {
     {"material.cohesion", K::kDouble, "Pa", 0, 1e9, kClosed, kClosed, "", "", "", "cohesion"},
     {"material.bending", K::kString, "", 0, 0, kClosed, kClosed, "conventional|roll", "", "",
      "bending modulus: conventional M = 4 G R^2, or roll M = M_roll"},
+    {"material.mechanisms", K::kString, "", 0, 0, kClosed, kClosed, "auto|single|two", "", "",
+     "plastic mechanisms: single surface, or sliding and rolling (two); auto: two when the record gives mu_rho"},
     {"material.classical", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "R = 0 limit (no couple stress)"},
     {"material.normal_stress", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "overrides params.json P"},
     {"material.height", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "overrides params.json H0"},
@@ -106,7 +109,7 @@ constexpr KeyDecl kStageKeys[] = {
 const std::set<std::string>& Informational() {
   static const std::set<std::string> keys = {
       "r_mean", "inertial_number", "gamma_peak", "mu_dp", "G_voigt", "Gc_voigt", "M_std", "zeta_r",
-      "mu_rho", "chi_r", "chi_r_plastic", "chi_v", "g1", "g2", "g3", "g4", "t_b", "y_c", "couple_ratio",
+      "chi_r", "chi_r_plastic", "chi_v", "g1", "g2", "g3", "g4", "t_b", "y_c", "couple_ratio",
       "t_b_over_d50", "K0_x", "K0_z", "eta_omega_bottom", "eta_omega_top", "inertial_number_band",
       "mu_roll_dem"};
   return keys;
@@ -206,6 +209,7 @@ void ForEachSetting(Settings& s, Visit&& visit) {
   visit("material.dilatancy_law", s.dilatancy_law);
   visit("material.cohesion", s.cohesion);
   visit("material.bending", s.bending);
+  visit("material.mechanisms", s.mechanisms);
   visit("material.classical", s.classical);
   visit("material.normal_stress", s.normal_stress);
   visit("material.height", s.height);
@@ -366,6 +370,11 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   m.gamma_beta = p.Get("beta_decay", 1.0);
   m.cohesion = s.cohesion;
   ResolveRateLaw(p, &m);
+  // Sliding and rolling as two mechanisms (docs/theory/cosserat.md#sliding-and-rolling-mechanisms).
+  if (s.mechanisms == "two" && !p.Has("mu_rho"))
+    ThrowInput(p.source, "mu_rho", "(missing)", "required with [material] mechanisms = \"two\"");
+  m.two_mechanism = !m.Classical() && (s.mechanisms == "two" || (s.mechanisms == "auto" && p.Has("mu_rho")));
+  if (m.two_mechanism) m.mu_rho = p.Get("mu_rho");
   out.height = s.height > 0 ? s.height : p.Get("H0", 0.0);
   if (!(out.height > 0)) ThrowInput(p.source, "H0", "(missing)", "layer height in (0, 10] m, in params.json or [material] height");
   out.normal_stress = s.normal_stress > 0 ? s.normal_stress : p.Get("P", 0.0);

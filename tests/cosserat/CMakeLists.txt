@@ -17,6 +17,8 @@ gouge_cosserat_test(test_cosserat_stability SOURCES test_stability.cpp LABELS st
 # The mu(I) law: its fit (homogenize/), the rate-dependent return map and the layer.
 gouge_cosserat_test(test_cosserat_rate_law SOURCES test_rate_law.cpp LABELS physics)
 target_link_libraries(test_cosserat_rate_law PRIVATE gouge_homogenize)
+# Sliding and rolling as two mechanisms.
+gouge_cosserat_test(test_cosserat_two_mechanism SOURCES test_two_mechanism.cpp LABELS physics)
 
 # The same problem on 1 and 2 MPI ranks (relative agreement 1e-10).
 add_executable(test_cosserat_mpi test_mpi.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)

@@ -20,7 +20,7 @@ Result Solve(MPI_Comm comm, bool rate_law = false) {
   LayerSetup s = testing::SofteningSetup(60, 1e-4);
   s.material.beta_peak = 0.1;
   double velocity = 1e-5;
-  if (rate_law) {  // mu(I) of the Jop form at I ~ 1e-3 (docs/theory/cosserat.md#rate-dependence-mu-i)
+  if (rate_law) {  // mu(I) of the Jop form at I ~ 1e-3 (docs/theory/cosserat.md#rate-dependence)
     Material& m = s.material;
     m.rate_law = true;
     m.mu_of_i.form = MuOfI::Form::kJop;

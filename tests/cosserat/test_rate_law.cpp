@@ -1,4 +1,4 @@
-// The viscoplastic friction mu(I) (docs/theory/cosserat.md#rate-dependence-mu-i): the law and its slope,
+// The viscoplastic friction mu(I) (docs/theory/cosserat.md#rate-dependence): the law and its slope,
 // its fit over stages (homogenize/mu_of_i_fit.h), the consistent tangent of the rate-dependent return
 // map against central differences, the exact steady state of uniform shear, and mesh convergence.
 #include <gtest/gtest.h>
@@ -192,7 +192,7 @@ INSTANTIATE_TEST_SUITE_P(Forms, RateTangent, ::testing::Values(0, 1));
 
 // Uniform shear, K0 = 1, no dilatancy or softening, grains following the continuum rotation: in the
 // steady state p = P, the shear invariant is tau = tau_xy, and the plastic rate is the shear rate V/H,
-// so tau / P = mu(I) with I = (V/H) d50 sqrt(rho_s / P) exactly (docs/theory/cosserat.md#rate-dependence-mu-i).
+// so tau / P = mu(I) with I = (V/H) d50 sqrt(rho_s / P) exactly (docs/theory/cosserat.md#rate-dependence).
 TEST(RateLawLayer, UniformShearReachesMuOfIExactly) {
   for (double target : {3e-4, 1e-3, 3e-3}) {
     LayerSetup s = testing::ElasticSetup(20);
