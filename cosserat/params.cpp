@@ -82,7 +82,7 @@ constexpr KeyDecl kSolverKeys[] = {
     {"material.bending", K::kString, "", 0, 0, kClosed, kClosed, "conventional|roll", "", "",
      "bending modulus: conventional M = 4 G R^2, or roll M = M_roll"},
     {"material.mechanisms", K::kString, "", 0, 0, kClosed, kClosed, "auto|single|two", "", "",
-     "plastic mechanisms: single surface, or sliding and rolling (two); auto: two when the record gives mu_rho"},
+     "plastic mechanisms: single surface (auto), or sliding and rolling (two, needs mu_rho)"},
     {"material.classical", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "R = 0 limit (no couple stress)"},
     {"material.normal_stress", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "overrides params.json P"},
     {"material.height", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "overrides params.json H0"},
@@ -373,7 +373,10 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   // Sliding and rolling as two mechanisms (docs/theory/cosserat.md#sliding-and-rolling-mechanisms).
   if (s.mechanisms == "two" && !p.Has("mu_rho"))
     ThrowInput(p.source, "mu_rho", "(missing)", "required with [material] mechanisms = \"two\"");
-  m.two_mechanism = !m.Classical() && (s.mechanisms == "two" || (s.mechanisms == "auto" && p.Has("mu_rho")));
+  // auto is the single surface: with softening sliding, a rolling surface of constant mu_rho caps the
+  // couple stress where it yields and the layer loses the length that regularises the band (the solve
+  // then stops at a snap-back); two is asked for explicitly.
+  m.two_mechanism = !m.Classical() && s.mechanisms == "two";
   if (m.two_mechanism) m.mu_rho = p.Get("mu_rho");
   out.height = s.height > 0 ? s.height : p.Get("H0", 0.0);
   if (!(out.height > 0)) ThrowInput(p.source, "H0", "(missing)", "layer height in (0, 10] m, in params.json or [material] height");

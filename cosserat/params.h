@@ -62,7 +62,7 @@ struct SolverSettings {
   std::string dilatancy_law = "exponential"; ///< or "constant"
   double cohesion = 0;               ///< Pa
   std::string bending = "conventional";       ///< M = 4 G R^2, or "roll": M = M_roll
-  std::string mechanisms = "auto";   ///< "single", "two" (sliding and rolling), auto: two with mu_rho
+  std::string mechanisms = "auto";   ///< "single" (= auto) or "two" (sliding and rolling, needs mu_rho)
   bool classical = false;            ///< R = 0 limit (no couple stress)
   std::string rotation = "auto";     ///< auto | locked | follow | free | ratio (both plates)
   double imperfection = 1e-3;        ///< relative mu_peak reduction, -
