@@ -1,4 +1,4 @@
-// The rate law mu(I) fitted over the shear stages of a run (docs/theory/cosserat.md#rate-dependence-mu-i):
+// The rate law mu(I) fitted over the shear stages of a run (docs/theory/cosserat.md#rate-dependence):
 // one point per stage, its steady friction with its 1-sigma error (common/steady_value.h) against its
 // band inertial number; a stage that is not steady is left out. The form is chosen by the data: the
 // logarithmic law when its slope differs from zero by more than two standard errors, the Jop form in its

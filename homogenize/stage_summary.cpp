@@ -184,6 +184,26 @@ BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_inter
   return b;
 }
 
+double InternalLengthFromFlow(const Profile& p, double lo, double hi, const std::array<double, 4>& h) {
+  double rate_max = 0.0;
+  for (Eigen::Index g = 0; g < p.size(); ++g) {
+    if (p.grid.y(g) >= lo && p.grid.y(g) <= hi && std::isfinite(p.shear_rate(g))) rate_max = std::max(rate_max, p.shear_rate(g));
+  }
+  double sak = 0.0, skk = 0.0;
+  for (Eigen::Index g = 0; g < p.size(); ++g) {
+    const double rate = p.shear_rate(g);
+    if (p.grid.y(g) < lo || p.grid.y(g) > hi || !(rate > 0.1 * rate_max)) continue;
+    const double tau_xy = -0.5 * (p.sigma(Tij(0, 1), g) + p.sigma(Tij(1, 0), g));
+    const double k = p.curvature_rate(Tij(2, 1), g);
+    const double a = (h[2] * p.mu(Tij(2, 1), g) + h[3] * p.mu(Tij(1, 2), g)) * rate / (2.0 * (h[0] + h[1]) * tau_xy);
+    if (!std::isfinite(a) || !std::isfinite(k) || !(tau_xy > 0.0)) continue;
+    sak += a * k;
+    skk += k * k;
+  }
+  const double r2 = skk > 0.0 ? sak / skk : kNaN;
+  return r2 > 0.0 ? std::sqrt(r2) : kNaN;
+}
+
 std::pair<double, double> K0FromProfile(const Profile& p) {
   const double lo = p.BulkLow(), hi = p.BulkHigh();
   double xx = 0.0, yy = 0.0, zz = 0.0;
@@ -198,7 +218,8 @@ std::pair<double, double> K0FromProfile(const Profile& p) {
 
 StageSummary SummarizeStage(const StageInput& in) {
   StageSummary out;
-  const double r_int = in.internal_length > 0.0 ? in.internal_length : 0.5 * in.d50;
+  // d50/2 until the steady profiles measure it (InternalLengthFromFlow), unless given
+  double r_int = in.internal_length > 0.0 ? in.internal_length : 0.5 * in.d50;
   Provenance prov;
   prov.runs = {in.run};
   prov.stage = in.stage;
@@ -295,6 +316,23 @@ StageSummary SummarizeStage(const StageInput& in) {
       out.profile_check = CheckSteadyProfile(stats);
       if (!out.profile_check->constant_stress) out.failures.push_back("C2: steady sigma_xy or sigma_yy not constant (largest deviation beyond the limit in SE)");
       if (!out.profile_check->moment_balance) out.failures.push_back("C3: time-averaged moment balance residual > 1e-2 tau");
+    }
+    // The internal length from the flow rule, per block-mean profile over the bulk (docs/theory/cosserat.md#internal-length-from-the-grains).
+    if (in.internal_length <= 0.0) {
+      std::vector<double> lengths;
+      for (std::size_t b = 0; b + static_cast<std::size_t>(bl) <= steady_profiles.size(); b += static_cast<std::size_t>(bl)) {
+        const Profile m = MeanProfile(std::vector<Profile>(steady_profiles.begin() + static_cast<std::ptrdiff_t>(b),
+                                                           steady_profiles.begin() + static_cast<std::ptrdiff_t>(b + bl)));
+        const double r = InternalLengthFromFlow(m, m.BulkLow(), m.BulkHigh(), in.h);
+        if (std::isfinite(r)) lengths.push_back(r);
+      }
+      if (lengths.size() >= 2) {
+        const auto [m, se] = MeanSe(lengths);
+        r_int = m;
+        set("R", m, se, prov,
+            "flow rule: kappa_dot_zy = (h3 mu_zy + h4 mu_yz) gamma_dot / (2 (h1 + h2) tau_xy R^2), least squares over the "
+            "flowing bulk of each block-mean profile; mean and SE over blocks");
+      }
     }
     const RotationBoundaryRatio eta = EtaOmega(stats.mean, in.d50);
     set("eta_omega_bottom", eta.bottom, kNaN, prov, "W_z / Omega_dot_z at y_b + d50, mean profile");

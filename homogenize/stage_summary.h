@@ -69,6 +69,12 @@ struct BandStress {
 };
 BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_internal, const std::array<double, 4>& h);
 
+/// Internal length from the plastic flow rule (docs/theory/cosserat.md#internal-length-from-the-grains): in steady
+/// flow the couple stress, the curvature rate and the shear rate of a profile satisfy
+/// kappa_dot_zy = (h3 mu_zy + h4 mu_yz) gamma_dot / (2 (h1 + h2) tau_xy R^2); R^2 is the least-squares slope
+/// over the points of [lo, hi] that flow (gamma_dot above a tenth of its largest value). NaN if none.
+double InternalLengthFromFlow(const Profile& p, double lo, double hi, const std::array<double, 4>& h);
+
 /// K0 = sigma_xx/sigma_yy and sigma_zz/sigma_yy averaged over the bulk (y_b + max(3w, c), y_t - max(3w, c)).
 std::pair<double, double> K0FromProfile(const Profile& p);
 

@@ -12,3 +12,5 @@ gouge_add_test(homogenize_e2e_test SOURCES homogenize_e2e_test.cpp LIBS gouge_de
 add_dependencies(homogenize_e2e_test gouge)
 # The steady value and its error on recorded real series (tests/homogenize/data/) and synthetic ones.
 gouge_add_test(homogenize_steady_value_test SOURCES steady_value_test.cpp LIBS gouge_common LABELS unit)
+# The internal length from the flow rule on a synthetic steady profile.
+gouge_add_test(homogenize_internal_length_test SOURCES internal_length_test.cpp LIBS gouge_homogenize LABELS unit)
