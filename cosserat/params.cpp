@@ -63,6 +63,7 @@ constexpr KeyDecl kParamsKeys[] = {
     {"I_min", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "mu(I): smallest I fitted (logarithmic: held below)"},
     {"I_max", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "mu(I): largest I fitted (logarithmic: held above)"},
     {"mu_rho", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "rolling friction of the two-mechanism form"},
+    {"spin_ratio_plates", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "plate spin over the layer's largest; below 0.3: locked"},
 };
 
 // Solver settings (the TOML file); their defaults are SolverSettings' initial values.
@@ -395,7 +396,10 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   RotationBc bc = RotationBc::kLocked;
   double ratio = 0;
   if (s.rotation == "auto") {
-    if (eta < 0.3) bc = RotationBc::kLocked;
+    // grains that barely spin at the plates, against the layer's largest spin, are locked whatever
+    // W_z / Omega_dot_z says there (a ratio of two small numbers where the grains move with a plate)
+    if (p.Has("spin_ratio_plates") && p.Get("spin_ratio_plates") < 0.3) bc = RotationBc::kLocked;
+    else if (eta < 0.3) bc = RotationBc::kLocked;
     else if (eta > 0.7) bc = RotationBc::kFollow;
     else { bc = RotationBc::kRatio; ratio = eta; }
   } else if (s.rotation == "locked") bc = RotationBc::kLocked;

@@ -88,6 +88,7 @@ constexpr KeyDecl kParameterKeys[] = {
     {"I_0", K::kDouble, "", 0.0, 1e3, kClosed, kClosed, "", "", "", "Jop mu(I): inertial number scale I0"},
     {"I_min", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): smallest inertial number fitted"},
     {"I_max", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): largest inertial number fitted"},
+    {"spin_ratio_plates", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "|W_z| one d50 inside the plates over the largest |W_z|"},
 };
 
 }  // namespace

@@ -337,6 +337,22 @@ StageSummary SummarizeStage(const StageInput& in) {
     const RotationBoundaryRatio eta = EtaOmega(stats.mean, in.d50);
     set("eta_omega_bottom", eta.bottom, kNaN, prov, "W_z / Omega_dot_z at y_b + d50, mean profile");
     set("eta_omega_top", eta.top, kNaN, prov, "W_z / Omega_dot_z at y_t - d50, mean profile");
+    // Spin at the plates against the layer's largest: W_z / Omega_dot_z is a ratio of two small numbers
+    // where the grains move with a plate, this is not (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
+    {
+      const Profile& mp = stats.mean;
+      double w_max = 0.0;
+      for (Eigen::Index g = 0; g < mp.size(); ++g) {
+        const double y = mp.grid.y(g), w = mp.micro_rotation_rate(2, g);
+        if (y >= mp.grid.y_bottom && y <= mp.grid.y_top && std::isfinite(w)) w_max = std::max(w_max, std::abs(w));
+      }
+      const double wb = Interpolate(mp, mp.micro_rotation_rate, 2, mp.grid.y_bottom + in.d50);
+      const double wt = Interpolate(mp, mp.micro_rotation_rate, 2, mp.grid.y_top - in.d50);
+      if (w_max > 0.0 && std::isfinite(wb) && std::isfinite(wt)) {
+        set("spin_ratio_plates", 0.5 * (std::abs(wb) + std::abs(wt)) / w_max, kNaN, prov,
+            "mean |W_z| at y_b + d50 and y_t - d50 over the largest |W_z| of the layer, mean profile");
+      }
+    }
     // Band measures per block profile -> mean and SE over blocks.
     if (out.band.windows > 0) {
       std::vector<double> mu_dp, zeta, mu_rho, ratio, ib;

@@ -49,6 +49,55 @@ TEST(CosseratInput, ExampleParamsLoadAndResolve) {
   EXPECT_NEAR(s.material.BendingModulus(), 4 * 2e9 * 1e-8, 1e-9);
 }
 
+// The record decides the problem and the optional laws: H0, P, V, strain; the plate spin against the
+// layer's largest locks the rotation whatever eta_omega says; mu(I) and two mechanisms only when given.
+TEST(CosseratInput, RecordGivesTheProblemTheRotationAndTheLaws) {
+  const std::string path = WriteVariant("problem", [](nlohmann::json& j) {
+    j["V"] = {{"value", 2e-3}, {"unit", "m/s"}};
+    j["strain_stage"] = {{"value", 2.5}, {"unit", "1"}};
+    j["spin_ratio_plates"] = {{"value", 0.2}, {"unit", "1"}};
+    j["mu_rho"] = {{"value", 0.2}, {"unit", "1"}};
+  });
+  std::vector<Stage> stages;
+  const LayerSetup s = MakeSetup(LoadParams(path, nullptr), SolverSettings{}, &stages);
+  ASSERT_EQ(stages.size(), 1u);
+  EXPECT_DOUBLE_EQ(stages[0].velocity, 2e-3);
+  EXPECT_DOUBLE_EQ(stages[0].strain, 2.5);
+  EXPECT_EQ(s.rotation_bottom, RotationBc::kLocked);  // eta_omega = 0.8, but the plates barely spin
+  EXPECT_FALSE(s.material.rate_law);
+  EXPECT_FALSE(s.material.two_mechanism);  // auto: the single surface
+  SolverSettings two;
+  two.mechanisms = "two";
+  EXPECT_TRUE(MakeSetup(LoadParams(path, nullptr), two, nullptr).material.two_mechanism);
+  SolverSettings given;
+  given.velocity = 1e-5;
+  given.strain_max = 0.5;
+  MakeSetup(LoadParams(path, nullptr), given, &stages);
+  EXPECT_DOUBLE_EQ(stages[0].velocity, 1e-5);  // the settings override the record
+  EXPECT_DOUBLE_EQ(stages[0].strain, 0.5);
+  // a mu(I) law with a key missing is refused, naming it
+  const std::string partial = WriteVariant("rate", [](nlohmann::json& j) {
+    j["mu_I_s"] = {{"value", 0.4}, {"unit", "1"}};
+    j["mu_I_2"] = {{"value", 0.9}, {"unit", "1"}};
+    j["rho_s"] = {{"value", 2650}, {"unit", "kg/m^3"}};
+  });
+  try {
+    MakeSetup(LoadParams(partial, nullptr), SolverSettings{}, nullptr);
+    FAIL() << "accepted a Jop law without I_0";
+  } catch (const gouge::InputError& e) {
+    EXPECT_EQ(e.key(), "I_0");
+  }
+  const std::string full = WriteVariant("rate_full", [](nlohmann::json& j) {
+    j["mu_I_s"] = {{"value", 0.4}, {"unit", "1"}};
+    j["mu_I_2"] = {{"value", 0.9}, {"unit", "1"}};
+    j["I_0"] = {{"value", 0.003}, {"unit", "1"}};
+    j["rho_s"] = {{"value", 2650}, {"unit", "kg/m^3"}};
+  });
+  const LayerSetup r = MakeSetup(LoadParams(full, nullptr), SolverSettings{}, nullptr);
+  EXPECT_TRUE(r.material.rate_law);
+  EXPECT_DOUBLE_EQ(r.material.mu_of_i.Value(0.003, nullptr), 0.65);
+}
+
 TEST(CosseratInput, MissingOutOfRangeNullAndWrongUnitAreRejected) {
   ExpectError(WriteVariant("missing", [](nlohmann::json& j) { j.erase("G"); }), "G", "(missing)");
   ExpectError(WriteVariant("range", [](nlohmann::json& j) { j["mu_peak"]["value"] = 3.5; }), "mu_peak", "3.5");
