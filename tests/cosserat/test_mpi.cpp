@@ -1,4 +1,5 @@
-// The same softening problem (rate-independent and with the mu(I) law) on all ranks of PETSC_COMM_WORLD (run with 2) and on one rank alone
+// The same softening problem (rate-independent, with the mu(I) law, with two mechanisms) on all ranks
+// of PETSC_COMM_WORLD (run with 2) and on one rank alone
 // gives the same answer to 1e-10 relative.
 #include <gtest/gtest.h>
 
@@ -16,11 +17,17 @@ struct Result {
   Profile profile;
 };
 
-Result Solve(MPI_Comm comm, bool rate_law = false) {
+// law 0: rate-independent single surface; 1: with mu(I); 2: sliding and rolling as two mechanisms
+Result Solve(MPI_Comm comm, int law = 0) {
   LayerSetup s = testing::SofteningSetup(60, 1e-4);
   s.material.beta_peak = 0.1;
   double velocity = 1e-5;
-  if (rate_law) {  // mu(I) of the Jop form at I ~ 1e-3 (docs/theory/cosserat.md#rate-dependence)
+  if (law == 2) {  // without softening: where rolling yields the layer loses its internal length
+    s.material.two_mechanism = true;
+    s.material.mu_rho = 0.02;
+    s.material.mu_peak = s.material.mu_ss;
+  }
+  if (law == 1) {  // mu(I) of the Jop form at I ~ 1e-3 (docs/theory/cosserat.md#rate-dependence)
     Material& m = s.material;
     m.rate_law = true;
     m.mu_of_i.form = MuOfI::Form::kJop;
@@ -52,7 +59,7 @@ double RelDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return den > 0 ? num / den : num;
 }
 
-class CosseratMpi : public ::testing::TestWithParam<bool> {};
+class CosseratMpi : public ::testing::TestWithParam<int> {};
 
 TEST_P(CosseratMpi, OneAndTwoRanksAgree) {
   int size, rank;
@@ -78,8 +85,8 @@ TEST_P(CosseratMpi, OneAndTwoRanksAgree) {
   EXPECT_GT(*std::max_element(par.profile.gp_eq.begin(), par.profile.gp_eq.end()), 0.0);
 }
 
-// rate-independent, and with the mu(I) law
-INSTANTIATE_TEST_SUITE_P(Laws, CosseratMpi, ::testing::Values(false, true));
+// rate-independent, with the mu(I) law, with two mechanisms
+INSTANTIATE_TEST_SUITE_P(Laws, CosseratMpi, ::testing::Values(0, 1, 2));
 
 }  // namespace
 }  // namespace gouge::cosserat
