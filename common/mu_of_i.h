@@ -1,5 +1,5 @@
 // The rate law of the steady friction, mu(I), with I = gamma_dot d50 sqrt(rho_s / p) the inertial number
-// (docs/theory/cosserat.md#rate-dependence-mu-i). One definition, used by the fit over a run's stages
+// (docs/theory/cosserat.md#rate-dependence). One definition, used by the fit over a run's stages
 // (homogenize/mu_of_i_fit.h) and by the viscoplastic Cosserat law (cosserat/material.h).
 #pragma once
 
