@@ -49,6 +49,21 @@ constexpr KeyDecl kParamsKeys[] = {
     {"K0", K::kDouble, "", 0, 3, kOpen, kClosed, "", "1", "", "earth-pressure ratio (default: mean of K0_x and K0_z)"},
     {"P", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "normal stress (or [material] normal_stress)"},
     {"H0", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "layer height (or [material] height)"},
+    {"V", K::kDouble, "m/s", 0, 1e3, kOpen, kClosed, "", "", "", "plate speed (or [loading] velocity; default 1e-5 m/s)"},
+    {"strain_stage", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "strain to reach (or [loading] strain_max; default 1)"},
+    {"rho_s", K::kDouble, "kg/m^3", 0, 1e16, kOpen, kClosed, "", "", "", "grain density (needed by the mu(I) law)"},
+    // mu(I) (docs/theory/cosserat.md#rate-dependence): the logarithmic form (mu_I_ref, mu_I_slope,
+    // I_ref, I_min, I_max) or the Jop form (mu_I_s, mu_I_2, I_0); with none of them the layer is rate-independent.
+    {"mu_I_ref", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "logarithmic mu(I): mu at I_ref"},
+    {"mu_I_slope", K::kDouble, "", -2, 2, kClosed, kClosed, "", "", "", "logarithmic mu(I): d mu / d ln I"},
+    {"I_ref", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "logarithmic mu(I): reference inertial number"},
+    {"mu_I_s", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "Jop mu(I): quasi-static friction"},
+    {"mu_I_2", K::kDouble, "", 0, 2, kOpen, kClosed, "", "", "", "Jop mu(I): friction at large I"},
+    {"I_0", K::kDouble, "", 0, 1e3, kOpen, kClosed, "", "", "", "Jop mu(I): inertial number scale"},
+    {"I_min", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "mu(I): smallest I fitted (logarithmic: held below)"},
+    {"I_max", K::kDouble, "", 0, 10, kOpen, kClosed, "", "", "", "mu(I): largest I fitted (logarithmic: held above)"},
+    {"mu_rho", K::kDouble, "", 0, 100, kOpen, kClosed, "", "", "", "rolling friction of the two-mechanism form"},
+    {"spin_ratio_plates", K::kDouble, "", 0, 10, kClosed, kClosed, "", "", "", "plate spin over the layer's largest; below 0.3: locked"},
 };
 
 // Solver settings (the TOML file); their defaults are SolverSettings' initial values.
@@ -67,6 +82,8 @@ constexpr KeyDecl kSolverKeys[] = {
     {"material.cohesion", K::kDouble, "Pa", 0, 1e9, kClosed, kClosed, "", "", "", "cohesion"},
     {"material.bending", K::kString, "", 0, 0, kClosed, kClosed, "conventional|roll", "", "",
      "bending modulus: conventional M = 4 G R^2, or roll M = M_roll"},
+    {"material.mechanisms", K::kString, "", 0, 0, kClosed, kClosed, "auto|single|two", "", "",
+     "plastic mechanisms: single surface (auto), or sliding and rolling (two, needs mu_rho)"},
     {"material.classical", K::kBool, "", 0, 0, kClosed, kClosed, "", "", "", "R = 0 limit (no couple stress)"},
     {"material.normal_stress", K::kDouble, "Pa", 0, 1e10, kOpen, kClosed, "", "", "", "overrides params.json P"},
     {"material.height", K::kDouble, "m", 0, 10, kOpen, kClosed, "", "", "", "overrides params.json H0"},
@@ -93,7 +110,7 @@ constexpr KeyDecl kStageKeys[] = {
 const std::set<std::string>& Informational() {
   static const std::set<std::string> keys = {
       "r_mean", "inertial_number", "gamma_peak", "mu_dp", "G_voigt", "Gc_voigt", "M_std", "zeta_r",
-      "mu_rho", "chi_r", "chi_r_plastic", "chi_v", "g1", "g2", "g3", "g4", "t_b", "y_c", "couple_ratio",
+      "chi_r", "chi_r_plastic", "chi_v", "g1", "g2", "g3", "g4", "t_b", "y_c", "couple_ratio",
       "t_b_over_d50", "K0_x", "K0_z", "eta_omega_bottom", "eta_omega_top", "inertial_number_band",
       "mu_roll_dem"};
   return keys;
@@ -193,6 +210,7 @@ void ForEachSetting(Settings& s, Visit&& visit) {
   visit("material.dilatancy_law", s.dilatancy_law);
   visit("material.cohesion", s.cohesion);
   visit("material.bending", s.bending);
+  visit("material.mechanisms", s.mechanisms);
   visit("material.classical", s.classical);
   visit("material.normal_stress", s.normal_stress);
   visit("material.height", s.height);
@@ -217,7 +235,8 @@ void Assign(const KeyValue& v, std::vector<double>* dst) { *dst = v.list; }
 
 // Keys whose 0 means "not set": the value then comes from params.json or from R.
 bool ZeroMeansUnset(const std::string& key) {
-  return key == "mesh.cells" || key == "material.normal_stress" || key == "material.height";
+  return key == "mesh.cells" || key == "material.normal_stress" || key == "material.height" ||
+         key == "loading.strain_max" || key == "loading.velocity";
 }
 
 void Check(const KeyDecl& d, double v, const std::string& src) {
@@ -258,6 +277,7 @@ SolverSettings LoadSolverSettings(const std::string& path) {
       KeyValues entry(kStageKeys);
       ReadTomlKeys(st, "loading.stage", path, entry);
       entry.CheckRequired(WhereInToml(path, st));
+      // 0: the velocity MakeSetup resolves ([loading] velocity, else params.json V)
       s.stages.push_back(Stage{entry.At("loading.stage.strain").number, entry.NumberOr("loading.stage.velocity", s.velocity)});
     }
   }
@@ -274,9 +294,46 @@ void ValidateSettings(const SolverSettings& s) {
     ThrowInput(src, "loading.dgamma_max", FormatValue(s.control.dgamma_max), "at least loading.dgamma = " + FormatValue(s.control.dgamma));
   for (const Stage& st : s.stages) {
     CheckNumber(DeclOf(kStageKeys, "loading.stage.strain"), st.strain, src);
-    CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
+    if (st.velocity != 0) CheckNumber(DeclOf(kStageKeys, "loading.stage.velocity"), st.velocity, src);
   }
 }
+
+namespace {
+
+// The mu(I) law of the record, if it gives one (all keys of one form, with rho_s and d50).
+void ResolveRateLaw(const ParamsFile& p, Material* m) {
+  const bool log_form = p.Has("mu_I_ref") || p.Has("mu_I_slope") || p.Has("I_ref");
+  const bool jop_form = p.Has("mu_I_s") || p.Has("mu_I_2") || p.Has("I_0");
+  if (!log_form && !jop_form) return;
+  if (log_form && jop_form)
+    ThrowInput(p.source, "mu_I_ref/mu_I_s", "both", "one mu(I) form: logarithmic (mu_I_ref, mu_I_slope, I_ref) or Jop (mu_I_s, mu_I_2, I_0)");
+  const std::vector<const char*> need = log_form ? std::vector<const char*>{"mu_I_ref", "mu_I_slope", "I_ref", "I_min", "I_max", "rho_s"}
+                                                 : std::vector<const char*>{"mu_I_s", "mu_I_2", "I_0", "rho_s"};
+  for (const char* k : need) {
+    if (!p.Has(k)) ThrowInput(p.source, k, "(missing)", std::string("required by the mu(I) law: ") + AllowedText(DeclOf(kParamsKeys, k)));
+  }
+  MuOfI& law = m->mu_of_i;
+  if (log_form) {
+    law.form = MuOfI::Form::kLogarithmic;
+    law.mu_ref = p.Get("mu_I_ref");
+    law.slope = p.Get("mu_I_slope");
+    law.i_ref = p.Get("I_ref");
+    law.i_min = p.Get("I_min");
+    law.i_max = p.Get("I_max");
+    if (!(law.i_min > 0) || !(law.i_max >= law.i_min))
+      ThrowInput(p.source, "I_min", FormatValue(law.i_min), "> 0 and at most I_max = " + FormatValue(law.i_max));
+  } else {
+    law.form = MuOfI::Form::kJop;
+    law.mu_s = p.Get("mu_I_s");
+    law.mu_2 = p.Get("mu_I_2");
+    law.i0 = p.Get("I_0");
+  }
+  m->rate_law = true;
+  m->rho_s = p.Get("rho_s");
+  m->d50 = p.Get("d50");
+}
+
+}  // namespace
 
 LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<Stage>* stages) {
   LayerSetup out;
@@ -313,6 +370,15 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   m.beta_peak = p.Get("beta_peak", 0.0);
   m.gamma_beta = p.Get("beta_decay", 1.0);
   m.cohesion = s.cohesion;
+  ResolveRateLaw(p, &m);
+  // Sliding and rolling as two mechanisms (docs/theory/cosserat.md#sliding-and-rolling-mechanisms).
+  if (s.mechanisms == "two" && !p.Has("mu_rho"))
+    ThrowInput(p.source, "mu_rho", "(missing)", "required with [material] mechanisms = \"two\"");
+  // auto is the single surface: with softening sliding, a rolling surface of constant mu_rho caps the
+  // couple stress where it yields and the layer loses the length that regularises the band (the solve
+  // then stops at a snap-back); two is asked for explicitly.
+  m.two_mechanism = !m.Classical() && s.mechanisms == "two";
+  if (m.two_mechanism) m.mu_rho = p.Get("mu_rho");
   out.height = s.height > 0 ? s.height : p.Get("H0", 0.0);
   if (!(out.height > 0)) ThrowInput(p.source, "H0", "(missing)", "layer height in (0, 10] m, in params.json or [material] height");
   out.normal_stress = s.normal_stress > 0 ? s.normal_stress : p.Get("P", 0.0);
@@ -330,7 +396,10 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   RotationBc bc = RotationBc::kLocked;
   double ratio = 0;
   if (s.rotation == "auto") {
-    if (eta < 0.3) bc = RotationBc::kLocked;
+    // grains that barely spin at the plates, against the layer's largest spin, are locked whatever
+    // W_z / Omega_dot_z says there (a ratio of two small numbers where the grains move with a plate)
+    if (p.Has("spin_ratio_plates") && p.Get("spin_ratio_plates") < 0.3) bc = RotationBc::kLocked;
+    else if (eta < 0.3) bc = RotationBc::kLocked;
     else if (eta > 0.7) bc = RotationBc::kFollow;
     else { bc = RotationBc::kRatio; ratio = eta; }
   } else if (s.rotation == "locked") bc = RotationBc::kLocked;
@@ -352,7 +421,15 @@ LayerSetup MakeSetup(const ParamsFile& p, const SolverSettings& s, std::vector<S
   out.rtol = s.rtol;
   out.atol = s.atol;
   out.max_iterations = s.max_iterations;
-  if (stages) *stages = s.stages.empty() ? std::vector<Stage>{Stage{s.strain_max, s.velocity}} : s.stages;
+  // The loading: the settings where given, else the stage that params.json describes, else defaults.
+  const double velocity = s.velocity > 0 ? s.velocity : p.Get("V", 1e-5);
+  const double strain_max = s.strain_max > 0 ? s.strain_max : p.Get("strain_stage", 1.0);
+  if (stages) {
+    *stages = s.stages.empty() ? std::vector<Stage>{Stage{strain_max, velocity}} : s.stages;
+    for (Stage& st : *stages) {
+      if (st.velocity == 0) st.velocity = velocity;
+    }
+  }
   return out;
 }
 

@@ -184,6 +184,26 @@ BandStress BandAverages(const Profile& p, double y_c, double t_b, double r_inter
   return b;
 }
 
+double InternalLengthFromFlow(const Profile& p, double lo, double hi, const std::array<double, 4>& h) {
+  double rate_max = 0.0;
+  for (Eigen::Index g = 0; g < p.size(); ++g) {
+    if (p.grid.y(g) >= lo && p.grid.y(g) <= hi && std::isfinite(p.shear_rate(g))) rate_max = std::max(rate_max, p.shear_rate(g));
+  }
+  double sak = 0.0, skk = 0.0;
+  for (Eigen::Index g = 0; g < p.size(); ++g) {
+    const double rate = p.shear_rate(g);
+    if (p.grid.y(g) < lo || p.grid.y(g) > hi || !(rate > 0.1 * rate_max)) continue;
+    const double tau_xy = -0.5 * (p.sigma(Tij(0, 1), g) + p.sigma(Tij(1, 0), g));
+    const double k = p.curvature_rate(Tij(2, 1), g);
+    const double a = (h[2] * p.mu(Tij(2, 1), g) + h[3] * p.mu(Tij(1, 2), g)) * rate / (2.0 * (h[0] + h[1]) * tau_xy);
+    if (!std::isfinite(a) || !std::isfinite(k) || !(tau_xy > 0.0)) continue;
+    sak += a * k;
+    skk += k * k;
+  }
+  const double r2 = skk > 0.0 ? sak / skk : kNaN;
+  return r2 > 0.0 ? std::sqrt(r2) : kNaN;
+}
+
 std::pair<double, double> K0FromProfile(const Profile& p) {
   const double lo = p.BulkLow(), hi = p.BulkHigh();
   double xx = 0.0, yy = 0.0, zz = 0.0;
@@ -198,7 +218,8 @@ std::pair<double, double> K0FromProfile(const Profile& p) {
 
 StageSummary SummarizeStage(const StageInput& in) {
   StageSummary out;
-  const double r_int = in.internal_length > 0.0 ? in.internal_length : 0.5 * in.d50;
+  // d50/2 until the steady profiles measure it (InternalLengthFromFlow), unless given
+  double r_int = in.internal_length > 0.0 ? in.internal_length : 0.5 * in.d50;
   Provenance prov;
   prov.runs = {in.run};
   prov.stage = in.stage;
@@ -296,9 +317,42 @@ StageSummary SummarizeStage(const StageInput& in) {
       if (!out.profile_check->constant_stress) out.failures.push_back("C2: steady sigma_xy or sigma_yy not constant (largest deviation beyond the limit in SE)");
       if (!out.profile_check->moment_balance) out.failures.push_back("C3: time-averaged moment balance residual > 1e-2 tau");
     }
+    // The internal length from the flow rule, per block-mean profile over the bulk (docs/theory/cosserat.md#internal-length-from-the-grains).
+    if (in.internal_length <= 0.0) {
+      std::vector<double> lengths;
+      for (std::size_t b = 0; b + static_cast<std::size_t>(bl) <= steady_profiles.size(); b += static_cast<std::size_t>(bl)) {
+        const Profile m = MeanProfile(std::vector<Profile>(steady_profiles.begin() + static_cast<std::ptrdiff_t>(b),
+                                                           steady_profiles.begin() + static_cast<std::ptrdiff_t>(b + bl)));
+        const double r = InternalLengthFromFlow(m, m.BulkLow(), m.BulkHigh(), in.h);
+        if (std::isfinite(r)) lengths.push_back(r);
+      }
+      if (lengths.size() >= 2) {
+        const auto [m, se] = MeanSe(lengths);
+        r_int = m;
+        set("R", m, se, prov,
+            "flow rule: kappa_dot_zy = (h3 mu_zy + h4 mu_yz) gamma_dot / (2 (h1 + h2) tau_xy R^2), least squares over the "
+            "flowing bulk of each block-mean profile; mean and SE over blocks");
+      }
+    }
     const RotationBoundaryRatio eta = EtaOmega(stats.mean, in.d50);
     set("eta_omega_bottom", eta.bottom, kNaN, prov, "W_z / Omega_dot_z at y_b + d50, mean profile");
     set("eta_omega_top", eta.top, kNaN, prov, "W_z / Omega_dot_z at y_t - d50, mean profile");
+    // Spin at the plates against the layer's largest: W_z / Omega_dot_z is a ratio of two small numbers
+    // where the grains move with a plate, this is not (docs/theory/cosserat.md#boundary-conditions-initial-state-imperfection).
+    {
+      const Profile& mp = stats.mean;
+      double w_max = 0.0;
+      for (Eigen::Index g = 0; g < mp.size(); ++g) {
+        const double y = mp.grid.y(g), w = mp.micro_rotation_rate(2, g);
+        if (y >= mp.grid.y_bottom && y <= mp.grid.y_top && std::isfinite(w)) w_max = std::max(w_max, std::abs(w));
+      }
+      const double wb = Interpolate(mp, mp.micro_rotation_rate, 2, mp.grid.y_bottom + in.d50);
+      const double wt = Interpolate(mp, mp.micro_rotation_rate, 2, mp.grid.y_top - in.d50);
+      if (w_max > 0.0 && std::isfinite(wb) && std::isfinite(wt)) {
+        set("spin_ratio_plates", 0.5 * (std::abs(wb) + std::abs(wt)) / w_max, kNaN, prov,
+            "mean |W_z| at y_b + d50 and y_t - d50 over the largest |W_z| of the layer, mean profile");
+      }
+    }
     // Band measures per block profile -> mean and SE over blocks.
     if (out.band.windows > 0) {
       std::vector<double> mu_dp, zeta, mu_rho, ratio, ib;
@@ -326,6 +380,12 @@ StageSummary SummarizeStage(const StageInput& in) {
       put("inertial_number_band", ib, "<gamma_dot>_b d50 sqrt(rho_s/P)");
     }
   }
+  // The problem of the stage (plates, load, grains), for the layer that solves it again.
+  set("H0", in.h0 > 0.0 ? in.h0 : kNaN, 0.0, p_all, "plate gap at the start of the stage (time series)");
+  set("P", in.pressure > 0.0 ? in.pressure : kNaN, 0.0, p_all, "normal stress of the stage (scene)");
+  set("V", in.plate_velocity > 0.0 ? in.plate_velocity : kNaN, 0.0, p_all, "plate speed of the stage (scene)");
+  set("strain_stage", in.stage_strain > 0.0 ? in.stage_strain : kNaN, 0.0, p_all, "stage strain (scene)");
+  set("rho_s", in.solid_density > 0.0 ? in.solid_density : kNaN, 0.0, p_all, "grain density (scene)");
   if (in.rolling_friction > 0.0) set("mu_roll_dem", in.rolling_friction, 0.0, p_all, "DEM rolling friction (scene)");
 
   // Moduli.

@@ -24,3 +24,8 @@ add_test(NAME steady_end_to_end
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/steady_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/steady_work)
 set_tests_properties(steady_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 300)
+# `gouge cosserat` on the params.json that `gouge homogenize` wrote for a tiny run, 1 and 2 ranks.
+add_test(NAME homogenize_cosserat_end_to_end
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/homogenize_cosserat_e2e.sh $<TARGET_FILE:gouge> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/homogenize_cosserat_work)
+set_tests_properties(homogenize_cosserat_end_to_end PROPERTIES LABELS "e2e" TIMEOUT 600)
