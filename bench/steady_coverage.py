@@ -2,6 +2,7 @@
 """Coverage of gouge's quoted error on mu_ss over an ensemble of seeds (bench/steady_coverage.sh).
 
 Usage: python3 bench/steady_coverage.py POINT_DIR... (each holds seed*/homogenize_checks.json)
+       python3 bench/steady_coverage.py --from-plan PLAN_TXT (gouge check --plan's stage lines as that JSON)
 Per point and shear stage: the seeds whose stage was steady, the standard deviation of their mu_ss,
 the root-mean-square of the 1-sigma errors they quoted, the ratio of the two (target 0.7-1.4) and the
 share of seeds within 2 quoted errors of the ensemble mean (target >= 85 %). Seeds whose stage was not
@@ -11,10 +12,34 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 
 
+def from_plan(path):
+    """The stages' steady values that `gouge check --plan` printed, as homogenize_checks.json holds them."""
+    stages = []
+    for line in open(path):
+        m = re.match(r"\s+stage (\d+): mu_ss (.*)", line)
+        if not m:
+            continue
+        text = m.group(2)
+        steady = re.match(r"([-\d.]+) \+- ([-\d.]+) \(.*, ([\d.]+) correlation strains of", text)
+        if steady:
+            stages.append({"stage": int(m.group(1)), "steady": {"found": True, "reason": ""},
+                           "mu_ss": {"value": float(steady.group(1)), "standard_error": float(steady.group(2)),
+                                     "correlation_lengths": float(steady.group(3))}})
+        else:
+            mean = re.search(r"mean ([-\d.]+)", text)
+            stages.append({"stage": int(m.group(1)), "steady": {"found": False, "reason": text},
+                           "mu_ss": {"value": float(mean.group(1)) if mean else None}})
+    print(json.dumps({"stages": stages}, indent=1))
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--from-plan":
+        from_plan(sys.argv[2])
+        return
     bad = 0
     print(f"{'point':<28} {'stage':>5} {'steady':>7} {'mean':>7} {'seed sd':>8} {'rms SE':>8} {'ratio':>6} "
           f"{'in 2 SE':>8} {'corr. strains':>13}")
