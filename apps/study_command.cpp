@@ -175,7 +175,7 @@ std::size_t Aggregate(const Options& o, const st::Study& study, const st::StudyP
   const std::vector<st::EnsembleRecord> ens = st::MakeEnsembles(plan, records);
   st::WriteResults(study, plan, records, ens, o.out_dir);
   std::printf("%s", st::SummaryTable(study, ens).c_str());
-  std::printf("ensemble: mean over seeds, +- s/sqrt(N) (s: sample std between seeds; one seed: the run's batch-means SE)\n");
+  std::printf("ensemble: mean over seeds, +- s/sqrt(N) (s: sample std between seeds; one seed: the run's own 1-sigma error of its steady value)\n");
   return used;
 }
 
