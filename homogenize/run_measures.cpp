@@ -57,6 +57,21 @@ ModulusEstimate ShearModulusFromSeries(const std::vector<double>& stage_strain, 
     }
   }
   const auto [slope, icpt] = LinearFit(x, y);
+  if (secant && !(slope > 0.0) && tau[0] > 0.0 && x[0] > 0.0) {
+    // The loading peaked inside the first interval and the stress falls after it: the secant from zero
+    // stress at the stage start (a layer at rest after compaction) to the first interval's mean.
+    e.found = true;
+    e.value = tau[0] / x[0];
+    e.standard_error = kNaN;
+    e.strain_begin = 0.0;
+    e.strain_end = stage_strain[0];
+    e.points = 1;
+    e.method = Format("secant of the first output interval's mean tau from zero stress (to strain %.3g; the "
+                      "stress peaks inside it): a lower bound of the elastic G; an output.timeseries_strain "
+                      "below %.0e measures the elastic slope",
+                      stage_strain[0], gamma_max);
+    return e;
+  }
   if (!(slope > 0.0) || !std::isfinite(slope)) return e;
   e.found = true;
   e.value = slope;

@@ -38,6 +38,20 @@ TEST(RunMeasures, ShearModulusFromIntervalMeansOfALinearRise) {
   EXPECT_NE(c.method.find("lower bound"), std::string::npos);
 }
 
+TEST(RunMeasures, ShearModulusWhenTheStressPeaksInsideTheFirstInterval) {
+  // Coarse output: the layer loads and yields inside the first interval, then softens, so the first
+  // three interval means fall (as in data/scenes/quick.toml's run-in). The estimate is the secant from
+  // zero stress to the first mean, flagged as a lower bound; a falling series from a negative start has none.
+  const std::vector<double> strain = {2e-3, 4e-3, 6e-3, 8e-3};
+  const std::vector<double> tau = {2.7e6, 2.35e6, 2.25e6, 2.2e6};
+  const ModulusEstimate e = ShearModulusFromSeries(strain, tau, 1e-4);
+  ASSERT_TRUE(e.found);
+  EXPECT_NEAR(e.value, 2.7e6 / 1e-3, 1e-3);
+  EXPECT_EQ(e.points, 1);
+  EXPECT_NE(e.method.find("lower bound"), std::string::npos);
+  EXPECT_FALSE(ShearModulusFromSeries(strain, {-1e5, -2e5, -3e5, -4e5}, 1e-4).found);
+}
+
 TEST(RunMeasures, ConfinementModulusFromTheLoadingBranch) {
   // sigma_n = M ln(H_ref/H) on the loading branch; the fit runs from 0.5 P to the first sample at or
   // above P, so the overshoot beyond P is not used.
