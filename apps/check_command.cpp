@@ -29,7 +29,7 @@ void PrintPlan(const dem::Scene& scene, const std::string& run_dir, double preci
   for (std::size_t k = 0; k < scene.stages.size(); ++k) {
     const dem::StageSpec& st = scene.stages[k];
     if (st.type != dem::StageSpec::Type::kShear) continue;
-    std::vector<double> g, mu, h;
+    std::vector<double> g, mu, h, flagged;
     for (std::size_t i = 0; i < ts.rows(); ++i) {
       if (std::lround(stage[i]) != static_cast<long>(k)) continue;
       if (!g.empty() && first_strain > 0.0 && ts.Column("strain")[i] - g.front() > first_strain + 1e-12) break;
@@ -37,12 +37,13 @@ void PrintPlan(const dem::Scene& scene, const std::string& run_dir, double preci
       mu.push_back(PlateFrictionRatio(ts.Column("top_fx")[i], ts.Column("bottom_fx")[i], ts.Column("top_fy")[i],
                                       ts.Column("bottom_fy")[i]));
       h.push_back(ts.Column("height")[i]);
+      if (ts.Has("watchdog") && ts.Column("watchdog")[i] != 0.0) flagged.push_back(g.back());
     }
     if (g.size() < 2) {
       std::printf("  stage %zu: no rows in the run\n", k);
       continue;
     }
-    const SteadyValue v = StageSteadyValue(g, mu, h, scene.timeseries_strain);
+    const SteadyValue v = RefuseFlaggedWindow(StageSteadyValue(g, mu, h, scene.timeseries_strain), flagged);
     std::printf("  stage %zu: mu_ss %s\n", k, v.Text().c_str());
     const double window = WindowStrainForPrecision(v.spread, v.correlation_strain, precision);
     if (!std::isfinite(window)) {

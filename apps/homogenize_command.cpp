@@ -236,10 +236,16 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   in.seed = static_cast<int>(r.scene.seed);
   in.mu = hz::ResampleAtStrain(strain_raw, mu, dgamma, &in.strain);
   in.height = hz::ResampleAtStrain(strain_raw, height_raw, dgamma);
+  if (r.ts.Has("watchdog")) {
+    const std::vector<double> flags = Pick(r.ts.Column("watchdog"), rows);
+    for (std::size_t i = 0; i < flags.size(); ++i) {
+      if (flags[i] != 0.0) in.flagged_strains.push_back(strain_raw[i]);
+    }
+  }
 
   // Steady window first (SummarizeStage repeats the same detection), so that the checks, the band
   // fits and the ledger all use it.
-  const hz::SteadyStateResult steady = hz::DetectSteadyState(in.strain, {in.mu, in.height});
+  const hz::SteadyStateResult steady = hz::DetectSteadyState(in.strain, {in.mu, in.height}, in.flagged_strains);
   const double steady_from = steady.start_strain;
 
   std::vector<const dem::Snapshot*> steady_snaps;

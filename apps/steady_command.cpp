@@ -61,12 +61,15 @@ void AddSteadyCommand(CLI::App& app) {
       "steady", "steady value and 1-sigma error of a CSV column against its strain, gouge's definition for any series");
   static std::string file, value = "mu", strain = "strain";
   static std::vector<std::string> also;
+  static std::string flagged_column;
   static double dgamma = 0.0;
   static bool json = false;
   cmd->add_option("file", file, "CSV table with one header line of column names (e.g. timeseries.csv)")->required();
   cmd->add_option("--value", value, "column to measure (default mu)");
   cmd->add_option("--strain", strain, "column of the shear strain, increasing (default strain)");
   cmd->add_option("--also", also, "column that must be steady over the same window (repeatable), e.g. height");
+  cmd->add_option("--flagged", flagged_column,
+                  "column whose nonzero rows are flagged (e.g. watchdog): a window holding one is not steady");
   cmd->add_option("--dgamma", dgamma, "resampling step in strain (default: the median spacing of the rows)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", json, "print the result as one JSON object");
@@ -89,7 +92,14 @@ void AddSteadyCommand(CLI::App& app) {
     const std::vector<double> x = ResampleSeries(g, FiniteColumn(t, value), step, &grid);
     std::vector<std::vector<double>> others;
     for (const std::string& a : also) others.push_back(ResampleSeries(g, FiniteColumn(t, a), step));
-    const SteadyValue v = EstimateSteadyValue(grid, x, others);
+    std::vector<double> flagged;
+    if (!flagged_column.empty()) {
+      const std::vector<double> f = FiniteColumn(t, flagged_column);
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f[i] != 0.0) flagged.push_back(g[i]);
+      }
+    }
+    const SteadyValue v = RefuseFlaggedWindow(EstimateSteadyValue(grid, x, others), flagged);
     if (json) {
       std::printf("%s\n", ToJson(v).dump().c_str());
     } else {

@@ -254,6 +254,23 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
   return r;
 }
 
+SteadyValue RefuseFlaggedWindow(SteadyValue v, const std::vector<double>& flagged_strains) {
+  if (!v.steady) return v;
+  const double tol = 1e-9 * std::max(1.0, std::abs(v.end_strain));
+  int flagged = 0;
+  for (double g : flagged_strains) {
+    if (g >= v.start_strain - tol && g <= v.end_strain + tol) ++flagged;
+  }
+  if (flagged == 0) return v;
+  v.steady = false;
+  v.standard_error = kNaN;
+  v.needed_strain = kNaN;  // a longer stage of the same scheme would be flagged the same way
+  v.reason = "the run's watchdog flagged " + std::to_string(flagged) +
+             " rows of the window (energy drift, spin jitter or a non-finite state): the series shows the "
+             "scheme's jitter, not the layer; change the time step as the run summary says";
+  return v;
+}
+
 SteadyValue StageSteadyValue(const std::vector<double>& strain, const std::vector<double>& mu,
                              const std::vector<double>& height, double dgamma) {
   std::vector<double> g;

@@ -88,6 +88,14 @@ SteadyValue EstimateSteadyValue(const std::vector<double>& strain, const std::ve
 SteadyValue StageSteadyValue(const std::vector<double>& strain, const std::vector<double>& mu,
                              const std::vector<double>& height, double dgamma);
 
+/// The run's watchdog on a steady value: a window that holds a row the watchdog flagged (energy drift,
+/// spin jitter, a non-finite state; docs/theory/time-integration.md) is not steady, whatever its
+/// statistics. Such a series shows the integration scheme's jitter rather than the layer, and seeds of it
+/// scatter several times the error one run would quote (bench/steady_coverage.sh, the jittering point).
+/// flagged_strains: the strains of the flagged rows, on v's strain axis. A value that is not steady
+/// already is returned as it is.
+SteadyValue RefuseFlaggedWindow(SteadyValue v, const std::vector<double>& flagged_strains);
+
 /// Strain a stage needs so that its steady window (correlation strain ell) quotes mu to +- precision
 /// (1 sigma) given the spread of the series: the window holds (spread / precision)^2 independent
 /// samples of ell each, and no fewer than kMinCorrelationLengths.

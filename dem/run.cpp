@@ -107,8 +107,10 @@ constexpr std::size_t Column(std::string_view name) {
 
 struct StageStats {
   std::vector<double> strain, mu, mu_plates, sigma, height, omega, coord;
+  std::vector<double> flagged;  // strains of the rows the watchdog flagged
   void Add(const std::array<double, kTimeseriesColumnCount>& r) {
     strain.push_back(r[Column("strain")]);
+    if (r[Column("watchdog")] != 0.0) flagged.push_back(r[Column("strain")]);
     mu.push_back(r[Column("mu")]);
     mu_plates.push_back(PlateFrictionRatio(r[Column("top_fx")], r[Column("bottom_fx")], r[Column("top_fy")],
                                            r[Column("bottom_fy")]));
@@ -134,7 +136,7 @@ struct StageStats {
     if (dgamma > 0.0 && strain.size() >= 2) {
       // mu's steady value exactly as gouge homogenize measures it (common/steady_value.h): the same
       // rows on the same strain grid
-      s.mu_steady = StageSteadyValue(strain, mu_plates, height, dgamma);
+      s.mu_steady = RefuseFlaggedWindow(StageSteadyValue(strain, mu_plates, height, dgamma), flagged);
       s.has_mu_steady = true;
     }
     MeanStd(sigma, s.normal_stress_mean, s.normal_stress_std);

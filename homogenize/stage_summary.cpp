@@ -227,7 +227,7 @@ StageSummary SummarizeStage(const StageInput& in) {
 
   // Steady state of mu and H and mu's steady value (docs/theory/homogenization.md#steady-state-and-uncertainty;
   // the one definition, common/steady_value.h). Not steady: the stage's second half, its mean and no error.
-  out.steady = DetectSteadyState(in.strain, {in.mu, in.height});
+  out.steady = DetectSteadyState(in.strain, {in.mu, in.height}, in.flagged_strains);
   if (!out.steady.steady) out.failures.push_back("no steady state: " + out.steady.reason);
   const auto from = static_cast<std::ptrdiff_t>(out.steady.start_index);
   const double dgamma = in.strain.size() > 1 ? (in.strain.back() - in.strain.front()) / (in.strain.size() - 1) : 1.0;

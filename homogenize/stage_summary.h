@@ -85,6 +85,7 @@ struct StageInput {
   int seed = 0;
   // Plate-based time series at fixed strain spacing (timeseries.csv, docs/theory/homogenization.md#steady-state-and-uncertainty).
   std::vector<double> strain, mu, height;
+  std::vector<double> flagged_strains;  ///< strains of the rows the run's watchdog flagged (not resampled)
   // Profiles of the stage's snapshots on one grid, with their strains, and the snapshots' particle
   // velocities per strain window for the band fit (one BandFit per window, FitErfBand).
   std::vector<Profile> profiles;

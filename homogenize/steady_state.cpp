@@ -86,11 +86,12 @@ std::pair<double, double> LinearFit(const std::vector<double>& x, const std::vec
 }
 
 SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
-                                    const std::vector<std::vector<double>>& series) {
+                                    const std::vector<std::vector<double>>& series,
+                                    const std::vector<double>& flagged_strains) {
   SteadyStateResult r;
   if (series.empty()) return r;
   const std::vector<std::vector<double>> also(series.begin() + 1, series.end());
-  const SteadyValue v = EstimateSteadyValue(strain, series.front(), also);
+  const SteadyValue v = RefuseFlaggedWindow(EstimateSteadyValue(strain, series.front(), also), flagged_strains);
   r.steady = v.steady;
   r.start_index = static_cast<int>(v.start_index);
   r.start_strain = v.start_strain;

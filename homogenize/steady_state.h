@@ -52,9 +52,11 @@ struct SteadyStateResult {
   SteadyValue value;            ///< mean, 1-sigma error (steady only), spread, correlation strain
 };
 
-/// series.front() is the quantity (mu), the others (H) must be steady over the same window.
+/// series.front() is the quantity (mu), the others (H) must be steady over the same window; a window
+/// holding one of flagged_strains (rows the run's watchdog flagged) is not steady (RefuseFlaggedWindow).
 SteadyStateResult DetectSteadyState(const std::vector<double>& strain,
-                                    const std::vector<std::vector<double>>& series);
+                                    const std::vector<std::vector<double>>& series,
+                                    const std::vector<double>& flagged_strains = {});
 
 /// Linear interpolation of a series onto fixed strain spacing dgamma from strain.front().
 std::vector<double> ResampleAtStrain(const std::vector<double>& strain, const std::vector<double>& x,

@@ -15,13 +15,15 @@ dgamma=$(awk -F' *= *' '$1 == "timeseries_strain" {print $2}' "$work/tiny.toml" 
 "$gouge" run "$work/tiny.toml" --out "$work/run" --quiet > "$work/run.txt" 2>&1 || { tail -20 "$work/run.txt" >&2; fail "gouge run"; }
 
 # the shear stage (1) as a table: the summary measures (|top_fx| + |bottom_fx|) / (|top_fy| + |bottom_fy|)
-awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; print "strain,mu_plates,height"; next }
+# against the run's strain, and a window the watchdog flagged is not steady
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; print "strain,mu_plates,height,watchdog"; next }
   $c["stage"] == 1 {
     t = $c["top_fx"]; if (t < 0) t = -t; b = $c["bottom_fx"]; if (b < 0) b = -b
     n = $c["top_fy"]; if (n < 0) n = -n; m = $c["bottom_fy"]; if (m < 0) m = -m
-    printf "%s,%.17g,%s\n", $c["stage_strain"], (n + m > 0 ? (t + b) / (n + m) : 0), $c["height"] }' \
+    printf "%s,%.17g,%s,%s\n", $c["strain"], (n + m > 0 ? (t + b) / (n + m) : 0), $c["height"], $c["watchdog"] }' \
   "$work/run/timeseries.csv" > "$work/stage1.csv"
-"$gouge" steady "$work/stage1.csv" --value mu_plates --also height --dgamma "$dgamma" > "$work/steady.txt" ||
+"$gouge" steady "$work/stage1.csv" --value mu_plates --also height --flagged watchdog --dgamma "$dgamma" \
+  > "$work/steady.txt" ||
   fail "gouge steady on the stage's table"
 want=$(sed -n 's/^ *stage 1 mu_ss: //p' "$work/run/summary.txt")
 got=$(sed "s|^$work/stage1.csv mu_plates: ||" "$work/steady.txt")

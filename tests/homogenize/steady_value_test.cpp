@@ -150,6 +150,28 @@ TEST(SteadyValueReal, AShorterStageWidensOrSaysItIsNotSteady) {
 }
 
 // The run summary and gouge homogenize compute the plate friction this way.
+// A row the run's watchdog flagged inside the steady window makes the stage not steady, with no
+// error and the reason; a flagged row before the window (in the transient) changes nothing.
+TEST(SteadyValueReal, AWindowTheWatchdogFlaggedIsNotSteady) {
+  const Recorded r = Load("tiny_calm_strain3.csv");
+  const std::vector<SteadyValue> v = Measure(r);
+  std::size_t k = 0;
+  while (k < v.size() && !(v[k].steady && v[k].start_strain > r.strain[k].front())) ++k;
+  ASSERT_LT(k, v.size()) << "no steady seed with a transient before its window";
+  const SteadyValue& calm = v[k];
+  const double inside = 0.5 * (calm.start_strain + calm.end_strain);
+  const SteadyValue flagged = RefuseFlaggedWindow(calm, {inside});
+  EXPECT_FALSE(flagged.steady);
+  EXPECT_FALSE(std::isfinite(flagged.standard_error));
+  EXPECT_NE(flagged.reason.find("watchdog"), std::string::npos) << flagged.reason;
+  EXPECT_NE(flagged.Text().find("not steady"), std::string::npos) << flagged.Text();
+  EXPECT_EQ(flagged.mean, calm.mean);  // the window's mean and spread are still reported
+  const SteadyValue before = RefuseFlaggedWindow(calm, {r.strain[k].front()});
+  EXPECT_TRUE(before.steady);
+  EXPECT_EQ(before.standard_error, calm.standard_error);
+  EXPECT_TRUE(RefuseFlaggedWindow(calm, {}).steady);
+}
+
 TEST(SteadyValue, PlateFrictionAveragesBothPlates) {
   EXPECT_DOUBLE_EQ(PlateFrictionRatio(3.0, -1.0, -10.0, 6.0), 4.0 / 16.0);
   EXPECT_DOUBLE_EQ(PlateFrictionRatio(1.0, 1.0, 0.0, 0.0), 0.0);
