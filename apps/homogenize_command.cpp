@@ -19,6 +19,7 @@
 
 #include "apps/commands.h"
 #include "dem/scene.h"
+#include "dem/time_step.h"
 #include "common/input_error.h"
 #include "dem/writers/run_h5.h"
 #include "dem/writers/run_integrity.h"
@@ -283,6 +284,10 @@ StageResult AnalyzeStage(const RunData& r, int k, const Options& o) {
   in.plate_velocity = spec.velocity;
   in.h0 = r.ts.Column("height")[stage_start];
   in.rolling_friction = r.scene.effects.rolling_resistance ? r.scene.material.rolling_friction : 0.0;
+  if (r.scene.effects.rolling_resistance && r.scene.effects.rolling_damping) {
+    in.rolling_damping = r.scene.material.rolling_damping;
+    in.rolling_damping_effective = in.rolling_damping * dem::ComputeStepBounds(r.scene).rolling_dashpot_fraction;
+  }
   in.energy_tolerance = 0.01;
 
   // Initial state: K0 from the end-of-compaction profile, affine moduli from its contacts.

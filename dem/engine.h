@@ -82,7 +82,21 @@ struct StepRecord {
   int sliding = 0;
   int rolling_at_cap = 0;
   double elastic_energy = 0.0;          ///< J
+  /// rolling dashpots below the cap: the sums of the scene's C_r and of the coefficient the scheme
+  /// applies (ContactResult::dashpot_asked, dashpot_applied), N m s/rad, and their count
+  int dashpot_contacts = 0;
+  double dashpot_asked = 0.0;
+  double dashpot_applied = 0.0;
   ContactSnapshot* contacts = nullptr;  ///< if set, every contact is appended
+};
+
+/// time.rolling_dashpot = "implicit": the spin solves since the kernel was made (dem/implicit_dashpot.h).
+struct DashpotSolveStats {
+  std::int64_t solves = 0;       ///< steps with at least one active dashpot
+  std::int64_t iterations = 0;   ///< conjugate-gradient iterations over those solves
+  int max_iterations = 0;        ///< the most one solve took
+  std::int64_t unconverged = 0;  ///< solves that stopped at kDashpotMaxIterations
+  std::int64_t contacts = 0;     ///< active dashpots summed over the solves
 };
 
 /// One instantiated contact kernel; see kernel_registry.cpp for the list of combinations.
@@ -94,6 +108,8 @@ class ForceKernel {
   /// but not advanced and nothing is added to the energy ledger.
   virtual void Compute(EngineState& state, StepRecord* record, bool update_history = true) const = 0;
   virtual int HistorySize() const = 0;
+  /// time.rolling_dashpot = "implicit": the spin solves so far (else all zero)
+  virtual DashpotSolveStats DashpotStats() const { return {}; }
   virtual std::string Name() const = 0;
   /// The pair loop the machine got: instruction-set copy and pair scan (for benchmark reports).
   virtual std::string LoopDescription() const = 0;

@@ -48,6 +48,7 @@
 #include "dem/contact/contact_batch.h"
 #include "dem/contact/contact_law.h"
 #include "dem/engine.h"
+#include "dem/implicit_dashpot.h"
 #include "dem/spin_inertia.h"
 #include "dem/team_handshake.h"
 
@@ -114,7 +115,17 @@ class ForceKernelImpl final : public ForceKernel {
   // plates' forces and the ledger (TeamEpilogue), which nothing reads before the region ends (the
   // engine's kick loop, which follows, reads only each thread's own grains) or AwaitTeamSums returns.
   void PrepareTeam(EngineState& s, int team) const override { TeamPrologue(s, team); }
-  void ComputeInTeam(EngineState& s) const override { TeamPasses<true>(s); }
+  void ComputeInTeam(EngineState& s) const override {
+    TeamPasses<true>(s);
+    if constexpr (Law::kImplicitDashpot) {
+      // every block's torques (and the epilogue's ledger) complete before the one-thread solve,
+      // which then ends in the single's barrier: the kicks that follow read the solved torques
+#pragma omp barrier
+#pragma omp single
+      SolveDashpot(s);
+    }
+  }
+  DashpotSolveStats DashpotStats() const override { return dashpot_.stats(); }
   void AwaitTeamSums(const EngineState&) const override {
     SpinUntil([&] { return sums_pass_.stamp.load(std::memory_order_acquire) == pass_; });
   }
@@ -161,6 +172,11 @@ class ForceKernelImpl final : public ForceKernel {
       rec->sliding += out.sliding ? 1 : 0;
       rec->rolling_at_cap += out.rolling_at_cap ? 1 : 0;
       rec->elastic_energy += energy;
+      if (out.dashpot_asked > 0.0) {
+        ++rec->dashpot_contacts;
+        rec->dashpot_asked += out.dashpot_asked;
+        rec->dashpot_applied += out.dashpot_applied;
+      }
     }
   }
 
@@ -323,6 +339,7 @@ class ForceKernelImpl final : public ForceKernel {
       TeamPrologue(s, threads_);
 #pragma omp parallel num_threads(threads_)
       TeamPasses<kUpdate>(s);
+      if constexpr (Law::kImplicitDashpot && kUpdate) SolveDashpot(s);
       return;
     }
     Particles& p = s.particles;
@@ -348,6 +365,15 @@ class ForceKernelImpl final : public ForceKernel {
       s.plate_work += plate_power * dt_;
       s.dissipation += ledger;
     }
+    // the set-up evaluation (no update) keeps no records: the dashpot acts from the first step
+    if constexpr (Law::kImplicitDashpot && kUpdate) SolveDashpot(s);
+  }
+
+  // time.rolling_dashpot = "implicit": the spin solve over this evaluation's records, after every other
+  // torque (dem/implicit_dashpot.h); one thread, so the same for every thread count
+  void SolveDashpot(EngineState& s) const {
+    dashpot_.Solve(s, dt_, kH, Law::kDashpotRecordOffset,
+                   kStableRotation ? s.inv_inertia_eff : s.particles.inv_inertia);
   }
 
   // Stable rolling dashpot (rolling.h): each grain's spin-inertia share 1/2 I_i / Z_i from this step's
@@ -441,7 +467,8 @@ class ForceKernelImpl final : public ForceKernel {
     }
     if constexpr (Law::kHasRolling) {
       l.rolling_plastic += b.e_rolling_plastic[k];
-      if constexpr (Law::RollingPartType::kDashpot) l.rolling_viscous += b.e_rolling_viscous[k];
+      // the implicit dashpot's dissipation is booked by its solve
+      if constexpr (Law::RollingPartType::kDashpot && !Law::kImplicitDashpot) l.rolling_viscous += b.e_rolling_viscous[k];
     }
   }
 
@@ -594,6 +621,9 @@ class ForceKernelImpl final : public ForceKernel {
       }
       if constexpr (Law::kHasRolling) {
         for (int q = 0; q < 3; ++q) h[Law::kRollingOffset + q] = b.h[3 + q][k];
+      }
+      if constexpr (Law::kImplicitDashpot) {
+        for (int q = 0; q < 4; ++q) h[Law::kDashpotRecordOffset + q] = b.dash[q][k];
       }
     }
   }
@@ -1426,6 +1456,7 @@ class ForceKernelImpl final : public ForceKernel {
   int threads_ = 1;
   // scratch of the threaded path (per thread, per row, per grain near a plate)
   mutable std::vector<DeferredList> deferred_;
+  mutable ImplicitDashpotSolver dashpot_;  // time.rolling_dashpot = "implicit" only (else never used)
   struct alignas(64) BusyTime {
     double seconds = 0.0;  ///< work before the rows link since the last rebalance
     /// since the team was formed (TeamProfile): zeroing and ghost copies, wait, rows, wait, additions

@@ -16,7 +16,7 @@ namespace gouge::dem {
 
 namespace {
 
-enum class RollingKind { kNone, kSpring, kSpringDashpot, kSpringStableDashpot };
+enum class RollingKind { kNone, kSpring, kSpringDashpot, kSpringStableDashpot, kSpringImplicitDashpot };
 
 using Key = std::tuple<bool /*damping*/, bool /*tangential*/, RollingKind, bool /*stable rotation*/>;
 using Maker = std::function<std::unique_ptr<ForceKernel>(const Scene&, const PlateSurface&, const PlateSurface&)>;
@@ -51,6 +51,7 @@ std::unique_ptr<ForceKernel> Make(const Scene& s, const PlateSurface& bottom, co
 const std::map<Key, Maker>& Registry() {
   using RK = RollingKind;
   using StableEpsd = EpsdRolling<true, DashpotUpdate::kStable>;
+  using ImplicitEpsd = EpsdRolling<true, DashpotUpdate::kImplicit>;
   static const std::map<Key, Maker> registry = {
       GOUGE_KERNEL(false, false, RK::kNone, NoDamping, NoTangential, NoRolling, "hertz"),
       GOUGE_KERNEL(false, true, RK::kNone, NoDamping, MindlinTangential, NoRolling, "hertz+mindlin"),
@@ -60,11 +61,15 @@ const std::map<Key, Maker>& Registry() {
                    "hertz+mindlin+epsd-spring-dashpot"),
       GOUGE_KERNEL(false, true, RK::kSpringStableDashpot, NoDamping, MindlinTangential, StableEpsd,
                    "hertz+mindlin+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL(false, true, RK::kSpringImplicitDashpot, NoDamping, MindlinTangential, ImplicitEpsd,
+                   "hertz+mindlin+epsd-spring-implicit-dashpot"),
       GOUGE_KERNEL(false, false, RK::kSpring, NoDamping, NoTangential, EpsdRolling<false>, "hertz+epsd-spring"),
       GOUGE_KERNEL(false, false, RK::kSpringDashpot, NoDamping, NoTangential, EpsdRolling<true>,
                    "hertz+epsd-spring-dashpot"),
       GOUGE_KERNEL(false, false, RK::kSpringStableDashpot, NoDamping, NoTangential, StableEpsd,
                    "hertz+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL(false, false, RK::kSpringImplicitDashpot, NoDamping, NoTangential, ImplicitEpsd,
+                   "hertz+epsd-spring-implicit-dashpot"),
       GOUGE_KERNEL(true, false, RK::kNone, RestitutionDamping, NoTangential, NoRolling, "hertz+damping"),
       GOUGE_KERNEL(true, true, RK::kNone, RestitutionDamping, MindlinTangential, NoRolling,
                    "hertz+damping+mindlin"),
@@ -74,6 +79,8 @@ const std::map<Key, Maker>& Registry() {
                    "hertz+damping+mindlin+epsd-spring-dashpot"),
       GOUGE_KERNEL(true, true, RK::kSpringStableDashpot, RestitutionDamping, MindlinTangential, StableEpsd,
                    "hertz+damping+mindlin+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL(true, true, RK::kSpringImplicitDashpot, RestitutionDamping, MindlinTangential, ImplicitEpsd,
+                   "hertz+damping+mindlin+epsd-spring-implicit-dashpot"),
       GOUGE_KERNEL_STABLE_ROTATION(false, RK::kNone, NoDamping, NoRolling, "hertz+mindlin"),
       GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpring, NoDamping, EpsdRolling<false>, "hertz+mindlin+epsd-spring"),
       GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpringDashpot, NoDamping, EpsdRolling<true>,
@@ -87,6 +94,10 @@ const std::map<Key, Maker>& Registry() {
                                    "hertz+damping+mindlin+epsd-spring-dashpot"),
       GOUGE_KERNEL_STABLE_ROTATION(true, RK::kSpringStableDashpot, RestitutionDamping, StableEpsd,
                                    "hertz+damping+mindlin+epsd-spring-stable-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(false, RK::kSpringImplicitDashpot, NoDamping, ImplicitEpsd,
+                                   "hertz+mindlin+epsd-spring-implicit-dashpot"),
+      GOUGE_KERNEL_STABLE_ROTATION(true, RK::kSpringImplicitDashpot, RestitutionDamping, ImplicitEpsd,
+                                   "hertz+damping+mindlin+epsd-spring-implicit-dashpot"),
   };
   return registry;
 }
@@ -102,8 +113,13 @@ std::string RegisteredKernels() {
     o << "  normal_damping=" << (damping ? "true " : "false") << " tangential_friction="
       << (tangential ? "true " : "false") << " rolling_resistance="
       << (rolling != RollingKind::kNone ? "true " : "false") << " rolling_damping="
-      << (rolling == RollingKind::kSpringDashpot || rolling == RollingKind::kSpringStableDashpot ? "true" : "false")
-      << (rolling == RollingKind::kSpringStableDashpot ? " time.rolling_dashpot=\"stable\"" : "")
+      << (rolling == RollingKind::kSpringDashpot || rolling == RollingKind::kSpringStableDashpot ||
+                  rolling == RollingKind::kSpringImplicitDashpot
+              ? "true"
+              : "false")
+      << (rolling == RollingKind::kSpringStableDashpot     ? " time.rolling_dashpot=\"stable\""
+          : rolling == RollingKind::kSpringImplicitDashpot ? " time.rolling_dashpot=\"implicit\""
+                                                           : "")
       << (stable_rotation ? " time.rotation=\"stable\"" : "") << "\n";
   }
   return o.str();
@@ -114,6 +130,8 @@ std::unique_ptr<ForceKernel> MakeForceKernel(const Scene& s, const PlateSurface&
                               : !s.effects.rolling_damping  ? RollingKind::kSpring
                               : s.rolling_dashpot_scheme == RollingDashpotScheme::kStable
                                   ? RollingKind::kSpringStableDashpot
+                              : s.rolling_dashpot_scheme == RollingDashpotScheme::kImplicit
+                                  ? RollingKind::kSpringImplicitDashpot
                                   : RollingKind::kSpringDashpot;
   const Key key{s.effects.normal_damping, s.effects.tangential_friction, rolling,
                 s.rotation_scheme == RotationScheme::kStable};

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "common/constants.h"
+#include "dem/implicit_dashpot.h"
 #include "dem/insertion.h"
 #include "dem/preflight.h"
 #include "dem/replaced_run.h"
@@ -192,6 +193,9 @@ class StageRunner {
     summary.max_spin_ratio = max_spin_ratio_;
     summary.max_abs_drift = max_abs_drift_;
     summary.mass_ratio_max = mass_ratio_max_;
+    summary.dashpot_contacts = dashpot_contacts_;
+    summary.dashpot_fraction = dashpot_asked_ > 0.0 ? dashpot_applied_ / dashpot_asked_ : 0.0;
+    summary.dashpot_solves = engine->kernel().DashpotStats();
     summary.mass_ratio_mean_max = mass_ratio_mean_max_;
     summary.mass_ratio_mean_end = mass_ratio_mean_end_;
     summary.mass_scaling_work = mass_scaling_work_;
@@ -454,6 +458,9 @@ class StageRunner {
           const Eigen::Vector3d bottom = Eigen::Vector3d(p.bottom_sum[0], p.bottom_sum[1], p.bottom_sum[2]) / p.sum_steps;
           const double rate = shear ? st.velocity / engine.LayerHeight() : 0.0;
           const TimeseriesRow row = MakeRow(engine, record, top, bottom, p, servo.target(), k, rate);
+          dashpot_asked_ += record.dashpot_asked;
+          dashpot_applied_ += record.dashpot_applied;
+          dashpot_contacts_ += record.dashpot_contacts;
           ts_->Write(row);
           if (h5_) {
             const auto t0 = Clock::now();
@@ -696,7 +703,7 @@ class StageRunner {
                     std::abs(row.energy_residual_rel), gd.max_energy_drift,
                     scene_.translation_scheme == TranslationScheme::kStable ? " + mass-scaling work" : "",
                     scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
-                        ? " or set time.rolling_dashpot = \"stable\""
+                        ? " or set time.rolling_dashpot = \"implicit\""
                         : "",
                     scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
                         ? " or set time.rotation = \"stable\""
@@ -713,7 +720,7 @@ class StageRunner {
                     "above its step limit, see gouge check); %slower time.dt, or raise guards.max_spin_ratio",
                     m.empty() ? "" : "; ", row.spin_ratio, gd.max_spin_ratio,
                     scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
-                        ? "set time.rolling_dashpot = \"stable\", "
+                        ? "set time.rolling_dashpot = \"implicit\", "
                         : "");
       m += buf;
     }
@@ -752,7 +759,7 @@ class StageRunner {
           << " of the Rayleigh step) is probably too large for this pressure and stiffness, or the servo "
              "too fast; lower time.dt / servo.gain"
           << (scene_.effects.rolling_damping && scene_.rolling_dashpot_scheme == RollingDashpotScheme::kExplicit
-                  ? ", or set time.rolling_dashpot = \"stable\""
+                  ? ", or set time.rolling_dashpot = \"implicit\""
                   : "")
           << (scene_.effects.tangential_friction && scene_.rotation_scheme == RotationScheme::kExplicit
                   ? ", or set time.rotation = \"stable\""
@@ -819,6 +826,9 @@ class StageRunner {
   int guard_stage_ = -1, guard_logged_ = 0;  // flags already logged in the current stage
   double max_spin_ratio_ = 0.0, max_abs_drift_ = 0.0;
   double mass_ratio_max_ = 0.0, mass_ratio_mean_max_ = 0.0, mass_ratio_mean_end_ = 0.0;  // stable translation
+  // the rolling dashpots of the output rows: sums of C_r and of the coefficient the scheme applied
+  double dashpot_asked_ = 0.0, dashpot_applied_ = 0.0;
+  std::int64_t dashpot_contacts_ = 0;
   double mass_scaling_work_ = 0.0, plate_work_end_ = 0.0;
   std::string guard_stop_;
   int stop_signal_ = 0;
@@ -888,6 +898,25 @@ std::string FormatSummary(const Scene& scene, const RunSummary& s) {
   }
   o << buf;
   if (!s.guard_stop.empty()) o << "STOPPED by the watchdog at " << s.guard_stop << "\n";
+  if (s.dashpot_contacts > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "rolling dashpot (%s scheme): damping applied C_eff / C_r = %.4f over %lld dashpot contacts of "
+                  "the output rows, eta_eff = %.4g for eta_r = %.4g\n",
+                  RollingDashpotSchemeName(scene.rolling_dashpot_scheme), s.dashpot_fraction,
+                  static_cast<long long>(s.dashpot_contacts), s.dashpot_fraction * scene.material.rolling_damping,
+                  scene.material.rolling_damping);
+    o << buf;
+  }
+  if (s.dashpot_solves.solves > 0) {
+    const DashpotSolveStats& d = s.dashpot_solves;
+    std::snprintf(buf, sizeof buf,
+                  "implicit rolling dashpot: %lld spin solves, %.3g active dashpots and %.3g conjugate-gradient "
+                  "iterations per solve (at most %d; %lld stopped at the cap of %d)\n",
+                  static_cast<long long>(d.solves), static_cast<double>(d.contacts) / d.solves,
+                  static_cast<double>(d.iterations) / d.solves, d.max_iterations,
+                  static_cast<long long>(d.unconverged), kDashpotMaxIterations);
+    o << buf;
+  }
   if (s.mass_ratio_max > 0.0) {
     std::snprintf(buf, sizeof buf,
                   "stable translation (per-grain density scaling): largest m_eff / m %.3g, mass-weighted mean "
@@ -992,7 +1021,10 @@ std::string DescribeScene(const Scene& scene) {
     o << buf;
   } else if (b.rolling_spring_limit > 0) {
     std::snprintf(buf, sizeof buf, "  rolling spring limit (checkerboard spin mode, Z = 5%s) %.4g s (dt is %.2f of it)\n",
-                  b.rolling_dashpot_stable ? ", with the strongest stable damping" : "", b.rolling_spring_limit,
+                  b.rolling_dashpot_stable     ? ", with the strongest stable damping"
+                  : b.rolling_dashpot_implicit ? ", with the implicit dashpot's damping"
+                                               : "",
+                  b.rolling_spring_limit,
                   scene.dt / b.rolling_spring_limit);
     o << buf;
     if (scene.dt > b.rolling_spring_limit) {
@@ -1003,7 +1035,13 @@ std::string DescribeScene(const Scene& scene) {
       o << buf;
     }
   }
-  if (b.rolling_dashpot_limit > 0 && b.rolling_dashpot_stable) {
+  if (b.rolling_dashpot_limit > 0 && b.rolling_dashpot_implicit) {
+    std::snprintf(buf, sizeof buf,
+                  "  rolling dashpot: implicit scheme (time.rolling_dashpot = \"implicit\", solved over the contact "
+                  "network each step), step limit: none (the explicit scheme's would be %.4g s, dt is %.2f of it)\n",
+                  b.rolling_dashpot_limit, scene.dt / b.rolling_dashpot_limit);
+    o << buf;
+  } else if (b.rolling_dashpot_limit > 0 && b.rolling_dashpot_stable) {
     std::snprintf(buf, sizeof buf,
                   "  rolling dashpot: stable scheme (time.rolling_dashpot = \"stable\"), step limit: none "
                   "(the explicit scheme's would be %.4g s, dt is %.2f of it)\n",
@@ -1022,9 +1060,26 @@ std::string DescribeScene(const Scene& scene) {
     if (scene.dt > b.rolling_dashpot_limit) {
       std::snprintf(buf, sizeof buf,
                     "  WARNING: the time step exceeds the explicit rolling-dashpot limit: expect grains to "
-                    "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s or time.rolling_dashpot = \"stable\" "
+                    "spin-jitter (rolling dashpot unstable); use time.dt < %.3g s or time.rolling_dashpot = \"implicit\" "
                     "to avoid it\n",
                     b.rolling_dashpot_limit);
+      o << buf;
+    }
+  }
+  if (b.rolling_dashpot_limit > 0) {
+    // what the scheme applies of the damping the scene asks for (docs/theory/time-integration.md)
+    std::snprintf(buf, sizeof buf,
+                  "  rolling dashpot damping applied (%s scheme, checkerboard contact, Z = 5): C_eff / C_r = %.3f, "
+                  "eta_eff = %.4g for eta_r = %.4g (C_r dt / I_s = %.3g, I_s = I / (2 Z))\n",
+                  RollingDashpotSchemeName(scene.rolling_dashpot_scheme), b.rolling_dashpot_fraction,
+                  b.rolling_dashpot_fraction * scene.material.rolling_damping, scene.material.rolling_damping,
+                  b.rolling_dashpot_x);
+    o << buf;
+    if (b.rolling_dashpot_fraction < 0.9) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: the stable rolling dashpot applies %.0f %% of the rolling damping the scene asks "
+                    "for at this step; time.rolling_dashpot = \"implicit\" applies all of it at any step\n",
+                    100.0 * b.rolling_dashpot_fraction);
       o << buf;
     }
   }

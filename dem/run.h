@@ -77,6 +77,13 @@ struct RunSummary {
   /// set when guards.stop_on_guard stopped the run: what went wrong and what to change (the state is
   /// in stop_restart, as for any stop)
   std::string guard_stop;
+  /// the rolling dashpot over this process's output rows: C_eff / C_r (the sum of the coefficients the
+  /// scheme applied over the sum of the scene's C_r; 1 for the explicit and implicit schemes) and the
+  /// number of dashpot contacts it is taken over (0 without the dashpot)
+  double dashpot_fraction = 0.0;
+  std::int64_t dashpot_contacts = 0;
+  /// time.rolling_dashpot = "implicit": the kernel's spin solves (this process)
+  DashpotSolveStats dashpot_solves;
 };
 
 /// Runs every stage of the scene into options.out_dir (or, with options.resume, continues the run in

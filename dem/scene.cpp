@@ -299,9 +299,10 @@ Scene ParseSceneText(const std::string& text, const std::string& source) {
   s.dt = has_dt ? m.At("time.dt").number : m.At("time.dt_rayleigh_fraction").number * dt_r;
   s.dt_rayleigh_fraction = s.dt / dt_r;
   s.allow_unstable = m.Bool("time.allow_unstable");
-  s.rolling_dashpot_scheme = m.Text("time.rolling_dashpot") == "stable"
-                                 ? RollingDashpotScheme::kStable
-                                 : RollingDashpotScheme::kExplicit;
+  const std::string dashpot = m.Text("time.rolling_dashpot");
+  s.rolling_dashpot_scheme = dashpot == "stable"     ? RollingDashpotScheme::kStable
+                             : dashpot == "implicit" ? RollingDashpotScheme::kImplicit
+                                                     : RollingDashpotScheme::kExplicit;
   s.rotation_scheme = m.Text("time.rotation") == "stable" ? RotationScheme::kStable
                                                                                      : RotationScheme::kExplicit;
   s.translation_scheme = m.Text("time.translation") == "stable"
@@ -408,6 +409,18 @@ Scene ParseSceneFile(const std::string& path) {
   return ParseSceneText(ReadBoundedFile(path, kMaxTomlBytes, "a readable scene file (TOML)"), path);
 }
 
+const char* RollingDashpotSchemeName(RollingDashpotScheme scheme) {
+  switch (scheme) {
+    case RollingDashpotScheme::kStable:
+      return "stable";
+    case RollingDashpotScheme::kImplicit:
+      return "implicit";
+    case RollingDashpotScheme::kExplicit:
+      break;
+  }
+  return "explicit";
+}
+
 std::string ResolvedSceneToml(const Scene& s) {
   std::ostringstream o;
   o.imbue(std::locale(o.getloc(), new ExactDoublePut));
@@ -450,8 +463,7 @@ std::string ResolvedSceneToml(const Scene& s) {
   o << "[time]\ndt = " << s.dt << "  # s (" << s.dt_rayleigh_fraction << " of the Rayleigh step)\n"
     << "allow_unstable = " << b(s.allow_unstable) << "\n";
   if (s.effects.rolling_damping) {
-    o << "rolling_dashpot = \"" << (s.rolling_dashpot_scheme == RollingDashpotScheme::kStable ? "stable" : "explicit")
-      << "\"\n";
+    o << "rolling_dashpot = \"" << RollingDashpotSchemeName(s.rolling_dashpot_scheme) << "\"\n";
   }
   if (s.effects.tangential_friction) {
     o << "rotation = \"" << (s.rotation_scheme == RotationScheme::kStable ? "stable" : "explicit") << "\"\n";

@@ -28,8 +28,12 @@ enum class VtkDataMode { kBinary, kAppended };
 
 /// How the rolling dashpot is integrated (time.rolling_dashpot; dem/contact/rolling.h,
 /// docs/theory/time-integration.md, "The stable rolling dashpot"):
-/// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient.
-enum class RollingDashpotScheme { kExplicit, kStable };
+/// explicit = the paper's and LIGGGHTS' -C_r w_r, stable = the inertia-limited exponential coefficient,
+/// implicit = -C_r w_r at the end-of-step spins, solved over the contact network ("The implicit rolling dashpot").
+enum class RollingDashpotScheme { kExplicit, kStable, kImplicit };
+
+/// The scene key's word for a scheme: "explicit", "stable" or "implicit".
+const char* RollingDashpotSchemeName(RollingDashpotScheme scheme);
 
 /// How the spins are advanced (time.rotation; dem/spin_inertia.h, docs/theory/time-integration.md,
 /// "The stable rotation"): explicit = the

@@ -76,9 +76,12 @@ constexpr KeyDecl kSceneKeys[] = {
      "time step as a fraction of the Rayleigh step of the smallest grain"},
     {"time.allow_unstable", K::kBool, "", 0, 0, kClosed, kClosed, "", "false", "",
      "run even if the time step exceeds a hard stability bound (flagged, not refused)"},
-    {"time.rolling_dashpot", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "explicit", "rolling_damping",
-     "rolling-dashpot update: explicit (the paper's and LIGGGHTS' -C_r w_r; has a step limit) or stable "
-     "(coefficient limited by each grain's spin-inertia share; no step limit of its own)"},
+    {"time.rolling_dashpot", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable|implicit", "explicit",
+     "rolling_damping",
+     "rolling-dashpot update: explicit (the paper's and LIGGGHTS' -C_r w_r; has a step limit), stable "
+     "(coefficient limited by each grain's spin-inertia share: no step limit, but less damping than C_r at "
+     "large steps) or implicit (-C_r w_r at the end-of-step spins, solved over the contact network each step: "
+     "no step limit, the full C_r)"},
     {"time.rotation", K::kString, "", 0, 0, kClosed, kClosed, "explicit|stable", "explicit", "tangential_friction",
      "spin update: explicit (the paper's and LIGGGHTS' w += dt/2 T / I; the tangential-spring spin mode limits "
      "the step) or stable (each grain's spin inertia raised, for the velocity update only, by 2 dt^2 times the "

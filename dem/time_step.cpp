@@ -8,6 +8,7 @@
 
 #include "common/constants.h"
 #include "dem/contact/effective.h"
+#include "dem/contact/rolling.h"
 #include "dem/spin_inertia.h"
 
 namespace gouge::dem {
@@ -71,12 +72,20 @@ StepBounds ComputeStepBounds(const Scene& s) {
       const double c_r = 2.0 * s.material.rolling_damping * std::sqrt(i_star * k_r);
       b.rolling_dashpot_limit = DampedModeStepLimit(2.0 * z * k_r / inertia, 2.0 * z * c_r / inertia);
       b.rolling_dashpot_stable = s.rolling_dashpot_scheme == RollingDashpotScheme::kStable;
+      b.rolling_dashpot_implicit = s.rolling_dashpot_scheme == RollingDashpotScheme::kImplicit;
+      // the stable scheme's argument at this contact: I_s = I / (2 Z) (rolling.h)
+      b.rolling_dashpot_x = c_r * s.dt / (0.5 * inertia / z);
+      b.rolling_dashpot_fraction =
+          b.rolling_dashpot_stable ? StableDashpotCoefficient(c_r, 0.5 * inertia / z, s.dt) / c_r : 1.0;
+      if (b.rolling_dashpot_implicit) {
+        b.rolling_spring_limit = ImplicitDampedModeStepLimit(2.0 * z * k_r / inertia, 2.0 * z * c_r / inertia);
+      }
     }
     // the spring's own checkerboard limit: omega0 dt <= 2 undamped (the explicit dashpot's combined
     // limit is rolling_dashpot_limit); with the stable dashpot at its
     // strongest (every grain's damping-map row at 1/2, so g dt <= 1 in every mode) omega0 dt <= sqrt(2)
     const double w2 = 2.0 * z * k_r / inertia;
-    b.rolling_spring_limit = (b.rolling_dashpot_stable ? std::sqrt(2.0) : 2.0) / std::sqrt(w2);
+    if (!b.rolling_dashpot_implicit) b.rolling_spring_limit = (b.rolling_dashpot_stable ? std::sqrt(2.0) : 2.0) / std::sqrt(w2);
   }
   return b;
 }
@@ -93,6 +102,12 @@ double TranslationalStepLimit(double k, double mass, double z, bool stable_rotat
 namespace {
 double StepGrowth(double w2, double g, double dt);
 }  // namespace
+
+double ImplicitDampedModeStepLimit(double omega0_sq, double gamma) {
+  if (!(omega0_sq > 0.0)) return std::numeric_limits<double>::infinity();
+  // (g + sqrt(g^2 + 4 w0^2)) / w0^2 = 4 / (sqrt(g^2 + 4 w0^2) - g), written without the cancellation
+  return (gamma + std::hypot(gamma, 2.0 * std::sqrt(omega0_sq))) / omega0_sq;
+}
 
 double DampedModeGrowth(double omega0_sq, double gamma, double dt) { return StepGrowth(omega0_sq, gamma, dt); }
 

@@ -24,6 +24,13 @@ struct StepBounds {
   /// the scene uses the stable dashpot: no dashpot limit (rolling_dashpot_limit then holds what the
   /// explicit scheme's limit would be, for the report)
   bool rolling_dashpot_stable = false;
+  /// the scene uses the implicit dashpot: no dashpot limit, and the spring's limit is raised by the damping
+  bool rolling_dashpot_implicit = false;
+  /// C_r dt / I_s of the checkerboard mode's contact, I_s = I / (2 Z) (the stable scheme's argument; 0 if none)
+  double rolling_dashpot_x = 0.0;
+  /// the damping the scheme applies over the damping the scene asks for (C_eff / C_r, so also
+  /// eta_eff / eta_r) at that contact: 1 explicit and implicit, (1 - exp(-x)) / x stable (0 if no dashpot)
+  double rolling_dashpot_fraction = 0.0;
   double rolling_spring_limit = 0.0;  ///< checkerboard mode of the spring alone (stable dashpot: with
                                       ///< its largest damping, g dt = 1), s (0 if no rolling)
   double kappa = 0.0;                ///< contact-stiffness number (Y / (P (1 - nu^2)))^(2/3)
@@ -69,6 +76,12 @@ double DampedModeStepLimit(double omega0_sq, double gamma);
 /// 1 - gamma dt and trace 2 - gamma dt - omega0^2 dt^2; Jury's conditions give
 /// omega0^2 dt^2 + 2 gamma dt <= 4, i.e. dt <= (sqrt(gamma^2 + 4 omega0^2) - gamma) / omega0^2, s.
 double DampedModeStepLimitClosedForm(double omega0_sq, double gamma);
+
+/// The same mode with the damping on the end-of-step velocity (the implicit rolling dashpot): the map on
+/// (theta, half-step omega) has determinant 1 / (1 + gamma dt) and trace 1 + (1 - omega0^2 dt^2) / (1 + gamma dt);
+/// Jury's conditions give omega0^2 dt^2 <= 4 + 2 gamma dt, i.e.
+/// dt <= (gamma + sqrt(gamma^2 + 4 omega0^2)) / omega0^2 (no limit without a spring), s.
+double ImplicitDampedModeStepLimit(double omega0_sq, double gamma);
 
 /// Spectral radius of gouge's one-step map for theta'' = -omega0_sq theta - gamma theta' at step dt.
 double DampedModeGrowth(double omega0_sq, double gamma, double dt);

@@ -73,6 +73,9 @@ constexpr KeyDecl kParameterKeys[] = {
     {"y_c", K::kDouble, "m", -kInf, kInf, kClosed, kClosed, "", "", "", "band centre"},
     {"couple_ratio", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "<tau_m>_b / <tau_s>_b"},
     {"mu_roll_dem", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "DEM rolling friction coefficient mu_r (alongside zeta_r)"},
+    {"eta_roll_dem", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "DEM rolling damping ratio eta_r (scene)"},
+    {"eta_roll_eff", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "",
+     "rolling damping ratio the dashpot scheme applies at the step, eta_r C_eff / C_r"},
 };
 
 }  // namespace

@@ -327,6 +327,11 @@ StageSummary SummarizeStage(const StageInput& in) {
     }
   }
   if (in.rolling_friction > 0.0) set("mu_roll_dem", in.rolling_friction, 0.0, p_all, "DEM rolling friction (scene)");
+  if (in.rolling_damping > 0.0) {
+    set("eta_roll_dem", in.rolling_damping, 0.0, p_all, "DEM rolling damping ratio (scene)");
+    set("eta_roll_eff", in.rolling_damping_effective, 0.0, p_all,
+        "eta_r C_eff / C_r of the scene's rolling-dashpot scheme at its step (gouge check)");
+  }
 
   // Moduli.
   if (in.g_measured) set("G", *in.g_measured, kNaN, p_all, "initial slope of tau vs gamma (given)");

@@ -92,6 +92,9 @@ struct StageInput {
   double h0 = 0.0;                  ///< layer height at the start of shear, m
   double internal_length = 0.0;     ///< R, m (<= 0: d50/2)
   double rolling_friction = 0.0;    ///< DEM mu_r (exported alongside zeta_r)
+  /// DEM eta_r of the scene and the damping ratio its rolling-dashpot scheme applies at its step
+  /// (eta_r C_eff / C_r, docs/theory/time-integration.md); 0 without the rolling dashpot
+  double rolling_damping = 0.0, rolling_damping_effective = 0.0;
   std::optional<AffineModuli> affine;
   std::optional<double> g_measured, k_measured;  ///< from the confinement / elastic stage
   std::array<double, 4> h = {2.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0, -1.0 / 6.0};

@@ -68,6 +68,7 @@ struct ContactBatch {
   alignas(64) double ij[kBatchCap];
   alignas(64) double share[kBatchCap];  ///< i_share (stable rolling dashpot only)
   alignas(64) double h[6][kBatchCap];   ///< history in, updated history out
+  alignas(64) double dash[4][kBatchCap];  ///< implicit rolling dashpot only: its record out (C_r or 0, n)
   // outputs
   alignas(64) double fx[kBatchCap];  ///< force on i (the partner gets minus it)
   alignas(64) double fy[kBatchCap];
@@ -195,7 +196,14 @@ template <bool kPair, class Law>
     mx = hx;
     my = hy;
     mz = hz;
-    if constexpr (Rolling::kDashpot) {
+    if constexpr (Rolling::kImplicitDashpot) {
+      // the record for the spin solve (ContactLaw::Evaluate); no moment here
+      const double c_r = law.rolling().DashpotCoefficient(i_eff, k_r);
+      b.dash[0][k] = at_cap ? 0.0 : c_r;
+      b.dash[1][k] = nx;
+      b.dash[2][k] = ny;
+      b.dash[3][k] = nz;
+    } else if constexpr (Rolling::kDashpot) {
       double c_r = law.rolling().DashpotCoefficient(i_eff, k_r);
       if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, i_share, dt);
       const double dx = hx - c_r * wrx, dy = hy - c_r * wry, dz = hz - c_r * wrz;

@@ -29,6 +29,7 @@ template <class P>
 concept RollingPart = ContactPart<P> && requires {
   { P::kDashpot } -> std::convertible_to<bool>;
   { P::kStableDashpot } -> std::convertible_to<bool>;
+  { P::kImplicitDashpot } -> std::convertible_to<bool>;
 };
 
 template <ContactPart Normal, ContactPart Damping, ContactPart Tangential, RollingPart Rolling>
@@ -48,6 +49,10 @@ class ContactLaw {
   static constexpr bool kHasDamping = Damping::kActive;
   /// the force loop must count each grain's contacts and fill ContactGeometry::i_share
   static constexpr bool kNeedsInertiaShare = Rolling::kStableDashpot;
+  /// the kernel solves for the rolling dashpot after the contact pass (dem/implicit_dashpot.h)
+  static constexpr bool kImplicitDashpot = Rolling::kImplicitDashpot;
+  /// implicit dashpot only: where a contact's record (C_r, n) starts in its history
+  static constexpr int kDashpotRecordOffset = kRollingOffset + (Rolling::kActive ? 3 : 0);
 
   ContactLaw(Normal normal, Damping damping, Tangential tangential, Rolling rolling)
       : normal_(normal), damping_(damping), tangential_(tangential), rolling_(rolling) {}
@@ -76,6 +81,8 @@ class ContactLaw {
     out.moment_i.setZero();
     out.sliding = false;
     out.rolling_at_cap = false;
+    out.dashpot_asked = 0.0;
+    out.dashpot_applied = 0.0;
 
     if constexpr (Tangential::kActive) {
       Eigen::Map<Eigen::Vector3d> xi(history + kTangentialOffset);
@@ -130,14 +137,28 @@ class ContactLaw {
         m *= m_max / m_mag;
         out.moment_i = m;
         out.rolling_at_cap = true;
+        if constexpr (Rolling::kImplicitDashpot) history[kDashpotRecordOffset] = 0.0;  // dashpot off
       } else {
         out.moment_i = m;
-        if constexpr (Rolling::kDashpot) {
-          double c_r = rolling_.DashpotCoefficient(g.i_eff, k_r);
+        if constexpr (Rolling::kImplicitDashpot) {
+          // recorded for the spin solve, which applies and books it (dem/implicit_dashpot.h)
+          const double c_r = rolling_.DashpotCoefficient(g.i_eff, k_r);
+          double* record = history + kDashpotRecordOffset;
+          record[0] = c_r;
+          record[1] = n.x();
+          record[2] = n.y();
+          record[3] = n.z();
+          out.dashpot_asked = c_r;
+          out.dashpot_applied = c_r;
+        } else if constexpr (Rolling::kDashpot) {
+          const double c_asked = rolling_.DashpotCoefficient(g.i_eff, k_r);
+          double c_r = c_asked;
           if constexpr (Rolling::kStableDashpot) c_r = StableDashpotCoefficient(c_r, g.i_share, dt);
           out.moment_i -= c_r * w_r;
           out.spin_k_r += 2.0 * c_r / dt;
           ledger.rolling_viscous += c_r * w_r.squaredNorm() * dt;
+          out.dashpot_asked = c_asked;  // read by the recording steps only (else dead stores)
+          out.dashpot_applied = c_r;
         }
       }
       mk = m;
@@ -165,5 +186,7 @@ static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential, EpsdRolling<
 static_assert(!ContactLaw<HertzNormal, NoDamping, MindlinTangential, EpsdRolling<true>>::kNeedsInertiaShare);
 static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential,
                          EpsdRolling<true, DashpotUpdate::kStable>>::kNeedsInertiaShare);
+static_assert(ContactLaw<HertzNormal, NoDamping, MindlinTangential,
+                         EpsdRolling<true, DashpotUpdate::kImplicit>>::kHistorySize == 10);
 
 }  // namespace gouge::dem

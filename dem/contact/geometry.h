@@ -34,6 +34,10 @@ struct ContactResult {
   double spin_k_r = 0.0;       ///< stable rotation: rolling stiffness k_r + 2 C_r / dt, N m/rad
   /// stable translation: dF_n/d delta + 2 gamma_n / dt + spin_k_t (the contact's translational stiffness), N/m
   double trans_k = 0.0;
+  /// rolling dashpot below the cap (else 0): the scene's C_r and the coefficient the scheme applies
+  /// (stable: C_eff), N m s/rad; summed by the recording steps for the effective damping
+  double dashpot_asked = 0.0;
+  double dashpot_applied = 0.0;
 };
 
 /// Energy dissipated inside contacts, accumulated every step (docs/theory/contact-law.md, "Energy ledger"), J.

@@ -15,6 +15,10 @@
 //             of the spin inertia, 1/2 min(I_i / Z_i, I_j / Z_j) (Z: touching contacts of the grain).
 //             C_eff <= I_s / dt bounds every grain's Gershgorin row of the damping map by 1/2, so no
 //             spin mode is over-damped for any dt; C_eff = C_r (1 - C_r dt / (2 I_s) + ...) as dt -> 0.
+//   implicit  M^d = -C_r w_r at the spins the next kick gives (backward Euler over the contact network):
+//             the law applies no dashpot moment but records C_r (0 at the cap) and n in the contact's
+//             history; the kernel then solves (M + dt C) w' = M w + dt T for the spins and adds the
+//             moments -C_r P_n (w'_i - w'_j) (dem/implicit_dashpot.h). Stable for every dt, the full C_r.
 #pragma once
 
 #include <cmath>
@@ -22,12 +26,13 @@
 namespace gouge::dem {
 
 /// How the rolling dashpot enters the step (scene key time.rolling_dashpot).
-enum class DashpotUpdate { kExplicit, kStable };
+enum class DashpotUpdate { kExplicit, kStable, kImplicit };
 
 struct NoRolling {
   static constexpr bool kActive = false;
   static constexpr bool kDashpot = false;
   static constexpr bool kStableDashpot = false;
+  static constexpr bool kImplicitDashpot = false;
   static constexpr int kHistorySize = 0;
 };
 
@@ -37,7 +42,12 @@ struct EpsdRolling {
   static constexpr bool kDashpot = kWithDashpot;
   /// true: the force loop fills ContactGeometry::i_share and the dashpot uses C_eff
   static constexpr bool kStableDashpot = kWithDashpot && kUpdate == DashpotUpdate::kStable;
-  static constexpr int kHistorySize = 3;  ///< M^k, N m
+  /// true: the law records the dashpot (C_r and n) for the kernel's spin solve instead of applying it
+  static constexpr bool kImplicitDashpot = kWithDashpot && kUpdate == DashpotUpdate::kImplicit;
+  /// offset of the implicit dashpot's record within the part's history: C_r (N m s/rad, 0 while the
+  /// spring is at its cap) and the contact normal n (3)
+  static constexpr int kRecordOffset = 3;
+  static constexpr int kHistorySize = kImplicitDashpot ? 7 : 3;  ///< M^k, N m (and the implicit record)
 
   double mu_r = 0.0;   ///< rolling friction coefficient
   double eta_r = 0.0;  ///< rolling viscous damping ratio (used only if kDashpot)

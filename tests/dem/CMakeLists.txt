@@ -25,3 +25,4 @@ gouge_add_test(test_dem_local_rebuild SOURCES test_local_rebuild.cpp LIBS gouge_
 gouge_add_test(test_dem_input_limits SOURCES test_input_limits.cpp LIBS gouge_common LABELS unit)
 gouge_add_test(test_dem_hostile_scenes SOURCES test_hostile_scenes.cpp LIBS gouge_dem LABELS unit)
 gouge_add_test(test_dem_hostile_cli SOURCES test_hostile_cli.cpp LIBS gouge_dem LABELS e2e)
+gouge_add_test(test_dem_implicit_dashpot SOURCES test_implicit_dashpot.cpp LIBS gouge_dem LABELS stability physics)

@@ -287,10 +287,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCommand{"dashpot_scheme_unknown",
                    [](const fs::path& d) {
                      Put(d / "tiny.toml", TinyText("dt_rayleigh_fraction = 0.2",
-                                                  "dt_rayleigh_fraction = 0.2\nrolling_dashpot = \"implicit\""));
+                                                  "dt_rayleigh_fraction = 0.2\nrolling_dashpot = \"semi\""));
                      return std::string("check @/tiny.toml --no-estimate");
                    },
-                   {"@/tiny.toml", "time.rolling_dashpot", "implicit", "explicit,stable"}},
+                   {"@/tiny.toml", "time.rolling_dashpot", "semi", "explicit,stable,implicit"}},
         BadCommand{"guard_threshold_negative",
                    [](const fs::path& d) {
                      Put(d / "tiny.toml", TinyText("[output]", "[guards]\nmax_spin_ratio = -1\n\n[output]"));

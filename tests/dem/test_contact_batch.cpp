@@ -26,7 +26,7 @@ std::string TinyText() {
 }
 
 /// The tiny scene with the given effects; rolling: 0 none, 1 spring, 2 spring + explicit dashpot,
-/// 3 spring + stable dashpot.
+/// 3 spring + stable dashpot, 4 spring + implicit dashpot.
 std::string SceneText(bool damping, bool tangential, int rolling) {
   using testing::Replace;
   std::string t = TinyText();
@@ -47,6 +47,7 @@ std::string SceneText(bool damping, bool tangential, int rolling) {
     t = Replace(t, "rolling_damping = 0.5", "");
   }
   if (rolling == 3) t = Replace(t, "dt_rayleigh_fraction = 0.2", "dt_rayleigh_fraction = 0.2\nrolling_dashpot = \"stable\"");
+  if (rolling == 4) t = Replace(t, "dt_rayleigh_fraction = 0.2", "dt_rayleigh_fraction = 0.2\nrolling_dashpot = \"implicit\"");
   return t;
 }
 
@@ -115,11 +116,11 @@ TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
   int laws = 0;
   for (const bool damping : {false, true}) {
     for (const bool tangential : {false, true}) {
-      for (int rolling = 0; rolling <= 3; ++rolling) {
+      for (int rolling = 0; rolling <= 4; ++rolling) {
         if (damping && !tangential && rolling > 0) continue;  // not a registered combination
         const Scene scene = ParseSceneText(SceneText(damping, tangential, rolling), "tiny-variant");
         EngineState start = packed;
-        WidenHistory(start, 6, (tangential ? 3 : 0) + (rolling > 0 ? 3 : 0));
+        WidenHistory(start, 6, (tangential ? 3 : 0) + (rolling == 4 ? 7 : rolling > 0 ? 3 : 0));
         const std::string name = Engine(scene, start).kernel().Name();
         const EngineState scalar = Shear(scene, start, "scalar", 1, kSteps);
         ExpectSame(scalar, Shear(scene, start, "baseline", 1, kSteps), name + ", baseline batches");
@@ -139,7 +140,7 @@ TEST(ContactBatch, EveryRegisteredLawGivesTheOneContactLoopsNumbersBitForBit) {
       }
     }
   }
-  EXPECT_EQ(laws, 13);  // every row of kernel_registry.cpp
+  EXPECT_EQ(laws, 16);  // every row of kernel_registry.cpp without the stable rotation
 }
 
 }  // namespace

@@ -147,6 +147,16 @@ TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableRotation) {
   EXPECT_GT(Augmented(packed.inv_inertia_eff, packed.particles.inv_inertia), 100);
 }
 
+TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheImplicitDashpot) {
+  // time.rolling_dashpot = "implicit": the spin solve runs on one thread after the team's passes, over
+  // the records in list order; at 0.6 Rayleigh, above the explicit dashpot limit
+  const std::string text = testing::Replace(TinyText(), "dt_rayleigh_fraction = 0.2",
+                                            "dt_rayleigh_fraction = 0.6\nrolling_dashpot = \"implicit\"");
+  const Scene scene = ParseSceneText(text, "tiny-implicit-dashpot");
+  ASSERT_EQ(scene.rolling_dashpot_scheme, RollingDashpotScheme::kImplicit);
+  ExpectThreadedIsBitIdentical(scene, Packed(scene, "implicit"));
+}
+
 TEST(Threads, ThreadedRunIsBitIdenticalToOneThreadWithTheStableTranslation) {
   // time.translation = "stable": the per-grain translational stiffness sums are summed in the
   // one-thread order too; at 0.9 Rayleigh, above the translational estimate

@@ -1,0 +1,160 @@
+#include "dem/implicit_dashpot.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace gouge::dem {
+
+namespace {
+
+double Dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) s += a[k] * b[k];
+  return s;
+}
+
+}  // namespace
+
+void ImplicitDashpotSolver::Gather(const EngineState& s, int history_size, int record_offset) {
+  ci_.clear();
+  cj_.clear();
+  cc_.clear();
+  cn_.clear();
+  auto take = [&](int i, int j, const double* record) {
+    if (!(record[0] > 0.0)) return;  // apart, at the cap, or never evaluated
+    ci_.push_back(i);
+    cj_.push_back(j);
+    cc_.push_back(record[0]);
+    cn_.insert(cn_.end(), record + 1, record + 4);
+  };
+  const int n = s.particles.size();
+  const int* offsets = s.list.offsets().data();
+  const int* partners = s.list.partners().data();
+  const double* hist = s.list.history().data();
+  for (int i = 0; i < n; ++i) {
+    for (int slot = offsets[i]; slot < offsets[i + 1]; ++slot) {
+      take(i, partners[slot], hist + static_cast<std::ptrdiff_t>(slot) * history_size + record_offset);
+    }
+  }
+  const auto& slots = s.plate_slots;
+  constexpr int kSlots = PlateContactSlots::kSlots;
+  for (int q = 0; q < static_cast<int>(s.near_plates.size()); ++q) {
+    for (int k = 0; k < kSlots; ++k) {
+      if (slots.key[q * kSlots + k] < 0) continue;  // a slot freed this step keeps a stale record
+      take(s.near_plates[q], -1,
+           slots.history.data() + static_cast<std::ptrdiff_t>(q * kSlots + k) * history_size + record_offset);
+    }
+  }
+}
+
+void ImplicitDashpotSolver::Apply(const std::vector<double>& x, std::vector<double>& y, double dt) const {
+  const int n = static_cast<int>(inertia_.size());
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) y[3 * i + c] = inertia_[i] * x[3 * i + c];
+  }
+  for (std::size_t k = 0; k < cc_.size(); ++k) {
+    const int i = ci_[k], j = cj_[k];
+    const double* nv = &cn_[3 * k];
+    double u[3];
+    for (int c = 0; c < 3; ++c) u[c] = x[3 * i + c] - (j >= 0 ? x[3 * j + c] : 0.0);
+    const double un = (u[0] * nv[0] + u[1] * nv[1]) + u[2] * nv[2];
+    const double g = dt * cc_[k];
+    for (int c = 0; c < 3; ++c) {
+      const double w = g * (u[c] - un * nv[c]);
+      y[3 * i + c] += w;
+      if (j >= 0) y[3 * j + c] -= w;
+    }
+  }
+}
+
+void ImplicitDashpotSolver::Solve(EngineState& s, double dt, int history_size, int record_offset,
+                                  const std::vector<double>& inv_inertia) {
+  Gather(s, history_size, record_offset);
+  if (cc_.empty()) return;  // no dashpot acts this step: nothing to solve
+  Particles& p = s.particles;
+  const int n = p.size();
+  const std::size_t dof = 3 * static_cast<std::size_t>(n);
+  inertia_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) inertia_[i] = 1.0 / inv_inertia[i];
+  // block-Jacobi preconditioner: each grain's 3x3 block M_i 1 + dt sum C_r P_n, inverted
+  precond_.resize(9 * static_cast<std::size_t>(n));
+  auto block = [&](int i) { return Eigen::Map<Eigen::Matrix3d>(&precond_[9 * static_cast<std::size_t>(i)]); };
+  for (int i = 0; i < n; ++i) block(i) = inertia_[i] * Eigen::Matrix3d::Identity();
+  for (std::size_t k = 0; k < cc_.size(); ++k) {
+    const Eigen::Vector3d nv(cn_[3 * k], cn_[3 * k + 1], cn_[3 * k + 2]);
+    const Eigen::Matrix3d add = dt * cc_[k] * (Eigen::Matrix3d::Identity() - nv * nv.transpose());
+    block(ci_[k]) += add;
+    if (cj_[k] >= 0) block(cj_[k]) += add;
+  }
+  for (int i = 0; i < n; ++i) block(i) = block(i).inverse().eval();
+  auto precondition = [&](const std::vector<double>& r, std::vector<double>& z) {
+    for (int i = 0; i < n; ++i) {
+      Eigen::Map<Eigen::Vector3d> zi(&z[3 * i]);
+      zi = Eigen::Map<const Eigen::Matrix3d>(&precond_[9 * i]) * Eigen::Map<const Eigen::Vector3d>(&r[3 * i]);
+    }
+  };
+  for (auto* v : {&b_, &x_, &r_, &z_, &d_, &q_}) v->resize(dof);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      b_[3 * i + c] = inertia_[i] * p.w(c, i) + dt * p.t(c, i);
+      x_[3 * i + c] = p.w(c, i);  // the half-step spins: the solution where the dashpot is slow
+    }
+  }
+  Apply(x_, q_, dt);
+  for (std::size_t k = 0; k < dof; ++k) r_[k] = b_[k] - q_[k];
+  precondition(r_, z_);
+  d_ = z_;
+  double rz = Dot(r_, z_);
+  int it = 0;
+  for (;; ++it) {
+    // dt C x = b - r - M x: the dashpot's angular impulse, the scale of the tolerance
+    double impulse2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double v = b_[3 * i + c] - r_[3 * i + c] - inertia_[i] * x_[3 * i + c];
+        impulse2 += v * v;
+      }
+    }
+    const double rr = Dot(r_, r_);
+    if (rr <= kDashpotTolerance * kDashpotTolerance * impulse2 || rr == 0.0) break;
+    if (it == kDashpotMaxIterations) {
+      ++stats_.unconverged;
+      break;
+    }
+    Apply(d_, q_, dt);
+    const double dq = Dot(d_, q_);
+    if (!(dq > 0.0)) break;  // d = 0 (exact solution) or a non-finite state, which the run's checks report
+    const double alpha = rz / dq;
+    for (std::size_t k = 0; k < dof; ++k) {
+      x_[k] += alpha * d_[k];
+      r_[k] -= alpha * q_[k];
+    }
+    precondition(r_, z_);
+    const double rz_new = Dot(r_, z_);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (std::size_t k = 0; k < dof; ++k) d_[k] = z_[k] + beta * d_[k];
+  }
+  // the moments at the solved spins, and what they dissipate: C_r |P_n (w'_i - w'_j)|^2 dt >= 0
+  double dissipated = 0.0;
+  for (std::size_t k = 0; k < cc_.size(); ++k) {
+    const int i = ci_[k], j = cj_[k];
+    const Eigen::Vector3d nv(cn_[3 * k], cn_[3 * k + 1], cn_[3 * k + 2]);
+    Eigen::Vector3d u = Eigen::Map<const Eigen::Vector3d>(&x_[3 * i]);
+    if (j >= 0) u -= Eigen::Map<const Eigen::Vector3d>(&x_[3 * j]);
+    u -= u.dot(nv) * nv;
+    const Eigen::Vector3d m = -cc_[k] * u;
+    p.t.col(i) += m;
+    if (j >= 0) p.t.col(j) -= m;
+    dissipated += cc_[k] * u.squaredNorm() * dt;
+  }
+  s.dissipation.rolling_viscous += dissipated;
+  ++stats_.solves;
+  stats_.iterations += it;
+  stats_.max_iterations = std::max(stats_.max_iterations, it);
+  stats_.contacts += static_cast<std::int64_t>(cc_.size());
+}
+
+}  // namespace gouge::dem
