@@ -1,13 +1,16 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The rolling-dashpot schemes side by side on the paper's layer, reduced.
 
 For (mu_r, eta_r) = (0.5, 0.5) and (1, 0.5) at 10 and 100 MPa and each seed, one run of each scheme:
   reference  time.rolling_dashpot = "explicit" at a sixth of the paper's step (the converged answer)
   implicit   "implicit" at the paper's step
   stable     "stable" at the paper's step
+  implicit/2 "implicit" at half the paper's step, at 100 MPa only (there the paper's step is above the
+             tangential-spring spin limit, which no dashpot scheme lifts: gouge check)
 and from the second half of the shear stage: mu, mean |omega_z| (the paper's quantity, from the
-snapshots), the rolling-dashpot share of the dissipation, C_eff / C_r (run summary), and the wall time
-per unit strain of the shear stage. Prints one Markdown table: each figure's mean over the seeds with
+snapshots), the rolling-dashpot share of the dissipation, C_eff / C_r (run summary), and the cost: the
+run's CPU time (user + system, so that other load on the machine does not count) times the shear
+stage's share of the run's wall time, per unit strain. Prints one Markdown table: each figure's mean over the seeds with
 its standard error, and each scheme's difference from the reference in combined standard errors.
 
 The layer: data/scenes/tiny.toml (the paper's size mix and sawtooth plates, density x100) with COUNT
@@ -24,6 +27,7 @@ import json
 import math
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -35,7 +39,12 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER_DT = 1.5e-6 * 10.0  # the paper's step at 100x its density
 POINTS = [(0.5, 0.5, 10.0), (1.0, 0.5, 10.0), (0.5, 0.5, 100.0), (1.0, 0.5, 100.0)]
-SCHEMES = [("reference", "explicit", 6), ("implicit", "implicit", 1), ("stable", "stable", 1)]
+SCHEMES = [("reference", "explicit", 6), ("implicit", "implicit", 1), ("stable", "stable", 1),
+           ("implicit/2", "implicit", 2)]
+
+
+def runs(name, p_mpa):
+    return name != "implicit/2" or p_mpa >= 100.0
 
 
 def scene_text(tiny, seed, count, mu_r, eta_r, p_mpa, scheme, divisor, strain):
@@ -52,7 +61,7 @@ def scene_text(tiny, seed, count, mu_r, eta_r, p_mpa, scheme, divisor, strain):
     return t
 
 
-def measure(out, strain):
+def measure(out, strain, cpu):
     d = np.atleast_1d(np.genfromtxt(os.path.join(out, "timeseries.csv"), delimiter=",", names=True))
     shear = d[d["stage"] == 1]
     win = shear[shear["stage_strain"] >= 0.5 * strain]
@@ -77,10 +86,13 @@ def measure(out, strain):
         s_end = max(s for s, _ in wz)
         res["omega_z"] = float(np.mean([v for s, v in wz if s >= s_end - 0.5 * strain + 1e-9]))
     summary = open(os.path.join(out, "summary.txt")).read()
-    m = re.search(r"^1\s+shear\s+(\d+)\s+([0-9.]+)\s.*?\s([0-9.e+]+)\s+1000 um/s", summary, re.M)
-    if m:
+    stage_wall = [int(m.group(1)) / float(m.group(2)) for m in
+                  re.finditer(r"^\d+\s+(?:compress|shear)\s+(\d+)\s.*?\s([0-9.e+]+)\s+[0-9.]+ (?:MPa|um/s)$", summary, re.M)]
+    m = re.search(r"^1\s+shear\s+(\d+)\s+([0-9.]+)\s", summary, re.M)
+    if m and len(stage_wall) == 2:
         res["steps"] = int(m.group(1))
-        res["wall_per_strain"] = int(m.group(1)) / float(m.group(3)) / float(m.group(2))
+        res["cpu_per_strain"] = cpu * stage_wall[1] / sum(stage_wall) / float(m.group(2))
+        res["cpu_us_per_step"] = 1e6 * cpu * stage_wall[1] / sum(stage_wall) / int(m.group(1))
     m = re.search(r"damping applied C_eff / C_r = ([0-9.]+)", summary)
     if m:
         res["fraction"] = float(m.group(1))
@@ -112,11 +124,13 @@ def main():
     store = os.path.join(a.workdir, "results.json")
     results = json.load(open(store)) if os.path.exists(store) else {}
     tiny = open(os.path.join(ROOT, "data", "scenes", "tiny.toml")).read()
-    total = len(seeds) * len(POINTS) * len(SCHEMES)
+    total = len(seeds) * sum(runs(n, p) for _, _, p in POINTS for n, _, _ in SCHEMES)
     done, t0 = 0, time.time()
     for seed in seeds:
         for mu_r, eta_r, p in POINTS:
             for name, scheme, divisor in SCHEMES:
+                if not runs(name, p):
+                    continue
                 key = "%d/%g/%g/%g/%s/%d/%g" % (seed, mu_r, eta_r, p, name, a.count, a.strain)
                 done += 1
                 if key in results:
@@ -125,11 +139,14 @@ def main():
                 out = os.path.join(a.workdir, "run")
                 open(path, "w").write(scene_text(tiny, seed, a.count, mu_r, eta_r, p, scheme, divisor, a.strain))
                 start = time.time()
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 r = subprocess.run([a.gouge, "run", path, "--out", out, "--force", "--quiet"],
                                    capture_output=True, text=True)
-                res = {"code": r.returncode, "wall": time.time() - start}
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+                res = {"code": r.returncode, "wall": time.time() - start, "cpu": cpu}
                 if r.returncode == 0:
-                    res.update(measure(out, a.strain))
+                    res.update(measure(out, a.strain, cpu))
                 else:
                     res["error"] = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
                 results[key] = res
@@ -147,11 +164,14 @@ def main():
 
     cols = [("mu", "mu", "%.4f"), ("omega_z", "mean abs(omega_z) rad/s", "%.4g"),
             ("viscous_share", "rolling-dashpot share of dissipation", "%.4f")]
+    # the cost: CPU s per unit strain of the shear stage, and per step
     print("| mu_r, eta_r | P MPa | scheme | dt / paper's | C_eff / C_r | " +
-          " | ".join(c[1] for c in cols) + " | wall s per strain |")
-    print("|---|---|---|---|---|" + "---|" * len(cols) + "---|")
+          " | ".join(c[1] for c in cols) + " | CPU s per strain | CPU us per step | CG iterations per step |")
+    print("|---|---|---|---|---|" + "---|" * len(cols) + "---|---|---|")
     for mu_r, eta_r, p in POINTS:
         for name, scheme, divisor in SCHEMES:
+            if not runs(name, p):
+                continue
             row = ["%g, %g" % (mu_r, eta_r), "%g" % p, name, "1/%d" % divisor if divisor > 1 else "1"]
             f, _, _ = mean_se(figures(mu_r, eta_r, p, name, "fraction"))
             row.append("%.3f" % f)
@@ -164,8 +184,10 @@ def main():
                     if comb > 0 and math.isfinite(comb):
                         cell += " (%+.1f σ)" % ((m - rm) / comb)
                 row.append(cell)
-            w, _, _ = mean_se(figures(mu_r, eta_r, p, name, "wall_per_strain"))
-            row.append("%.0f" % w)
+            w, _, _ = mean_se(figures(mu_r, eta_r, p, name, "cpu_per_strain"))
+            us, _, _ = mean_se(figures(mu_r, eta_r, p, name, "cpu_us_per_step"))
+            it, _, _ = mean_se(figures(mu_r, eta_r, p, name, "cg_iterations"))
+            row += ["%.1f" % w, "%.0f" % us, "%.1f" % it if math.isfinite(it) else "-"]
             print("| " + " | ".join(row) + " |")
     fails = [k for k, v in results.items() if v.get("code") != 0]
     print("\n%d seeds (%s), %d grains, strain %g; failed runs: %s" %

@@ -39,12 +39,14 @@ class ImplicitDashpotSolver {
   /// y = A x for the gathered contacts (A = M + dt C)
   void Apply(const std::vector<double>& x, std::vector<double>& y, double dt) const;
 
-  // the active dashpots of this step: grains (j = -1: a plate), coefficient, normal
+  // the grains the active dashpots of this step touch (grains_[a] is solve index a's grain; local_ the
+  // inverse, -1 between solves), and the dashpots: solve indices (j = -1: a plate), coefficient, normal
+  std::vector<int> grains_, local_;
   std::vector<int> ci_, cj_;
   std::vector<double> cc_, cn_;
-  std::vector<double> inertia_;                    // M per grain, kg m^2
-  std::vector<double> precond_;                    // inverse of each grain's 3x3 diagonal block (9 per grain)
-  std::vector<double> b_, x_, r_, z_, d_, q_;      // CG vectors, 3 per grain
+  std::vector<double> inertia_;                // M per solve grain, kg m^2
+  std::vector<double> precond_;                // inverse of each solve grain's 3x3 diagonal block (9 each)
+  std::vector<double> b_, x_, r_, z_, d_, q_;  // CG vectors, 3 per solve grain
   DashpotSolveStats stats_;
 };
 

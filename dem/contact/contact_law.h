@@ -137,17 +137,13 @@ class ContactLaw {
         m *= m_max / m_mag;
         out.moment_i = m;
         out.rolling_at_cap = true;
-        if constexpr (Rolling::kImplicitDashpot) history[kDashpotRecordOffset] = 0.0;  // dashpot off
+        if constexpr (Rolling::kImplicitDashpot) RecordDashpot(history, 0.0, n);  // dashpot off
       } else {
         out.moment_i = m;
         if constexpr (Rolling::kImplicitDashpot) {
           // recorded for the spin solve, which applies and books it (dem/implicit_dashpot.h)
           const double c_r = rolling_.DashpotCoefficient(g.i_eff, k_r);
-          double* record = history + kDashpotRecordOffset;
-          record[0] = c_r;
-          record[1] = n.x();
-          record[2] = n.y();
-          record[3] = n.z();
+          RecordDashpot(history, c_r, n);
           out.dashpot_asked = c_r;
           out.dashpot_applied = c_r;
         } else if constexpr (Rolling::kDashpot) {
@@ -173,6 +169,15 @@ class ContactLaw {
   const Rolling& rolling() const { return rolling_; }
 
  private:
+  /// implicit dashpot: the contact's record for the spin solve (C_r or 0, and n; as the batch lanes write it)
+  static void RecordDashpot(double* history, double c_r, const Eigen::Vector3d& n) {
+    double* record = history + kDashpotRecordOffset;
+    record[0] = c_r;
+    record[1] = n.x();
+    record[2] = n.y();
+    record[3] = n.z();
+  }
+
   Normal normal_;
   Damping damping_;
   Tangential tangential_;
