@@ -5,8 +5,9 @@ For (mu_r, eta_r) = (0.5, 0.5) and (1, 0.5) at 10 and 100 MPa and each seed, one
   reference  time.rolling_dashpot = "explicit" at a sixth of the paper's step (the converged answer)
   implicit   "implicit" at the paper's step
   stable     "stable" at the paper's step
-  implicit/2 "implicit" at half the paper's step, at 100 MPa only (there the paper's step is above the
-             tangential-spring spin limit, which no dashpot scheme lifts: gouge check)
+  implicit/2 "implicit" at half the paper's step (the paper's step is at or above the tangential-spring
+             spin limit, 1.07 of it at 10 MPa and 1.6 at 100 MPa, which no dashpot scheme lifts: gouge check;
+             half of it is below that limit and still above the explicit dashpot's)
 and from the second half of the shear stage: mu, mean |omega_z| (the paper's quantity, from the
 snapshots), the rolling-dashpot share of the dissipation, C_eff / C_r (run summary), and the cost: the
 run's CPU time (user + system, so that other load on the machine does not count) times the shear
@@ -41,10 +42,6 @@ PAPER_DT = 1.5e-6 * 10.0  # the paper's step at 100x its density
 POINTS = [(0.5, 0.5, 10.0), (1.0, 0.5, 10.0), (0.5, 0.5, 100.0), (1.0, 0.5, 100.0)]
 SCHEMES = [("reference", "explicit", 6), ("implicit", "implicit", 1), ("stable", "stable", 1),
            ("implicit/2", "implicit", 2)]
-
-
-def runs(name, p_mpa):
-    return name != "implicit/2" or p_mpa >= 100.0
 
 
 def scene_text(tiny, seed, count, mu_r, eta_r, p_mpa, scheme, divisor, strain):
@@ -124,13 +121,11 @@ def main():
     store = os.path.join(a.workdir, "results.json")
     results = json.load(open(store)) if os.path.exists(store) else {}
     tiny = open(os.path.join(ROOT, "data", "scenes", "tiny.toml")).read()
-    total = len(seeds) * sum(runs(n, p) for _, _, p in POINTS for n, _, _ in SCHEMES)
+    total = len(seeds) * len(POINTS) * len(SCHEMES)
     done, t0 = 0, time.time()
     for seed in seeds:
         for mu_r, eta_r, p in POINTS:
             for name, scheme, divisor in SCHEMES:
-                if not runs(name, p):
-                    continue
                 key = "%d/%g/%g/%g/%s/%d/%g" % (seed, mu_r, eta_r, p, name, a.count, a.strain)
                 done += 1
                 if key in results:
@@ -170,8 +165,6 @@ def main():
     print("|---|---|---|---|---|" + "---|" * len(cols) + "---|---|---|")
     for mu_r, eta_r, p in POINTS:
         for name, scheme, divisor in SCHEMES:
-            if not runs(name, p):
-                continue
             row = ["%g, %g" % (mu_r, eta_r), "%g" % p, name, "1/%d" % divisor if divisor > 1 else "1"]
             f, _, _ = mean_se(figures(mu_r, eta_r, p, name, "fraction"))
             row.append("%.3f" % f)

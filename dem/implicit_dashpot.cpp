@@ -102,22 +102,26 @@ void ImplicitDashpotSolver::Solve(EngineState& s, double dt, int history_size, i
   Apply(x_, q_, dt);
   for (std::size_t k = 0; k < dof; ++k) r_[k] = b_[k] - q_[k];
   // z = P r, with r.z, r.r and |dt C x|^2 = |b - r - M x|^2 (the dashpot's angular impulse, the
-  // tolerance's scale) in the same pass
+  // tolerance's scale) in the same pass; one partial sum per component (independent chains of
+  // additions, in a fixed order: the same result on every run)
   double rz = 0.0, rr = 0.0, impulse2 = 0.0;
   auto precondition = [&]() {
-    rz = rr = impulse2 = 0.0;
+    double prz[3] = {0.0, 0.0, 0.0}, prr[3] = {0.0, 0.0, 0.0}, pim[3] = {0.0, 0.0, 0.0};
     for (int a = 0; a < m; ++a) {
       const double* pa = &precond_[9 * static_cast<std::size_t>(a)];
       const double* ra = &r_[3 * a];
       for (int c = 0; c < 3; ++c) {
         const double zc = (pa[c] * ra[0] + pa[3 + c] * ra[1]) + pa[6 + c] * ra[2];
         z_[3 * a + c] = zc;
-        rz += ra[c] * zc;
-        rr += ra[c] * ra[c];
+        prz[c] += ra[c] * zc;
+        prr[c] += ra[c] * ra[c];
         const double v = b_[3 * a + c] - ra[c] - inertia_[a] * x_[3 * a + c];
-        impulse2 += v * v;
+        pim[c] += v * v;
       }
     }
+    rz = (prz[0] + prz[1]) + prz[2];
+    rr = (prr[0] + prr[1]) + prr[2];
+    impulse2 = (pim[0] + pim[1]) + pim[2];
   };
   precondition();
   d_ = z_;
@@ -129,8 +133,11 @@ void ImplicitDashpotSolver::Solve(EngineState& s, double dt, int history_size, i
       break;
     }
     Apply(d_, q_, dt);
-    double dq = 0.0;
-    for (std::size_t k = 0; k < dof; ++k) dq += d_[k] * q_[k];
+    double pdq[3] = {0.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < dof; k += 3) {
+      for (int c = 0; c < 3; ++c) pdq[c] += d_[k + c] * q_[k + c];
+    }
+    const double dq = (pdq[0] + pdq[1]) + pdq[2];
     if (!(dq > 0.0)) break;  // d = 0 (exact solution) or a non-finite state, which the run's checks report
     const double alpha = rz / dq;
     for (std::size_t k = 0; k < dof; ++k) {

@@ -20,7 +20,7 @@ namespace gouge::dem {
 
 /// The solve stops once |r| <= kDashpotTolerance |dt C w'| (r the residual of the system above):
 /// the moments then differ from -C_r P_n (w'_i - w'_j) of the exact solution by about this fraction.
-inline constexpr double kDashpotTolerance = 1e-8;
+inline constexpr double kDashpotTolerance = 1e-6;
 /// An iteration cap far above what the tolerance takes (tens, bench/dashpot_schemes.py); a solve that
 /// hits it keeps its last iterate, which still only dissipates, and is counted.
 inline constexpr int kDashpotMaxIterations = 200;

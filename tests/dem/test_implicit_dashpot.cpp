@@ -117,6 +117,8 @@ TEST(ImplicitDashpot, StableFarAboveTheExplicitLimit) {
     // the explicit dashpot is unstable there (the test can tell the two apart)
     Engine x = Chain("explicit", f * limit);
     for (int k = 0; k < 400; ++k) x.Step();
+    std::printf("%.2g x the explicit limit: growth over 400 steps implicit %.3g, explicit %.3g\n", f, growth,
+                Amplitude(x) / kW0);
     EXPECT_GT(Amplitude(x) / kW0, 10.0) << "explicit dashpot at " << f << " x its limit";
   }
 }
@@ -233,7 +235,7 @@ TEST(ImplicitDashpot, OneGrainOnPlatesFollowsItsMapAndTheExactDecay) {
       u = u_next;
       worst = std::max(worst, std::abs(e.state().particles.w(2, 0) - full) / kW0);
     }
-    EXPECT_LT(worst, 1e-7) << "the engine follows the derived map at " << f << " x the explicit limit";
+    EXPECT_LT(worst, 1e-10) << "the engine follows the derived map at " << f << " x the explicit limit";
     errors.push_back(std::abs(e.state().particles.w(2, 0) / kW0 - exact(steps * dt)));
     std::printf("dt = %.3g of the explicit limit: spin %.6f, exact %.6f, worst departure from the map %.2g\n", f,
                 e.state().particles.w(2, 0) / kW0, exact(steps * dt), worst);
@@ -241,6 +243,7 @@ TEST(ImplicitDashpot, OneGrainOnPlatesFollowsItsMapAndTheExactDecay) {
   for (std::size_t k = 1; k < errors.size(); ++k) {
     const double order = std::log2(errors[k - 1] / errors[k]);
     RecordProperty("order_" + std::to_string(k), std::to_string(order));
+    std::printf("error %.4g -> %.4g: order %.3f\n", errors[k - 1], errors[k], order);
     // first order (the coarsest pair, at 0.4 and 0.2 of the explicit limit, is not yet asymptotic: 0.80)
     EXPECT_GT(order, k == 1 ? 0.7 : 0.9) << errors[k - 1] << " -> " << errors[k];
     EXPECT_LT(order, 1.3) << errors[k - 1] << " -> " << errors[k];
