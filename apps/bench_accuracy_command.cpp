@@ -217,7 +217,7 @@ std::string ApplyAxis(const std::string& text, const std::string& source, const 
       SetKey(stages[k].as_table(), "velocity", ref.scene.stages[k].velocity * value / ref.velocity);
     }
   } else if (axis == "dashpot") {
-    // the scene key time.rolling_dashpot = "explicit" | "stable"
+    // the scene key time.rolling_dashpot = "explicit" | "stable" | "implicit"
     SetKey(Table(root, "time"), "rolling_dashpot", scheme);
   }
   return Format(root);
@@ -362,7 +362,7 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
   cmd->add_option("--values", values_text,
                   "AXIS=v1,v2,... explicit values of an axis (repeatable): dt in Rayleigh steps, density as the "
                   "inertial number of the analysed stage, grains as a count, speed in m/s of the analysed stage "
-                  "(every shear stage scaled alike), cg_width in d50, dashpot explicit,stable");
+                  "(every shear stage scaled alike), cg_width in d50, dashpot explicit,stable,implicit (default explicit,stable)");
   cmd->add_option("--reference", reference_text,
                   "AXIS=value (repeatable): the reference point's value on an axis, instead of the scene's");
   cmd->add_option("--stage", stage, "shear stage analysed (default: the last)")->check(CLI::NonNegativeNumber);
@@ -442,7 +442,9 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         continue;
       }
       if (axis == "dashpot") {
-        if (v != "explicit" && v != "stable") throw InputError("command line", "--reference dashpot", v, "explicit or stable");
+        if (v != "explicit" && v != "stable" && v != "implicit") {
+          throw InputError("command line", "--reference dashpot", v, "explicit, stable or implicit");
+        }
         ref.dashpot = v;
       }
       const double x = axis == "dashpot" ? kNaN : ParseNumbers(axis, v).at(0);
@@ -473,7 +475,9 @@ void AddBenchAccuracyCommand(CLI::App& bench) {
         std::string list = given_values.count(axis) ? given_values[axis] : "explicit,stable";
         std::stringstream in(list);
         for (std::string s; std::getline(in, s, ',');) {
-          if (s != "explicit" && s != "stable") throw InputError("command line", "--values dashpot", s, "explicit or stable");
+          if (s != "explicit" && s != "stable" && s != "implicit") {
+            throw InputError("command line", "--values dashpot", s, "explicit, stable or implicit");
+          }
           texts.push_back(s);
         }
       } else if (given_values.count(axis)) {
