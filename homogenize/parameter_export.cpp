@@ -89,6 +89,9 @@ constexpr KeyDecl kParameterKeys[] = {
     {"I_min", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): smallest inertial number fitted"},
     {"I_max", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "mu(I): largest inertial number fitted"},
     {"spin_ratio_plates", K::kDouble, "", 0.0, 10.0, kClosed, kClosed, "", "", "", "|W_z| one d50 inside the plates over the largest |W_z|"},
+    {"eta_roll_dem", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "", "DEM rolling damping ratio eta_r (scene)"},
+    {"eta_roll_eff", K::kDouble, "", 0.0, 100.0, kClosed, kClosed, "", "", "",
+     "rolling damping ratio the dashpot scheme applies at the step, eta_r C_eff / C_r"},
 };
 
 }  // namespace
