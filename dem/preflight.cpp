@@ -11,35 +11,6 @@
 
 namespace gouge::dem {
 
-namespace {
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-}  // namespace
-
-void CheckRunnable(const Scene& s) {
-  const auto counts = GrainsPerClass(s);
-  double solid = 0.0, r_max = 0.0;
-  for (std::size_t k = 0; k < counts.size(); ++k) {
-    solid += counts[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
-    if (counts[k] > 0) r_max = std::max(r_max, s.radii[k]);
-  }
-  const double height = solid / (0.6 * s.lx * s.lz);
-  const double teeth = s.roughness == Roughness::kSawtooth ? s.tooth_height : 0.0;
-  const double needed = 2.0 * r_max + teeth;
-  if (!(height >= needed)) {
-    const long more = static_cast<long>(std::ceil(s.count * needed / std::max(height, 1e-300)));
-    throw InputError(s.source, "particles.count", std::to_string(s.count),
-                     "too few grains for a layer: at solid fraction 0.6 they fill " + Num(height) +
-                         " m of the gap; allowed at least one largest diameter above the teeth, " + Num(needed) +
-                         " m (about " + std::to_string(more) + " grains, or a smaller box)");
-  }
-}
-
 void CheckInitialForces(const Engine& engine) {
   const Particles& p = engine.state().particles;
   if (!p.f.allFinite() || !p.t.allFinite()) {

@@ -7,13 +7,9 @@
 
 #include "dem/engine.h"
 #include "dem/scene.h"
+#include "dem/scene_checks.h"  // CheckRunnable
 
 namespace gouge::dem {
-
-/// Throws InputError (particles.count) unless the grains fill the gap to a layer at least one largest
-/// grain diameter above the teeth (solid fraction 0.6: the volume of the grains over 0.6 lx lz); fewer
-/// grains leave the plates' teeth touching through a layer of negative height.
-void CheckRunnable(const Scene& scene);
 
 /// Throws InputError if the forces or torques of an initialised engine are not all finite.
 void CheckInitialForces(const Engine& engine);

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 
+#include "common/constants.h"
 #include "common/input_error.h"
 #include "dem/time_step.h"
 
@@ -20,6 +22,13 @@ std::string Num(double v) {
 }
 
 // finite, positive and not subnormal: a number the force kernel can divide by and square
+// the layer check's figures are quoted to 4 digits
+std::string Num4(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 bool Usable(double v) { return std::isfinite(v) && v >= DBL_MIN; }
 
 double PresentRadiusMax(const Scene& s) {
@@ -104,6 +113,27 @@ void CheckDerivedNumbers(const Scene& s) {
                          " m the largest radius that has grains) for " + std::to_string(s.count) +
                          " grains; allowed at most " + Num(allowed) +
                          ": a smaller box, larger grains or more grains");
+  }
+}
+
+void CheckRunnable(const Scene& s) {
+  const auto counts = GrainsPerClass(s);
+  double solid = 0.0, r_max = 0.0;
+  for (std::size_t k = 0; k < counts.size(); ++k) {
+    solid += counts[k] * 4.0 / 3.0 * M_PI * std::pow(s.radii[k], 3);
+    if (counts[k] > 0) r_max = std::max(r_max, s.radii[k]);
+  }
+  const double height = solid / (kPackedSolidFraction * s.lx * s.lz);
+  const double teeth = s.roughness == Roughness::kSawtooth ? s.tooth_height : 0.0;
+  const double needed = 2.0 * r_max + teeth;
+  if (!(height >= needed)) {
+    // the count the layer would need, as a double: a nearly empty gap asks for more than a long holds
+    const double more = std::ceil(s.count * needed / std::max(height, 1e-300));
+    const std::string more_text = more < 1e15 ? std::to_string(static_cast<long long>(more)) : Num4(more);
+    throw InputError(s.source, "particles.count", std::to_string(s.count),
+                     "too few grains for a layer: at solid fraction 0.6 they fill " + Num4(height) +
+                         " m of the gap; allowed at least one largest diameter above the teeth, " + Num4(needed) +
+                         " m (about " + more_text + " grains, or a smaller box)");
   }
 }
 

@@ -25,4 +25,9 @@ double NeighborGridCells(const Scene& scene);
 /// grid exceeds kMaxCellsPerGrain * count + kMaxCellsFloor cells, or the grains cannot make a layer.
 void CheckDerivedNumbers(const Scene& scene);
 
+/// Throws InputError (particles.count) unless the grains fill the gap to a layer at least one largest
+/// grain diameter above the teeth (solid fraction kPackedSolidFraction: the volume of the grains over
+/// 0.6 lx lz); fewer grains leave the plates' teeth touching through a layer of negative height.
+void CheckRunnable(const Scene& scene);
+
 }  // namespace gouge::dem
