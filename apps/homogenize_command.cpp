@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "dem/run_identity.h"
 #include "dem/scene.h"
 #include "common/input_error.h"
 #include "dem/writers/run_h5.h"
@@ -113,9 +115,19 @@ RunData ReadRun(const std::string& dir, const Options& o, std::size_t run_index,
                      "at least one snapshot (snapshots/NNNNNN.h5); run the scene with output.hdf5 = true and "
                      "output.snapshot_strain > 0");
   }
+  // every snapshot must be this folder's own (run.id, scene.toml) and under the name it was written as
+  const std::uint64_t run_id = dem::ReadRunIdFile(dir);
+  std::uint64_t scene_hash = 0;
+  {
+    std::ifstream in(scene_file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    scene_hash = dem::HashText(text.str());
+  }
   std::vector<std::int64_t> steps;
   for (std::size_t i = 0; i < names.size(); ++i) {
     dem::Snapshot s = dem::ReadSnapshot(dir, names[i]);
+    dem::CheckSnapshotIdentity(dir, names[i], s, run_id, scene_hash);
     steps.push_back(s.step);
     if (s.stage < 0 || s.stage >= static_cast<int>(r.scene.stages.size())) {
       throw InputError((fs::path(dir) / "snapshots" / (names[i] + ".h5")).string(), "stage", std::to_string(s.stage),

@@ -220,15 +220,6 @@ void PlateSlotsOfNearGrains(Reader& r, int n, const std::vector<int>& near, Plat
 
 }  // namespace
 
-std::uint64_t HashText(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 void WriteRestart(const std::string& path, const EngineState& s, const RunProgress& progress) {
   const std::string tmp = path + ".tmp";
   std::ostringstream sec[6];

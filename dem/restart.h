@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dem/engine.h"
+#include "dem/run_identity.h"  // HashText
 
 namespace gouge::dem {
 
@@ -47,9 +48,6 @@ struct RunProgress {
   std::uint64_t run_id = 0;         ///< the run folder's identity (its run.id), drawn when the run starts
   std::vector<FinishedStage> finished;  ///< one per stage already finished
 };
-
-/// A 64-bit FNV-1a hash of a text (the resolved scene).
-std::uint64_t HashText(const std::string& text);
 
 /// Writes state and progress to path atomically (path.tmp, then rename).
 void WriteRestart(const std::string& path, const EngineState& state, const RunProgress& progress);

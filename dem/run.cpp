@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -19,6 +18,7 @@
 #include "dem/preflight.h"
 #include "dem/replaced_run.h"
 #include "dem/restart.h"
+#include "dem/run_identity.h"
 #include "dem/resume.h"
 #include "common/input_error.h"
 #include "dem/servo.h"
@@ -55,22 +55,6 @@ void WriteTextAtomically(const fs::path& path, const std::string& text) {
     if (!out) throw std::runtime_error("write failed: " + tmp.string());
   }
   fs::rename(tmp, path);
-}
-
-constexpr const char* kRunIdFile = "run.id";
-
-// A run's identity: 64 random bits, written in hex to run.id and into every restart file.
-std::uint64_t NewRunId() {
-  std::random_device device;
-  const std::uint64_t a = device(), b = device();
-  const auto now = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
-  return ((a << 32) ^ b ^ now) | 1;  // never 0 (the value of a progress that has none)
-}
-
-std::string RunIdText(std::uint64_t id) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
-  return buf;
 }
 
 // --force moves the earlier run's outputs aside (ReplacedRun) instead of removing them.
@@ -236,7 +220,7 @@ class StageRunner {
     progress_.run_id = NewRunId();
     WriteTextAtomically(dir_ / kRunIdFile, RunIdText(progress_.run_id) + "\n");
     ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), false);
-    if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, false);
+    if (scene_.output_hdf5) h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, false, progress_.run_id);
     if (scene_.output_vtk) vtk_ = std::make_unique<VtkRunWriter>(dir_.string(), scene_.radii, false, 0.0, scene_.vtk_data_mode);
     progress_.scene_hash = HashText(scene_text_);
     rows_.resize(scene_.stages.size());
@@ -287,7 +271,7 @@ class StageRunner {
     }
     ts_ = std::make_unique<TimeseriesWriter>((dir_ / "timeseries.csv").string(), true);
     if (scene_.output_hdf5) {
-      h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, true);
+      h5_ = std::make_unique<RunH5Writer>(dir_.string(), scene_text_, options_.command_line, true, progress_.run_id);
       h5_->TruncateAfterStep(state.step);
       if (h5_->rows() != rows.size()) {
         throw std::runtime_error("run.h5 holds " + std::to_string(h5_->rows()) + " time-series rows up to step " +

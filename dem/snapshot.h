@@ -45,6 +45,9 @@ struct ContactSnapshot {
 /// One sampled instant of a run.
 struct Snapshot {
   std::int64_t step = 0;
+  int index = -1;               ///< its place in the run's sequence (snapshots/NNNNNN.h5), -1 if not recorded
+  std::uint64_t run_id = 0;     ///< the run that wrote it (dem/run_identity.h), 0 if not recorded
+  std::uint64_t scene_hash = 0; ///< hash of the run's resolved scene (HashText), 0 if not recorded
   double time = 0.0;       ///< s
   int stage = 0;           ///< index of the stage in the scene
   double strain = 0.0;     ///< cumulative shear strain

@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "common/h5_string_attribute.h"
 #include "common/input_error.h"
+#include "dem/run_identity.h"
 
 namespace gouge::dem {
 
@@ -44,6 +48,14 @@ T ReadScalarAttribute(hid_t obj, const char* name, hid_t type) {
   Check(H5Aread(attr, type, &value), name);
   H5Aclose(attr);
   return value;
+}
+
+// false if the attribute is not there (a file of an older gouge)
+template <class T>
+bool ReadOptionalAttribute(hid_t obj, const char* name, hid_t type, T& value) {
+  if (H5Aexists(obj, name) <= 0) return false;
+  value = ReadScalarAttribute<T>(obj, name, type);
+  return true;
 }
 
 // rows x cols dataset from contiguous row-major data (an Eigen 3xN matrix is N x 3 row-major)
@@ -123,11 +135,86 @@ std::string SnapshotName(int k) {
   return buf;
 }
 
+// What homogenize/ follows in a snapshot must fit together: one entry per grain in every per-grain
+// array, one per contact in every per-contact one, contacts that name grains of the snapshot, and
+// finite numbers with positive sizes and an open gap between the plates.
+void CheckSnapshotContents(const Snapshot& s, const std::string& path) {
+  auto fail = [&](const std::string& key, const std::string& value, const std::string& what) {
+    throw InputError(path, key, value, what + ": a damaged or hand-made snapshot; run the scene again");
+  };
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  const auto& p = s.particles;
+  const std::size_t n = p.radius.size();
+  const auto grains = [&](std::size_t size, const char* name) {
+    if (size != n) fail(std::string("particles/") + name, std::to_string(size) + " entries", "one per grain (" + std::to_string(n) + ")");
+  };
+  grains(p.id.size(), "id");
+  grains(static_cast<std::size_t>(p.x.cols()), "x");
+  grains(static_cast<std::size_t>(p.v.cols()), "v");
+  grains(static_cast<std::size_t>(p.w.cols()), "w");
+  grains(static_cast<std::size_t>(p.theta.cols()), "theta");
+  grains(static_cast<std::size_t>(p.unwrapped_x.cols()), "unwrapped_x");
+  grains(p.mass.size(), "mass");
+  grains(p.inertia.size(), "inertia");
+  const auto& c = s.contacts;
+  const std::size_t m = c.p.size();
+  const auto contacts = [&](std::size_t size, const char* name) {
+    if (size != m) fail(std::string("contacts/") + name, std::to_string(size) + " entries", "one per contact (" + std::to_string(m) + ")");
+  };
+  contacts(c.q.size(), "q");
+  contacts(c.partner.size(), "partner");
+  contacts(static_cast<std::size_t>(c.force.cols()), "force");
+  contacts(static_cast<std::size_t>(c.moment.cols()), "moment");
+  contacts(static_cast<std::size_t>(c.point.cols()), "point");
+  contacts(static_cast<std::size_t>(c.branch.cols()), "branch");
+  contacts(c.normal_force.size(), "normal_force");
+  contacts(c.sliding.size(), "sliding");
+  contacts(c.rolling_at_cap.size(), "rolling_at_cap");
+  for (const auto& [name, v] : {std::pair<const char*, double>{"time", s.time}, {"strain", s.strain}, {"y_bottom", s.y_bottom},
+                                {"y_top", s.y_top}}) {
+    if (!std::isfinite(v)) fail(name, num(v), "a finite number");
+  }
+  if (!(s.lx > 0.0 && std::isfinite(s.lx))) fail("lx", num(s.lx), "a finite length > 0");
+  if (!(s.lz > 0.0 && std::isfinite(s.lz))) fail("lz", num(s.lz), "a finite length > 0");
+  if (!(s.y_top > s.y_bottom)) fail("y_top", num(s.y_top), "above y_bottom (" + num(s.y_bottom) + ")");
+  if (s.stage < 0) fail("stage", std::to_string(s.stage), "a stage index >= 0");
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const auto& [name, v] : {std::pair<const char*, double>{"radius", p.radius[i]}, {"mass", p.mass[i]}, {"inertia", p.inertia[i]}}) {
+      if (!(v > 0.0 && std::isfinite(v))) fail(std::string("particles/") + name, num(v), "finite and > 0 for every grain");
+    }
+  }
+  for (const auto& [name, mat] : {std::pair<const char*, const Eigen::Matrix3Xd*>{"x", &p.x}, {"v", &p.v}, {"w", &p.w},
+                                  {"theta", &p.theta}, {"unwrapped_x", &p.unwrapped_x}, {"contacts/force", &c.force},
+                                  {"contacts/moment", &c.moment}, {"contacts/point", &c.point}, {"contacts/branch", &c.branch}}) {
+    if (!mat->allFinite()) fail(name, "", "finite values only");
+  }
+  for (const Eigen::Vector3d* v : {&s.bottom_plate_velocity, &s.top_plate_velocity, &s.bottom_plate_force, &s.top_plate_force}) {
+    if (!v->allFinite()) fail("plates", "", "finite plate velocities and forces");
+  }
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto kind = static_cast<int>(c.partner[k]);
+    if (kind < 0 || kind > 2) fail("contacts/partner", std::to_string(kind), "0 (a grain), 1 or 2 (a plate)");
+    if (c.p[k] < 0 || static_cast<std::size_t>(c.p[k]) >= n) {
+      fail("contacts/p", std::to_string(c.p[k]), "a grain of the snapshot (an index below " + std::to_string(n) + ")");
+    }
+    const bool grain = c.partner[k] == PartnerKind::kParticle;
+    if (grain ? (c.q[k] < 0 || static_cast<std::size_t>(c.q[k]) >= n) : c.q[k] != -1) {
+      fail("contacts/q", std::to_string(c.q[k]), grain ? "a grain of the snapshot" : "-1 for a plate contact");
+    }
+    if (!std::isfinite(c.normal_force[k])) fail("contacts/normal_force", num(c.normal_force[k]), "a finite force");
+  }
+}
+
 }  // namespace
 
 RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_toml,
-                         const std::string& command_line, bool append)
-    : dir_(run_dir), scene_toml_(scene_toml), command_line_(command_line), version_(GOUGE_VERSION_STRING) {
+                         const std::string& command_line, bool append, std::uint64_t run_id)
+    : dir_(run_dir), scene_toml_(scene_toml), command_line_(command_line), version_(GOUGE_VERSION_STRING),
+      run_id_(run_id) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not printed
   fs::create_directories(fs::path(dir_) / "snapshots");
   const std::string path = (fs::path(dir_) / "run.h5").string();
@@ -138,6 +225,14 @@ RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_to
       scene_toml_ = ReadString(f, "scene");
       command_line_ = ReadString(f, "command_line");
       version_ = ReadString(f, "gouge_version");
+      std::uint64_t file_run = 0;
+      if (ReadOptionalAttribute(f, "run_id", H5T_NATIVE_UINT64, file_run) && run_id_ != 0 && file_run != run_id_) {
+        H5Fclose(f);
+        throw InputError(path, "run_id", RunIdText(file_run),
+                         "the run.h5 of this folder's run " + RunIdText(run_id_) +
+                             ": it was copied from another run folder; put back this folder's own, or start afresh "
+                             "with --force");
+      }
       const hid_t g = CheckId(H5Gopen2(f, "timeseries", H5P_DEFAULT), "open /timeseries");
       for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
         std::vector<double> column;
@@ -147,14 +242,18 @@ RunH5Writer::RunH5Writer(const std::string& run_dir, const std::string& scene_to
         for (std::size_t i = 0; i < column.size(); ++i) rows_[i][k] = column[i];
       }
       H5Gclose(g);
+    } catch (const InputError&) {
+      throw;
     } catch (const std::exception& e) {
       H5Fclose(f);
       throw InputError(path, "", "", std::string("incomplete run.h5: ") + e.what());
     }
     H5Fclose(f);
+    scene_hash_ = HashText(scene_toml_);
     snapshot_names_ = ListSnapshots(dir_);
     return;
   }
+  scene_hash_ = HashText(scene_toml_);
   Flush();
 }
 
@@ -177,15 +276,23 @@ void RunH5Writer::TruncateAfterStep(std::int64_t step) {
   for (const std::string& name : snapshot_names_) {
     const fs::path file = fs::path(dir_) / "snapshots" / (name + ".h5");
     std::int64_t snapshot_step = 0;
+    std::uint64_t snapshot_run = 0;
     const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     bool readable = f >= 0;
     if (readable) {
       try {
         snapshot_step = ReadScalarAttribute<std::int64_t>(f, "step", H5T_NATIVE_INT64);
+        (void)ReadOptionalAttribute(f, "run_id", H5T_NATIVE_UINT64, snapshot_run);
       } catch (const std::exception&) {
         readable = false;
       }
       H5Fclose(f);
+    }
+    if (readable && snapshot_run != 0 && run_id_ != 0 && snapshot_run != run_id_) {
+      throw InputError(file.string(), "run_id", RunIdText(snapshot_run),
+                       "a snapshot of this folder's run " + RunIdText(run_id_) +
+                           ": it was copied in from another run folder; remove it (and the snapshots after it) "
+                           "to resume, or start afresh with --force");
     }
     if (readable && snapshot_step <= step) kept.push_back(name);
     else fs::remove(file);
@@ -213,6 +320,8 @@ void RunH5Writer::Flush() {
   StringAttribute(file, "scene", scene_toml_);
   StringAttribute(file, "gouge_version", version_);
   StringAttribute(file, "command_line", command_line_);
+  if (run_id_ != 0) ScalarAttribute(file, "run_id", H5T_NATIVE_UINT64, run_id_);
+  ScalarAttribute(file, "scene_hash", H5T_NATIVE_UINT64, scene_hash_);
   const hid_t g = CheckId(H5Gcreate2(file, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/timeseries");
   std::vector<double> column(rows_.size());
   for (std::size_t k = 0; k < kTimeseriesColumns.size(); ++k) {
@@ -238,6 +347,9 @@ int RunH5Writer::WriteSnapshot(const Snapshot& s) {
   const fs::path tmp = final_path.string() + ".tmp";
   const hid_t f = CheckId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create snapshot");
   ScalarAttribute(f, "step", H5T_NATIVE_INT64, static_cast<std::int64_t>(s.step));
+  ScalarAttribute(f, "index", H5T_NATIVE_INT, k);
+  if (run_id_ != 0) ScalarAttribute(f, "run_id", H5T_NATIVE_UINT64, run_id_);
+  ScalarAttribute(f, "scene_hash", H5T_NATIVE_UINT64, scene_hash_);
   ScalarAttribute(f, "time", H5T_NATIVE_DOUBLE, s.time);
   ScalarAttribute(f, "stage", H5T_NATIVE_INT, s.stage);
   ScalarAttribute(f, "strain", H5T_NATIVE_DOUBLE, s.strain);
@@ -303,6 +415,9 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
   Snapshot s;
   try {
     s.step = ReadScalarAttribute<std::int64_t>(f, "step", H5T_NATIVE_INT64);
+    (void)ReadOptionalAttribute(f, "index", H5T_NATIVE_INT, s.index);
+    (void)ReadOptionalAttribute(f, "run_id", H5T_NATIVE_UINT64, s.run_id);
+    (void)ReadOptionalAttribute(f, "scene_hash", H5T_NATIVE_UINT64, s.scene_hash);
     s.time = ReadScalarAttribute<double>(f, "time", H5T_NATIVE_DOUBLE);
     s.stage = ReadScalarAttribute<int>(f, "stage", H5T_NATIVE_INT);
     s.strain = ReadScalarAttribute<double>(f, "strain", H5T_NATIVE_DOUBLE);
@@ -351,7 +466,30 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
                          e.what());
   }
   H5Fclose(f);
+  CheckSnapshotContents(s, path);
   return s;
+}
+
+void CheckSnapshotIdentity(const std::string& run_dir, const std::string& name, const Snapshot& s,
+                           std::uint64_t run_id, std::uint64_t scene_hash) {
+  const std::string path = (fs::path(run_dir) / "snapshots" / (name + ".h5")).string();
+  if (s.run_id != 0 && run_id != 0 && s.run_id != run_id) {
+    throw InputError(path, "run_id", RunIdText(s.run_id),
+                     "a snapshot of this folder's run " + RunIdText(run_id) +
+                         " (run.id): it was copied in from another run folder; put back this folder's own "
+                         "snapshots, or run the scene again");
+  }
+  if (s.scene_hash != 0 && scene_hash != 0 && s.scene_hash != scene_hash) {
+    throw InputError(path, "scene_hash", RunIdText(s.scene_hash),
+                     "a snapshot of this folder's scene.toml (hash " + RunIdText(scene_hash) +
+                         "): the snapshot or scene.toml was changed or copied in; run the scene again");
+  }
+  if (s.index >= 0 && SnapshotName(s.index) != name) {
+    throw InputError(path, "index", std::to_string(s.index),
+                     std::to_string(std::atoi(name.c_str())) + " here (the run wrote this snapshot as " +
+                         SnapshotName(s.index) + ".h5: snapshots renamed or shuffled); put them back under their "
+                         "names, or run the scene again");
+  }
 }
 
 }  // namespace gouge::dem

@@ -20,10 +20,12 @@ namespace gouge::dem {
 
 class RunH5Writer {
  public:
-  /// Creates (or, with append, reopens) run_dir/run.h5; stores the resolved scene, the code version
-  /// and the command line as attributes of the root group.
+  /// Creates (or, with append, reopens) run_dir/run.h5; stores the resolved scene, the code version,
+  /// the command line and the run's identity (run_id, the hash of the scene) as attributes of the root
+  /// group, and the identity with its place in the sequence in every snapshot. With append, a run.h5
+  /// or snapshot of another run (run_id differs, when both are recorded) is refused with InputError.
   RunH5Writer(const std::string& run_dir, const std::string& scene_toml, const std::string& command_line,
-              bool append);
+              bool append, std::uint64_t run_id = 0);
   ~RunH5Writer();
   RunH5Writer(const RunH5Writer&) = delete;
   RunH5Writer& operator=(const RunH5Writer&) = delete;
@@ -44,6 +46,7 @@ class RunH5Writer {
  private:
   std::string dir_;
   std::string scene_toml_, command_line_, version_;
+  std::uint64_t run_id_ = 0, scene_hash_ = 0;
   std::vector<std::array<double, kTimeseriesColumnCount>> rows_;
   std::vector<std::string> snapshot_names_;
   double last_flush_ = 0.0;  // steady-clock seconds
@@ -51,7 +54,16 @@ class RunH5Writer {
 
 /// Names (NNNNNN) of the snapshots of a run folder, in order.
 std::vector<std::string> ListSnapshots(const std::string& run_dir);
-/// Reads snapshots/NAME.h5 of a run folder. Throws InputError naming the file if it is unreadable.
+/// Reads snapshots/NAME.h5 of a run folder. Throws InputError naming the file if it is unreadable, a
+/// dataset or attribute is missing or fails its checksum, or its contents do not fit together (arrays of
+/// different lengths, a contact naming a grain outside the snapshot, a non-finite or non-positive
+/// size): what homogenize/ indexes by is then safe to follow.
 Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name);
+
+/// Throws InputError naming the snapshot file (its name NNNNNN in the run folder) unless it is the run
+/// folder's own: its run_id is the folder's run.id and its scene hash that of the folder's scene.toml
+/// (each when recorded), and its index is its place in the sequence.
+void CheckSnapshotIdentity(const std::string& run_dir, const std::string& name, const Snapshot& snapshot,
+                           std::uint64_t run_id, std::uint64_t scene_hash);
 
 }  // namespace gouge::dem
