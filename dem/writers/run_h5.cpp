@@ -487,8 +487,8 @@ void CheckSnapshotIdentity(const std::string& run_dir, const std::string& name, 
   if (s.index >= 0 && SnapshotName(s.index) != name) {
     throw InputError(path, "index", std::to_string(s.index),
                      std::to_string(std::atoi(name.c_str())) + " here (the run wrote this snapshot as " +
-                         SnapshotName(s.index) + ".h5: snapshots renamed or shuffled); put them back under their "
-                         "names, or run the scene again");
+                         SnapshotName(s.index) + ".h5: a snapshot renamed, copied or shuffled); put the snapshots "
+                         "back under their names, or run the scene again");
   }
 }
 

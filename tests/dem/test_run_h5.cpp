@@ -4,10 +4,15 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
 #include <fstream>
 
 #include "common/input_error.h"
+#include "dem/run_identity.h"
 #include "dem/writers/run_h5.h"
 
 namespace gouge::dem {
@@ -90,6 +95,105 @@ TEST(RunH5, UnreadableSnapshotIsASceneError) {
   std::ofstream(dir / "snapshots" / "000000.h5") << "not hdf5";
   EXPECT_THROW(ReadSnapshot(dir.string(), "000000"), InputError);
   fs::remove_all(dir);
+}
+
+fs::path Fresh(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gouge_h5_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(RunH5, SnapshotsCarryTheRunIdentityAndTheirPlace) {
+  const fs::path dir = Fresh("identity");
+  const std::string scene = "[scene]\nname = \"x\"\n";
+  {
+    RunH5Writer w(dir.string(), scene, "gouge run test", false, 0xabcdef);
+    w.WriteSnapshot(Sample());
+    w.WriteSnapshot(Sample());
+  }
+  const Snapshot b = ReadSnapshot(dir.string(), "000001");
+  EXPECT_EQ(b.index, 1);
+  EXPECT_EQ(b.run_id, 0xabcdefu);
+  EXPECT_EQ(b.scene_hash, HashText(scene));
+  EXPECT_NO_THROW(CheckSnapshotIdentity(dir.string(), "000001", b, 0xabcdef, HashText(scene)));
+  EXPECT_NE(ErrorOf([&] { CheckSnapshotIdentity(dir.string(), "000001", b, 0x123, HashText(scene)); })
+                .find("000001.h5: run_id = 0000000000abcdef: a snapshot of this folder's run 0000000000000123"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { CheckSnapshotIdentity(dir.string(), "000001", b, 0xabcdef, HashText(scene + "#")); })
+                .find("scene_hash"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { CheckSnapshotIdentity(dir.string(), "000002", b, 0xabcdef, HashText(scene)); })
+                .find("index = 1: 2 here (the run wrote this snapshot as 000001.h5"),
+            std::string::npos);
+  // a snapshot of an older gouge records no identity: nothing to compare
+  Snapshot old = b;
+  old.run_id = old.scene_hash = 0;
+  old.index = -1;
+  EXPECT_NO_THROW(CheckSnapshotIdentity(dir.string(), "000007", old, 0x123, HashText(scene)));
+  fs::remove_all(dir);
+}
+
+TEST(RunH5, ResumeRefusesARunH5OrSnapshotOfAnotherRun) {
+  const fs::path a = Fresh("run_a"), b = Fresh("run_b");
+  {
+    RunH5Writer wa(a.string(), "[scene]\n", "a", false, 1);
+    wa.WriteSnapshot(Sample());
+    wa.WriteSnapshot(Sample());
+    RunH5Writer wb(b.string(), "[scene]\n", "b", false, 2);
+    wb.WriteSnapshot(Sample());
+  }
+  fs::copy_file(a / "snapshots" / "000001.h5", b / "snapshots" / "000001.h5");
+  {
+    RunH5Writer wb(b.string(), "[scene]\n", "b", true, 2);
+    EXPECT_NE(ErrorOf([&] { wb.TruncateAfterStep(Sample().step); }).find("copied in from another run folder"),
+              std::string::npos);
+  }
+  fs::copy_file(a / "run.h5", b / "run.h5", fs::copy_options::overwrite_existing);
+  EXPECT_NE(ErrorOf([&] { RunH5Writer wb(b.string(), "[scene]\n", "b", true, 2); }).find("copied from another run folder"),
+            std::string::npos);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(RunH5, SnapshotWhoseContentsDoNotFitIsRefused) {
+  struct Case {
+    const char* says;
+    std::function<void(Snapshot&)> damage;
+  };
+  const std::vector<Case> cases = {
+      {"contacts/p = 7: a grain of the snapshot (an index below 5)", [](Snapshot& s) { s.contacts.p[0] = 7; }},
+      {"contacts/q = -1: a grain of the snapshot", [](Snapshot& s) { s.contacts.q[0] = -1; }},
+      {"contacts/q = 3: -1 for a plate contact", [](Snapshot& s) { s.contacts.q[1] = 3; }},
+      {"particles/mass = 4 entries: one per grain (5)", [](Snapshot& s) { s.particles.mass.pop_back(); }},
+      {"contacts/force = 2 entries: one per contact (3)", [](Snapshot& s) { s.contacts.force.conservativeResize(3, 2); }},
+      {"particles/radius = nan", [](Snapshot& s) { s.particles.radius[2] = std::nan(""); }},
+      {"particles/radius = 0: finite and > 0", [](Snapshot& s) { s.particles.radius[2] = 0.0; }},
+      {"x: finite values only", [](Snapshot& s) { s.particles.x(1, 3) = INFINITY; }},
+      {"lx = -0.004", [](Snapshot& s) { s.lx = -4e-3; }},
+      {"y_top = 0.0001: above y_bottom", [](Snapshot& s) { s.y_top = 1e-4; }},
+  };
+  for (const Case& c : cases) {
+    const fs::path dir = Fresh("contents");
+    Snapshot s = Sample();
+    c.damage(s);
+    {
+      RunH5Writer w(dir.string(), "", "", false);
+      w.WriteSnapshot(s);
+    }
+    const std::string error = ErrorOf([&] { ReadSnapshot(dir.string(), "000000"); });
+    EXPECT_NE(error.find(c.says), std::string::npos) << c.says << ": " << error;
+    fs::remove_all(dir);
+  }
 }
 
 }  // namespace
