@@ -1,4 +1,6 @@
-// Entry point of the `gouge` command line. Scene and input errors leave with exit code 2.
+// Entry point of the `gouge` command line. Scene and input errors leave with exit code 2, and so does a
+// run whose scene blew up in time (dem::RunFailure): the exit codes are listed in PrintMarkdown
+// (apps/help_command.cpp, docs/reference/cli.md).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -6,6 +8,7 @@
 
 #include "apps/commands.h"
 #include "common/input_error.h"
+#include "dem/run_failure.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"gouge: sheared granular layers, DEM and Cosserat side by side"};
@@ -33,6 +36,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const gouge::InputError& e) {
     std::fprintf(stderr, "gouge: %s\n", e.what());
+    return 2;
+  } catch (const gouge::dem::RunFailure& e) {
+    std::fprintf(stderr, "gouge: the run failed: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gouge: error: %s\n", e.what());

@@ -1,4 +1,5 @@
 #include "dem/engine.h"
+#include "dem/run_failure.h"
 
 #include "dem/contact/contact_batch.h"
 #include "dem/threads.h"
@@ -51,6 +52,7 @@ void Engine::set_threads(int threads) {
 }
 
 void Engine::ThrowIfNoGrid() const {
+  if (!state_.list.grid_ok() && !state_.list.grid_error().empty()) throw RunFailure(state_.list.grid_error());
   if (!state_.list.grid_ok()) {
     throw std::logic_error("NeighborList: periodic box smaller than 3 cells of 2 r_max + skin");
   }

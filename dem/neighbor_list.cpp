@@ -1,9 +1,12 @@
 #include "dem/neighbor_list.h"
+#include "dem/scene_checks.h"  // kMaxCellsPerGrain, kMaxCellsFloor
 
 #include <stdexcept>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
@@ -89,6 +92,14 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   }
 }
 
+namespace {
+std::string CellText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+}  // namespace
+
 // Grain i's cell from x (the positions of the build: p.x in Build, x_at_build_ in CloseGrainsMayHaveMet,
 // which are the same numbers, so both find the same grid and cells).
 bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double>& r, const PeriodicBox& box) {
@@ -104,10 +115,36 @@ bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double
   }
   Grid& g = grid_;
   g.cutoff = 2.0 * r_max + skin_;
-  g.ncx = std::max(1, static_cast<int>(std::floor(box.lx / g.cutoff)));
-  g.ncz = std::max(1, static_cast<int>(std::floor(box.lz / g.cutoff)));
+  // the cell counts in floating point first: a grain flown far off (a run blowing up) or a damaged
+  // state would overflow the int counts or ask for billions of cells; the grid may have as many cells
+  // as the scene check allows (kMaxCellsPerGrain per grain and kMaxCellsFloor)
+  for (int i = 0; i < n; ++i) {
+    const bool inside = std::isfinite(x(1, i)) && x(0, i) >= 0.0 && x(0, i) <= box.lx && x(2, i) >= 0.0 &&
+                        x(2, i) <= box.lz;
+    if (!inside) {
+      grid_error_ = ("grain at index " + std::to_string(i) + " is at (" + CellText(x(0, i)) + ", " + CellText(x(1, i)) +
+                       ", " + CellText(x(2, i)) + ") m, outside the periodic box of " + CellText(box.lx) + " x " +
+                       CellText(box.lz) + " m or not finite: the state blew up (a smaller time.dt, a slower servo)");
+      return false;
+    }
+  }
+  const double count_x = std::floor(box.lx / g.cutoff), count_z = std::floor(box.lz / g.cutoff);
+  const double count_y = std::ceil((y_hi - y_lo) / g.cutoff) + 1.0;
+  const double cells = std::max(1.0, count_x) * std::max(1.0, count_y) * std::max(1.0, count_z);
+  const double allowed = kMaxCellsPerGrain * n + kMaxCellsFloor;
+  if (!(g.cutoff > 0.0) || !(cells <= allowed)) {
+    grid_error_ = ("the neighbour grid would have " + CellText(cells) + " cells of " + CellText(g.cutoff) + " m (" +
+                     CellText(count_x) + " x " + CellText(count_y) + " x " + CellText(count_z) + ") for " + std::to_string(n) +
+                     " grains, more than the " + CellText(allowed) + " allowed: the grains spread over " +
+                     CellText(y_hi - y_lo) + " m across the layer, so the state blew up (a smaller time.dt, a "
+                     "slower servo) or the box is far larger than the grains");
+    return false;
+  }
+  grid_error_.clear();
+  g.ncx = std::max(1, static_cast<int>(count_x));
+  g.ncz = std::max(1, static_cast<int>(count_z));
   if (g.ncx < 3 || g.ncz < 3) return false;
-  g.ncy = std::max(1, static_cast<int>(std::ceil((y_hi - y_lo) / g.cutoff)) + 1);
+  g.ncy = std::max(1, static_cast<int>(count_y));
   g.csx = box.lx / g.ncx;
   g.csz = box.lz / g.ncz;
   g.y_lo = y_lo;

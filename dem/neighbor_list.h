@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dem/particles.h"
@@ -108,8 +109,14 @@ class NeighborList {
   void Restore(std::vector<int> offsets, std::vector<int> partners, std::vector<double> history,
                int history_size, double skin, const Eigen::Matrix3Xd& x_at_build, std::int64_t builds);
   const Eigen::Matrix3Xd& x_at_build() const { return x_at_build_; }
-  /// False after a Build whose box was narrower than 3 cells of 2 r_max + skin.
+  /// False after a Build whose box was narrower than 3 cells of 2 r_max + skin, or whose grid could not
+  /// be made (grid_error() says why).
   bool grid_ok() const { return grid_ok_; }
+  /// Why the last Build made no grid although the box is wide enough, or empty: a grain outside the
+  /// box or not finite, or more cells than the scene check allows (kMaxCellsPerGrain per grain and
+  /// kMaxCellsFloor), as when a grain flew far off. The caller throws RunFailure with it, outside any
+  /// parallel region (Engine::ThrowIfNoGrid).
+  const std::string& grid_error() const { return grid_error_; }
 
  private:
   std::vector<int> offsets_{0};
@@ -131,6 +138,7 @@ class NeighborList {
   };
   Grid grid_;
   bool grid_ok_ = true, carry_ = false;
+  std::string grid_error_;
   // cell_of_ holds each grain's cell at the last build (x_at_build_), for CloseGrainsMayHaveMet; false
   // after Restore until that test bins x_at_build_ again
   bool cells_current_ = false;

@@ -57,6 +57,9 @@ void Particles::Permute(const std::vector<int>& order, Particles& scratch) {
 }
 
 void Particles::Wrap(int i, const PeriodicBox& box) {
+  // a coordinate that is not finite, or so far off that the loops would take forever, is left for the
+  // run's checks to stop on (NeighborList::BinGrains at the next build, the finite-state check)
+  if (!(std::abs(x(0, i)) < 1e6 * box.lx && std::abs(x(2, i)) < 1e6 * box.lz)) return;
   while (x(0, i) >= box.lx) { x(0, i) -= box.lx; ++image_x[i]; }
   while (x(0, i) < 0.0) { x(0, i) += box.lx; --image_x[i]; }
   while (x(2, i) >= box.lz) { x(2, i) -= box.lz; ++image_z[i]; }

@@ -1,5 +1,6 @@
 #include "dem/restart.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -333,6 +334,20 @@ void ReadRestart(const std::string& path, std::uint64_t expected_scene_hash, Eng
   Plate(plates.reader(), s.bottom);
   Plate(plates.reader(), s.top);
   plates.End();
+  // the numbers the engine divides by and bins with: a box and grains of finite, positive size, the
+  // grains inside the box
+  if (!(s.box.lx > 0.0 && std::isfinite(s.box.lx) && s.box.lz > 0.0 && std::isfinite(s.box.lz))) {
+    r.Fail("a box that is not of finite, positive size");
+  }
+  for (int i = 0; i < p.size(); ++i) {
+    if (!(p.x(0, i) >= 0.0 && p.x(0, i) <= s.box.lx && p.x(2, i) >= 0.0 && p.x(2, i) <= s.box.lz &&
+          std::isfinite(p.x(1, i)))) {
+      r.Fail("grain " + std::to_string(i) + " outside the periodic box or not finite");
+    }
+    if (!(p.r[i] > 0.0 && std::isfinite(p.r[i]) && p.m[i] > 0.0 && std::isfinite(p.m[i]))) {
+      r.Fail("grain " + std::to_string(i) + " of a radius or mass that is not finite and positive");
+    }
+  }
   std::vector<int> offsets, partners;
   std::vector<double> history;
   int history_size = 0;

@@ -18,6 +18,7 @@
 #include "dem/preflight.h"
 #include "dem/replaced_run.h"
 #include "dem/restart.h"
+#include "dem/run_failure.h"
 #include "dem/run_identity.h"
 #include "dem/resume.h"
 #include "common/input_error.h"
@@ -143,11 +144,13 @@ class StageRunner {
     } catch (const std::exception& e) {
       if (!replaced_.pending()) throw;
       const bool back = replaced_.Restore();
-      throw std::runtime_error(std::string(e.what()) +
+      const std::string what = std::string(e.what()) +
                                (back ? ". The run this one was to replace (--force) is back in " + dir_.string() +
                                            " (the failed run's files were removed but failed.restart)"
                                      : ". The run this one was to replace (--force) is in " +
-                                           (dir_ / ReplacedRun::kAside).string()));
+                                           (dir_ / ReplacedRun::kAside).string());
+      if (dynamic_cast<const RunFailure*>(&e) != nullptr) throw RunFailure(what);
+      throw std::runtime_error(what);
     }
   }
 
@@ -748,7 +751,7 @@ class StageRunner {
           << (have_finite ? "State of step " + std::to_string(last_finite_->step) + " (the last good output row)"
                           : std::string("State"))
           << " saved in " << path.string();
-      throw std::runtime_error(msg.str());
+      throw RunFailure(msg.str());
     }
   }
 

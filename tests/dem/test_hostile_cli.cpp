@@ -163,7 +163,8 @@ TEST(HostileCli, ForceKeepsTheEarlierRunUntilTheNewOneHasStarted) {
   const fs::path unstable =
       Write("unstable.toml", Tiny("dt_rayleigh_fraction = 0.2", "dt_rayleigh_fraction = 2\nallow_unstable = true"));
   const Result r = Gouge("run " + unstable.string() + " --out " + out.string() + " --force", 300);
-  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("gouge: the run failed: step "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("is back in"), std::string::npos) << r.err;
   EXPECT_EQ(Slurp(out / "timeseries.csv") + Slurp(out / "run.id"), before) << "the earlier run was changed";
   EXPECT_TRUE(fs::exists(out / "restart" / "latest.restart"));
@@ -177,6 +178,18 @@ TEST(HostileCli, ForceKeepsTheEarlierRunUntilTheNewOneHasStarted) {
   ASSERT_EQ(Gouge("run " + (Work() / "tiny.toml").string() + " --out " + out.string() + " --force --max-steps 600").code, 0);
   EXPECT_NE(Slurp(out / "run.id"), before.substr(before.size() - Slurp(out / "run.id").size()));
   EXPECT_FALSE(fs::exists(out / ".replaced"));
+}
+
+TEST(HostileCli, RunThatBlowsUpExitsWithTwoAndKeepsItsLastGoodState) {
+  // passes validation (allow_unstable), blows up in a few hundred steps: a grain leaves the gap
+  const fs::path unstable =
+      Write("blows_up.toml", Tiny("dt_rayleigh_fraction = 0.2", "dt_rayleigh_fraction = 2\nallow_unstable = true"));
+  const fs::path out = Work() / "blows_up";
+  const Result r = Gouge("run " + unstable.string() + " --out " + out.string() + " --quiet", 300);
+  ExpectRefused(r, "the run failed: step ", "a run that blows up");
+  EXPECT_NE(r.err.find("lower time.dt"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out / "restart" / "failed.restart"));
+  EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
 }
 
 TEST(HostileCli, DamagedOrForeignRestartIsRefused) {
@@ -299,7 +312,25 @@ TEST(HostileCli, HomogenizeRefusesADamagedRunFolder) {
     ASSERT_GT(n, 3u);
     const std::string next = std::string(n < 10 ? "00000" : "0000") + std::to_string(n) + ".h5";
     fs::copy_file(d / "snapshots" / "000002.h5", d / "snapshots" / next);
-    ExpectRefused(Gouge("homogenize " + d.string()), "duplicated or out of order", "a duplicated snapshot");
+    ExpectRefused(Gouge("homogenize " + d.string()), "the run wrote this snapshot as 000002.h5", "a duplicated snapshot");
+  }
+  {
+    // the snapshots of another run: as the folder's run.id sees them, a folder whose id is not theirs
+    const fs::path d = damaged("foreign");
+    std::ofstream(d / "run.id", std::ios::trunc) << "0123456789abcdef\n";
+    ExpectRefused(Gouge("homogenize " + d.string()), "copied in from another run folder", "snapshots of another run");
+  }
+  {
+    const fs::path d = damaged("renamed");
+    fs::rename(d / "snapshots" / "000001.h5", d / "snapshots" / "tmp.h5.x");
+    fs::rename(d / "snapshots" / "000002.h5", d / "snapshots" / "000001.h5");
+    fs::rename(d / "snapshots" / "tmp.h5.x", d / "snapshots" / "000002.h5");
+    ExpectRefused(Gouge("homogenize " + d.string()), "the run wrote this snapshot as 000002.h5", "two snapshots swapped");
+  }
+  {
+    const fs::path d = damaged("scene_edited");
+    std::ofstream(d / "scene.toml", std::ios::app) << "# edited\n";
+    ExpectRefused(Gouge("homogenize " + d.string()), "scene_hash", "scene.toml changed after the run");
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "dem/insertion.h"
@@ -39,6 +40,59 @@ TEST(NeighborList, MatchesBruteForceIncludingPeriodicImages) {
   int wrapped = 0;
   for (auto [i, j] : expected) wrapped += std::abs(p.x(0, j) - p.x(0, i)) > 0.5 * box.lx ? 1 : 0;
   EXPECT_GT(wrapped, 0);
+}
+
+TEST(NeighborList, AGridTooLargeOrAStateBlownUpIsRefusedBeforeAllocation) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(50, box, 2e-3, 3);
+  NeighborList l;
+  l.Build(p, box, 3e-5, 0);
+  ASSERT_TRUE(l.grid_ok());
+  EXPECT_TRUE(l.grid_error().empty());
+  // one grain flown 1e300 m across the layer: 2e303 cells of 2 r_max + skin across it (7 x 5 in the
+  // box), past every int and size_t count
+  p.x(1, 7) = 1e300;
+  l.Build(p, box, 3e-5, 0);
+  EXPECT_FALSE(l.grid_ok());
+  EXPECT_NE(l.grid_error().find("the neighbour grid would have 8.219e+304 cells of 0.0004258 m (7 x 2.348e+303 x 5)"),
+            std::string::npos)
+      << l.grid_error();
+  EXPECT_NE(l.grid_error().find("for 50 grains, more than the 1.003e+06 allowed"), std::string::npos) << l.grid_error();
+  // a box far wider than the grains asks for as many cells without any grain moving
+  p.x(1, 7) = 1e-3;
+  l.Build(p, PeriodicBox{3e3, 2.4e3}, 3e-5, 0);
+  EXPECT_FALSE(l.grid_ok());
+  EXPECT_NE(l.grid_error().find("the neighbour grid would have"), std::string::npos) << l.grid_error();
+  // a grain whose position is not finite, or outside the box (neither Wrap nor the engine leaves one)
+  p.x(1, 7) = std::nan("");
+  l.Build(p, box, 3e-5, 0);
+  EXPECT_FALSE(l.grid_ok());
+  EXPECT_NE(l.grid_error().find("grain at index 7 is at"), std::string::npos) << l.grid_error();
+  p.x(1, 7) = 1e-3;
+  p.x(0, 7) = -1.0;
+  l.Build(p, box, 3e-5, 0);
+  EXPECT_NE(l.grid_error().find("outside the periodic box of 0.003 x 0.0024 m"), std::string::npos) << l.grid_error();
+  // and the grid comes back once the state is sound again
+  p.x(0, 7) = 1e-3;
+  l.Build(p, box, 3e-5, 0);
+  EXPECT_TRUE(l.grid_ok());
+  EXPECT_TRUE(l.grid_error().empty());
+}
+
+TEST(NeighborList, WrapLeavesACoordinateItCannotWrap) {
+  const PeriodicBox box{3e-3, 2.4e-3};
+  Particles p = RandomGrains(2, box, 2e-3, 3);
+  p.x(0, 0) = INFINITY;  // the loops of Wrap would never end on it
+  p.x(2, 1) = 1e300;
+  p.Wrap(0, box);
+  p.Wrap(1, box);
+  EXPECT_EQ(p.x(0, 0), INFINITY);
+  EXPECT_EQ(p.x(2, 1), 1e300);
+  p.x(0, 1) = box.lx + 1e-4;
+  p.x(2, 1) = -1e-4;
+  p.Wrap(1, box);
+  EXPECT_NEAR(p.x(0, 1), 1e-4, 1e-15);
+  EXPECT_NEAR(p.x(2, 1), box.lz - 1e-4, 1e-15);
 }
 
 TEST(NeighborList, HistoryFollowsThePairAcrossRebuildsAndTheBoundary) {

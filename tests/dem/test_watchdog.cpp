@@ -16,6 +16,7 @@
 
 #include "dem/restart.h"
 #include "dem/run.h"
+#include "dem/run_failure.h"
 #include "dem/timeseries.h"
 
 namespace gouge::dem {
@@ -141,7 +142,7 @@ TEST(Watchdog, NonFiniteStateStopsWithTheLastFiniteStateSaved) {
   try {
     RunScene(bad, o);
     FAIL() << "a run at 1.6 Rayleigh steps did not stop";
-  } catch (const std::runtime_error& e) {
+  } catch (const RunFailure& e) {  // gouge run: exit code 2
     const std::string what = e.what();
     EXPECT_NE(what.find("lower time.dt"), std::string::npos) << what;
     EXPECT_TRUE(fs::exists(dir / "restart" / "failed.restart"));
