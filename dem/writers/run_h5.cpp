@@ -41,12 +41,25 @@ void ScalarAttribute(hid_t obj, const char* name, hid_t type, T value) {
   H5Sclose(space);
 }
 
+// Elements of a dataspace (closed here), 0 for a null or unreadable one.
+hsize_t Elements(hid_t space) {
+  const hssize_t n = space >= 0 ? H5Sget_simple_extent_npoints(space) : -1;
+  if (space >= 0) H5Sclose(space);
+  return n > 0 ? static_cast<hsize_t>(n) : 0;
+}
+
+// One value: an attribute of another shape (an array, written by hand) would be read past `value`.
 template <class T>
 T ReadScalarAttribute(hid_t obj, const char* name, hid_t type) {
   T value{};
   const hid_t attr = CheckId(H5Aopen(obj, name, H5P_DEFAULT), name);
-  Check(H5Aread(attr, type, &value), name);
+  if (Elements(H5Aget_space(attr)) != 1) {
+    H5Aclose(attr);
+    throw std::runtime_error(std::string("HDF5: attribute ") + name + " is not a single value");
+  }
+  const herr_t status = H5Aread(attr, type, &value);
   H5Aclose(attr);
+  Check(status, name);
   return value;
 }
 
@@ -87,26 +100,37 @@ void WriteVector(hid_t g, const char* name, hid_t type, const std::vector<T>& v,
   WriteArray(g, name, type, v.data(), v.size(), 1, unit);
 }
 
-hsize_t Rows(hid_t ds) {
+// Rows of a dataset of `cols` columns: (rows) for cols == 1, (rows, cols) otherwise, as WriteArray
+// writes them. A dataset of another shape (replaced by hand) is refused: its elements would not fit the
+// buffer the reader gives HDF5.
+hsize_t Rows(hid_t ds, hsize_t cols, const char* name) {
   const hid_t space = H5Dget_space(ds);
+  const int rank = space >= 0 ? H5Sget_simple_extent_ndims(space) : -1;
   hsize_t dims[2] = {0, 0};
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  H5Sclose(space);
+  const bool shaped = rank == (cols > 1 ? 2 : 1) && H5Sget_simple_extent_dims(space, dims, nullptr) == rank &&
+                      (cols == 1 || dims[1] == cols);
+  if (space >= 0) H5Sclose(space);
+  if (!shaped) {
+    H5Dclose(ds);
+    throw std::runtime_error(std::string("HDF5: ") + name + " is not of shape (n" + (cols > 1 ? ", 3)" : ")"));
+  }
   return dims[0];
 }
 
 void ReadMatrix(hid_t g, const char* name, Eigen::Matrix3Xd& m) {
   const hid_t ds = CheckId(H5Dopen2(g, name, H5P_DEFAULT), name);
-  m.resize(3, static_cast<Eigen::Index>(Rows(ds)));
-  if (m.cols() > 0) Check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()), name);
+  m.resize(3, static_cast<Eigen::Index>(Rows(ds, 3, name)));
+  const herr_t status = m.cols() > 0 ? H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data()) : 0;
   H5Dclose(ds);
+  Check(status, name);
 }
 template <class T>
 void ReadVector(hid_t g, const char* name, hid_t type, std::vector<T>& v) {
   const hid_t ds = CheckId(H5Dopen2(g, name, H5P_DEFAULT), name);
-  v.resize(Rows(ds));
-  if (!v.empty()) Check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), name);
+  v.resize(Rows(ds, 1, name));
+  const herr_t status = v.empty() ? 0 : H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   H5Dclose(ds);
+  Check(status, name);
 }
 
 void WriteVector3(hid_t g, const char* name, const Eigen::Vector3d& v, const char* unit) {

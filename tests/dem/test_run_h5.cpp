@@ -4,10 +4,13 @@
 
 #include <unistd.h>
 
+#include <hdf5.h>
+
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 #include <fstream>
 
@@ -194,6 +197,54 @@ TEST(RunH5, SnapshotWhoseContentsDoNotFitIsRefused) {
     EXPECT_NE(error.find(c.says), std::string::npos) << c.says << ": " << error;
     fs::remove_all(dir);
   }
+}
+
+TEST(RunH5, DatasetOrAttributeOfAnotherShapeIsRefused) {
+  // a 1-D dataset replaced by a 2-D one, a (n, 3) one by (n, 2), an attribute by an array: each would
+  // be read past the buffer of its size (found by tests/fuzz/fuzz_snapshot)
+  const std::vector<std::pair<const char*, std::vector<hsize_t>>> cases = {
+      {"particles/id", {5, 2}}, {"particles/x", {5, 2}}, {"contacts/p", {3, 3}}};
+  for (const auto& [name, dims] : cases) {
+    const fs::path dir = Fresh("shape");
+    {
+      RunH5Writer w(dir.string(), "", "", false);
+      w.WriteSnapshot(Sample());
+    }
+    const std::string file = (dir / "snapshots" / "000000.h5").string();
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, name, H5P_DEFAULT), 0);
+    const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+    const std::vector<std::int64_t> data(dims[0] * dims[1], 1);
+    const hid_t ds = H5Dcreate2(f, name, H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Fclose(f);
+    const std::string leaf = fs::path(name).filename().string();  // the reader names it in its group
+    const std::string error = ErrorOf([&] { ReadSnapshot(dir.string(), "000000"); });
+    EXPECT_NE(error.find("HDF5: " + leaf + " is not of shape (n"), std::string::npos) << name << ": " << error;
+    fs::remove_all(dir);
+  }
+  const fs::path dir = Fresh("attribute");
+  {
+    RunH5Writer w(dir.string(), "", "", false);
+    w.WriteSnapshot(Sample());
+  }
+  const std::string file = (dir / "snapshots" / "000000.h5").string();
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Adelete(f, "step"), 0);
+  const hsize_t n = 4;
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const std::int64_t steps[4] = {1, 2, 3, 4};
+  const hid_t a = H5Acreate2(f, "step", H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(a, H5T_NATIVE_INT64, steps);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Fclose(f);
+  EXPECT_NE(ErrorOf([&] { ReadSnapshot(dir.string(), "000000"); }).find("attribute step is not a single value"),
+            std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace
