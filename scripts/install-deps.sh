@@ -3,6 +3,8 @@
 # Idempotent: running it again installs nothing new. Needs root (or sudo).
 # Never installs ParaView here: Debian's paraview package removes libvtk9-dev. The ParaView test builds
 # a Debian 12 root of its own with debootstrap (scripts/paraview/debian_root.sh) and runs ParaView there.
+# clang-14 with libFuzzer (libclang-rt-14-dev) and its OpenMP (libomp-14-dev) build the fuzzers of
+# tests/fuzz/; without them the build skips the fuzzers.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -15,6 +17,7 @@ packages=(
   python3-sphinx python3-sphinx-rtd-theme python3-myst-parser
   xvfb xauth
   debootstrap iproute2
+  clang-14 libclang-rt-14-dev libomp-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do
