@@ -536,8 +536,11 @@ void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, 
       history.size() != partners.size() * static_cast<std::size_t>(history_size) || !(skin >= 0.0) || builds < 0) {
     throw std::invalid_argument("neighbour list of inconsistent sizes");
   }
+  // every offset first: rising from 0 to partners.size(), each row's slots lie in partners
   for (std::size_t i = 0; i < n; ++i) {
     if (offsets[i + 1] < offsets[i]) throw std::invalid_argument("neighbour list offsets not increasing");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     for (int k = offsets[i]; k < offsets[i + 1]; ++k) {
       const int j = partners[static_cast<std::size_t>(k)];
       if (j <= static_cast<int>(i) || static_cast<std::size_t>(j) >= n) {

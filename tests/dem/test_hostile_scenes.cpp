@@ -161,6 +161,13 @@ TEST(HostileRestart, NeighbourListIndicesAreCheckedOnRestore) {
   offsets.back() += 5;  // more slots than partners
   EXPECT_THROW(list.Restore(offsets, l.partners(), l.history(), l.history_size(), l.skin(), l.x_at_build(), 1),
                std::invalid_argument);
+  // an offset inside the list far past the partners, the later ones falling back to the end: the rows
+  // before the fall must not be followed (found by tests/fuzz/fuzz_restart)
+  offsets = l.offsets();
+  ASSERT_GT(offsets.size(), 3u);
+  offsets[1] = static_cast<int>(l.partners().size()) + 1000;
+  EXPECT_THROW(list.Restore(offsets, l.partners(), l.history(), l.history_size(), l.skin(), l.x_at_build(), 1),
+               std::invalid_argument);
   EXPECT_NO_THROW(list.Restore(l.offsets(), l.partners(), l.history(), l.history_size(), l.skin(), l.x_at_build(), 1));
 }
 
