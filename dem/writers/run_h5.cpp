@@ -486,7 +486,8 @@ Snapshot ReadSnapshot(const std::string& run_dir, const std::string& name) {
   } catch (const std::exception& e) {
     H5Fclose(f);
     throw InputError(path, "", "",
-                     std::string("a damaged or incomplete snapshot (a dataset fails its checksum or is missing): ") +
+                     std::string("a damaged or incomplete snapshot (a dataset or attribute fails its checksum, is "
+                                 "missing or of another shape): ") +
                          e.what());
   }
   H5Fclose(f);
