@@ -97,6 +97,14 @@ std::string NumberText(double v) {
   return std::string(buf, end);
 }
 
+std::string NumberText(double v, int digits) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[48];
+  const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits).ptr;
+  return std::string(buf, end);
+}
+
 std::string AllowedText(const KeyDecl& d) {
   if (d.kind == KeyKind::kBool) return "allowed: true or false";
   if (d.kind == KeyKind::kString) {

@@ -63,6 +63,9 @@ struct KeyValue {
 std::string AllowedText(const KeyDecl& d);
 /// A number in its shortest form that reads back to the same double ("0.01", "9e+15", "inf").
 std::string NumberText(double v);
+/// A number to `digits` significant digits, as printf's %.<digits>g writes it ("0.0250103", "1e+308",
+/// "inf", "nan"): the figures quoted in messages.
+std::string NumberText(double v, int digits);
 
 /// Checks `v` against `d` and converts it to SI (`factor`: the unit alias's factor to SI, 1 for the
 /// key itself). Throws InputError(where, key, v.written, why) on a wrong type, a value out of range or

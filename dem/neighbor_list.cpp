@@ -1,4 +1,5 @@
 #include "dem/neighbor_list.h"
+#include "common/key_schema.h"  // NumberText
 #include "dem/scene_checks.h"  // kMaxCellsPerGrain, kMaxCellsFloor
 
 #include <stdexcept>
@@ -92,14 +93,6 @@ void NeighborList::Build(const Particles& p, const PeriodicBox& box, double skin
   }
 }
 
-namespace {
-std::string CellText(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-}  // namespace
-
 // Grain i's cell from x (the positions of the build: p.x in Build, x_at_build_ in CloseGrainsMayHaveMet,
 // which are the same numbers, so both find the same grid and cells).
 bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double>& r, const PeriodicBox& box) {
@@ -122,9 +115,9 @@ bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double
     const bool inside = std::isfinite(x(1, i)) && x(0, i) >= 0.0 && x(0, i) <= box.lx && x(2, i) >= 0.0 &&
                         x(2, i) <= box.lz;
     if (!inside) {
-      grid_error_ = ("grain at index " + std::to_string(i) + " is at (" + CellText(x(0, i)) + ", " + CellText(x(1, i)) +
-                       ", " + CellText(x(2, i)) + ") m, outside the periodic box of " + CellText(box.lx) + " x " +
-                       CellText(box.lz) + " m or not finite: the state blew up (a smaller time.dt, a slower servo)");
+      grid_error_ = ("grain at index " + std::to_string(i) + " is at (" + NumberText(x(0, i), 4) + ", " + NumberText(x(1, i), 4) +
+                       ", " + NumberText(x(2, i), 4) + ") m, outside the periodic box of " + NumberText(box.lx, 4) + " x " +
+                       NumberText(box.lz, 4) + " m or not finite: the state blew up (a smaller time.dt, a slower servo)");
       return false;
     }
   }
@@ -133,10 +126,10 @@ bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double
   const double cells = std::max(1.0, count_x) * std::max(1.0, count_y) * std::max(1.0, count_z);
   const double allowed = kMaxCellsPerGrain * n + kMaxCellsFloor;
   if (!(g.cutoff > 0.0) || !(cells <= allowed)) {
-    grid_error_ = ("the neighbour grid would have " + CellText(cells) + " cells of " + CellText(g.cutoff) + " m (" +
-                     CellText(count_x) + " x " + CellText(count_y) + " x " + CellText(count_z) + ") for " + std::to_string(n) +
-                     " grains, more than the " + CellText(allowed) + " allowed: the grains spread over " +
-                     CellText(y_hi - y_lo) + " m across the layer, so the state blew up (a smaller time.dt, a "
+    grid_error_ = ("the neighbour grid would have " + NumberText(cells, 4) + " cells of " + NumberText(g.cutoff, 4) + " m (" +
+                     NumberText(count_x, 4) + " x " + NumberText(count_y, 4) + " x " + NumberText(count_z, 4) + ") for " + std::to_string(n) +
+                     " grains, more than the " + NumberText(allowed, 4) + " allowed: the grains spread over " +
+                     NumberText(y_hi - y_lo, 4) + " m across the layer, so the state blew up (a smaller time.dt, a "
                      "slower servo) or the box is far larger than the grains");
     return false;
   }

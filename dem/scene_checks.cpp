@@ -9,26 +9,14 @@
 
 #include "common/constants.h"
 #include "common/input_error.h"
+#include "common/key_schema.h"
 #include "dem/time_step.h"
 
 namespace gouge::dem {
 
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 // finite, positive and not subnormal: a number the force kernel can divide by and square
-// the layer check's figures are quoted to 4 digits
-std::string Num4(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
 bool Usable(double v) { return std::isfinite(v) && v >= DBL_MIN; }
 
 double PresentRadiusMax(const Scene& s) {
@@ -56,22 +44,22 @@ void CheckDerivedNumbers(const Scene& s) {
   for (double r : s.radii) {
     const double m = s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
     if (!Usable(m) || !Usable(0.4 * m * r * r)) {
-      throw InputError(src, "material.density", Num(s.material.density),
-                       "with the radius " + Num(r) + " m the grain mass is " + Num(m) +
+      throw InputError(src, "material.density", NumberText(s.material.density, 6),
+                       "with the radius " + NumberText(r, 6) + " m the grain mass is " + NumberText(m, 6) +
                            " kg, outside the floating-point range: allowed densities and radii give a finite, "
                            "normal mass and moment of inertia");
     }
   }
   const double wave = std::sqrt(s.material.youngs_modulus / s.material.density);
   if (!Usable(wave) || !Usable(s.servo_gain) || !Usable(s.servo_max_velocity)) {
-    throw InputError(src, "material.youngs_modulus", Num(s.material.youngs_modulus),
-                     "with density " + Num(s.material.density) + " the elastic wave speed is " + Num(wave) +
+    throw InputError(src, "material.youngs_modulus", NumberText(s.material.youngs_modulus, 6),
+                     "with density " + NumberText(s.material.density, 6) + " the elastic wave speed is " + NumberText(wave, 6) +
                          " m/s: allowed values give a finite, positive wave speed and servo speed");
   }
   const StepBounds b = ComputeStepBounds(s);
   if (!Usable(b.rayleigh) || !Usable(s.dt)) {
-    throw InputError(src, "material.youngs_modulus", Num(s.material.youngs_modulus),
-                     "the Rayleigh time step is " + Num(b.rayleigh) + " s and the step " + Num(s.dt) +
+    throw InputError(src, "material.youngs_modulus", NumberText(s.material.youngs_modulus, 6),
+                     "the Rayleigh time step is " + NumberText(b.rayleigh, 6) + " s and the step " + NumberText(s.dt, 6) +
                          " s: allowed material values give a finite, positive step");
   }
   if (b.expected_force > 0.0) {
@@ -80,8 +68,8 @@ void CheckDerivedNumbers(const Scene& s) {
         {"stiffness number", b.kappa}, {"oscillation period (s)", b.hertz_period}, {"collision time (s)", b.hertz_duration}};
     for (const auto& [name, v] : contact) {
       if (!Usable(v)) {
-        throw InputError(src, "material.youngs_modulus", Num(s.material.youngs_modulus),
-                         std::string("the Hertz contact at the stages' stress has a ") + name + " of " + Num(v) +
+        throw InputError(src, "material.youngs_modulus", NumberText(s.material.youngs_modulus, 6),
+                         std::string("the Hertz contact at the stages' stress has a ") + name + " of " + NumberText(v, 6) +
                              ", out of floating-point range: allowed values keep the contact numbers finite and "
                              "normal (a physical modulus, 1e6 to 1e12 Pa, always does)");
       }
@@ -89,15 +77,15 @@ void CheckDerivedNumbers(const Scene& s) {
   }
   if (s.effects.rolling_resistance && b.expected_force > 0.0) {
     if (!Usable(b.rolling_spring_period) || !Usable(b.rolling_spring_limit)) {
-      throw InputError(src, "material.rolling_friction", Num(s.material.rolling_friction),
+      throw InputError(src, "material.rolling_friction", NumberText(s.material.rolling_friction, 6),
                        "the rolling stiffness 2.25 k_n (mu_r R*)^2 is out of floating-point range (spring period " +
-                           Num(b.rolling_spring_period) +
+                           NumberText(b.rolling_spring_period, 6) +
                            " s): allowed values give a finite, positive stiffness (for no rolling resistance set "
                            "effects.rolling_resistance = false)");
     }
     if (s.effects.rolling_damping && !Usable(b.rolling_dashpot_limit)) {
-      throw InputError(src, "material.rolling_damping", Num(s.material.rolling_damping),
-                       "the rolling dashpot's step bound is " + Num(b.rolling_dashpot_limit) +
+      throw InputError(src, "material.rolling_damping", NumberText(s.material.rolling_damping, 6),
+                       "the rolling dashpot's step bound is " + NumberText(b.rolling_dashpot_limit, 6) +
                            " s: allowed values give a finite, positive bound");
     }
   }
@@ -107,11 +95,11 @@ void CheckDerivedNumbers(const Scene& s) {
     const double cutoff = 2.0 * PresentRadiusMax(s) + s.skin;
     // a grid made fine by small grains names the radii (the larger classes may have no grain at all)
     const bool small_grains = PresentRadiusMax(s) < s.r_max();
-    throw InputError(src, small_grains ? "particles.radii" : "box.lx", small_grains ? Num(s.r_min()) : Num(s.lx),
-                     "the neighbour grid would have " + Num(cells) + " cells of " + Num(cutoff) +
-                         " m (2 r_max + skin, r_max = " + Num(PresentRadiusMax(s)) +
+    throw InputError(src, small_grains ? "particles.radii" : "box.lx", small_grains ? NumberText(s.r_min(), 6) : NumberText(s.lx, 6),
+                     "the neighbour grid would have " + NumberText(cells, 6) + " cells of " + NumberText(cutoff, 6) +
+                         " m (2 r_max + skin, r_max = " + NumberText(PresentRadiusMax(s), 6) +
                          " m the largest radius that has grains) for " + std::to_string(s.count) +
-                         " grains; allowed at most " + Num(allowed) +
+                         " grains; allowed at most " + NumberText(allowed, 6) +
                          ": a smaller box, larger grains or more grains");
   }
 }
@@ -129,10 +117,10 @@ void CheckRunnable(const Scene& s) {
   if (!(height >= needed)) {
     // the count the layer would need, as a double: a nearly empty gap asks for more than a long holds
     const double more = std::ceil(s.count * needed / std::max(height, 1e-300));
-    const std::string more_text = more < 1e15 ? std::to_string(static_cast<long long>(more)) : Num4(more);
+    const std::string more_text = more < 1e15 ? std::to_string(static_cast<long long>(more)) : NumberText(more, 4);
     throw InputError(s.source, "particles.count", std::to_string(s.count),
-                     "too few grains for a layer: at solid fraction 0.6 they fill " + Num4(height) +
-                         " m of the gap; allowed at least one largest diameter above the teeth, " + Num4(needed) +
+                     "too few grains for a layer: at solid fraction 0.6 they fill " + NumberText(height, 4) +
+                         " m of the gap; allowed at least one largest diameter above the teeth, " + NumberText(needed, 4) +
                          " m (about " + more_text + " grains, or a smaller box)");
   }
 }

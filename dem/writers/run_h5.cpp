@@ -12,6 +12,7 @@
 
 #include "common/h5_string_attribute.h"
 #include "common/input_error.h"
+#include "common/key_schema.h"
 #include "dem/run_identity.h"
 
 namespace gouge::dem {
@@ -166,11 +167,7 @@ void CheckSnapshotContents(const Snapshot& s, const std::string& path) {
   auto fail = [&](const std::string& key, const std::string& value, const std::string& what) {
     throw InputError(path, key, value, what + ": a damaged or hand-made snapshot; run the scene again");
   };
-  auto num = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return std::string(buf);
-  };
+  auto num = [](double v) { return NumberText(v, 6); };
   const auto& p = s.particles;
   const std::size_t n = p.radius.size();
   const auto grains = [&](std::size_t size, const char* name) {

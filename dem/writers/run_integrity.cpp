@@ -5,18 +5,9 @@
 #include <filesystem>
 
 #include "common/input_error.h"
+#include "common/key_schema.h"
 
 namespace gouge::dem {
-
-namespace {
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-}  // namespace
 
 std::string CheckRunIntegrity(const std::string& dir, const Scene& scene, const TimeseriesTable& ts,
                               const std::vector<std::string>& snapshot_names, const std::vector<std::int64_t>& snapshot_steps) {
@@ -29,24 +20,24 @@ std::string CheckRunIntegrity(const std::string& dir, const Scene& scene, const 
   auto row_error = [&](std::size_t i, const std::string& what) {
     // data rows start on line 2 (line 1 is the header)
     throw InputError(csv, "row " + std::to_string(i + 1) + " (line " + std::to_string(i + 2) + ")",
-                     "step " + Num(step[i]), what);
+                     "step " + NumberText(step[i], 6), what);
   };
   for (std::size_t i = 0; i < ts.rows(); ++i) {
     for (const auto& name : ts.names()) {
       if (!std::isfinite(ts.Column(name)[i])) {
-        row_error(i, "finite values in every column (" + name + " is " + Num(ts.Column(name)[i]) +
+        row_error(i, "finite values in every column (" + name + " is " + NumberText(ts.Column(name)[i], 6) +
                          "): the run went non-finite or the file was edited; rerun the scene");
       }
     }
     const double k = stage[i];
     if (k != std::floor(k) || k < 0 || k >= stages) {
-      row_error(i, "a stage index of the scene (0.." + std::to_string(stages - 1) + "), not " + Num(k));
+      row_error(i, "a stage index of the scene (0.." + std::to_string(stages - 1) + "), not " + NumberText(k, 6));
     }
     if (i > 0 && !(step[i] > step[i - 1])) {
-      row_error(i, "steps that increase from row to row (the row before is at step " + Num(step[i - 1]) +
+      row_error(i, "steps that increase from row to row (the row before is at step " + NumberText(step[i - 1], 6) +
                        "): rows shuffled, repeated or from another run");
     }
-    if (i > 0 && k < stage[i - 1]) row_error(i, "stages in order (the row before is in stage " + Num(stage[i - 1]) + ")");
+    if (i > 0 && k < stage[i - 1]) row_error(i, "stages in order (the row before is in stage " + NumberText(stage[i - 1], 6) + ")");
   }
   // every shear stage with rows reached its strain, except none: a cut stage is not averaged
   int last_stage = -1;
@@ -56,8 +47,8 @@ std::string CheckRunIntegrity(const std::string& dir, const Scene& scene, const 
     if (stage_ends && scene.stages[static_cast<std::size_t>(k)].type == StageSpec::Type::kShear) {
       const double target = scene.stages[static_cast<std::size_t>(k)].strain;
       if (stage_strain[i] < target - 1e-9 * std::max(1.0, target)) {
-        row_error(i, "shear stage " + std::to_string(k) + " complete to its strain " + Num(target) +
-                         ", but its last row is at strain " + Num(stage_strain[i]) +
+        row_error(i, "shear stage " + std::to_string(k) + " complete to its strain " + NumberText(target, 6) +
+                         ", but its last row is at strain " + NumberText(stage_strain[i], 6) +
                          ": the run stopped in it (resume it with gouge run --resume) or timeseries.csv was cut");
       }
     }

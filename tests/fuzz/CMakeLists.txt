@@ -116,6 +116,7 @@ gouge_add_fuzzer(restart TEST fuzz_restart_reader
                  SOURCES ${PROJECT_SOURCE_DIR}/dem/restart.cpp ${PROJECT_SOURCE_DIR}/dem/run_identity.cpp
                          ${PROJECT_SOURCE_DIR}/dem/neighbor_list.cpp
                          ${PROJECT_SOURCE_DIR}/dem/particles.cpp ${PROJECT_SOURCE_DIR}/common/input_error.cpp
+                         ${PROJECT_SOURCE_DIR}/common/key_schema.cpp
                  FLAGS ${scene_includes} -fopenmp
                  MAX_LEN 65536
                  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/restart_seeds)
@@ -133,6 +134,7 @@ gouge_add_fuzzer(snapshot TEST fuzz_snapshot_reader
                  SOURCES ${PROJECT_SOURCE_DIR}/dem/writers/run_h5.cpp ${PROJECT_SOURCE_DIR}/dem/run_identity.cpp
                          ${PROJECT_SOURCE_DIR}/dem/timeseries.cpp
                          ${PROJECT_SOURCE_DIR}/common/h5_string_attribute.cpp ${PROJECT_SOURCE_DIR}/common/input_error.cpp
+                         ${PROJECT_SOURCE_DIR}/common/key_schema.cpp
                          ${PROJECT_SOURCE_DIR}/homogenize/profiles.cpp ${PROJECT_SOURCE_DIR}/homogenize/coordinates.cpp
                          ${PROJECT_SOURCE_DIR}/homogenize/cosserat_fields.cpp
                  FLAGS ${snapshot_includes} ${snapshot_hdf5_includes} -DGOUGE_VERSION_STRING="fuzz"
