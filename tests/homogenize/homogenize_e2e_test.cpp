@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/run_identity.h"
 #include "dem/writers/run_h5.h"
 #include "homogenize/parameter_export.h"
 
@@ -181,6 +183,18 @@ TEST(HomogenizeE2e, TinyRunClosesPlateForceEnergyAndMassChecks) {
     ASSERT_NE(pos, std::string::npos);
     scene.replace(pos, 12, "seed = 54321");
     std::ofstream(twin / "scene.toml") << scene;
+    // each snapshot records the hash of the scene it was written with: the twin's are restamped with
+    // the edited scene's, as a run of that scene would have written them
+    const std::uint64_t hash = gouge::dem::HashText(scene);
+    for (const auto& e : fs::directory_iterator(twin / "snapshots")) {
+      const hid_t file = H5Fopen(e.path().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      ASSERT_GE(file, 0) << e.path();
+      const hid_t a = H5Aopen(file, "scene_hash", H5P_DEFAULT);
+      ASSERT_GE(a, 0) << e.path();
+      EXPECT_GE(H5Awrite(a, H5T_NATIVE_UINT64, &hash), 0);
+      H5Aclose(a);
+      H5Fclose(file);
+    }
   }
   Result en = Gouge("homogenize " + run.string() + " " + twin.string() + " --quiet");
   ASSERT_TRUE(en.code == 0 || en.code == 1) << en.err;
