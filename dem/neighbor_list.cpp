@@ -1,9 +1,13 @@
 #include "dem/neighbor_list.h"
+#include "common/key_schema.h"  // NumberText
+#include "dem/scene_checks.h"  // kMaxCellsPerGrain, kMaxCellsFloor
 
 #include <stdexcept>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
@@ -104,10 +108,36 @@ bool NeighborList::BinGrains(const Eigen::Matrix3Xd& x, const std::vector<double
   }
   Grid& g = grid_;
   g.cutoff = 2.0 * r_max + skin_;
-  g.ncx = std::max(1, static_cast<int>(std::floor(box.lx / g.cutoff)));
-  g.ncz = std::max(1, static_cast<int>(std::floor(box.lz / g.cutoff)));
+  // the cell counts in floating point first: a grain flown far off (a run blowing up) or a damaged
+  // state would overflow the int counts or ask for billions of cells; the grid may have as many cells
+  // as the scene check allows (kMaxCellsPerGrain per grain and kMaxCellsFloor)
+  for (int i = 0; i < n; ++i) {
+    const bool inside = std::isfinite(x(1, i)) && x(0, i) >= 0.0 && x(0, i) <= box.lx && x(2, i) >= 0.0 &&
+                        x(2, i) <= box.lz;
+    if (!inside) {
+      grid_error_ = ("grain at index " + std::to_string(i) + " is at (" + NumberText(x(0, i), 4) + ", " + NumberText(x(1, i), 4) +
+                       ", " + NumberText(x(2, i), 4) + ") m, outside the periodic box of " + NumberText(box.lx, 4) + " x " +
+                       NumberText(box.lz, 4) + " m or not finite: the state blew up (a smaller time.dt, a slower servo)");
+      return false;
+    }
+  }
+  const double count_x = std::floor(box.lx / g.cutoff), count_z = std::floor(box.lz / g.cutoff);
+  const double count_y = std::ceil((y_hi - y_lo) / g.cutoff) + 1.0;
+  const double cells = std::max(1.0, count_x) * std::max(1.0, count_y) * std::max(1.0, count_z);
+  const double allowed = kMaxCellsPerGrain * n + kMaxCellsFloor;
+  if (!(g.cutoff > 0.0) || !(cells <= allowed)) {
+    grid_error_ = ("the neighbour grid would have " + NumberText(cells, 4) + " cells of " + NumberText(g.cutoff, 4) + " m (" +
+                     NumberText(count_x, 4) + " x " + NumberText(count_y, 4) + " x " + NumberText(count_z, 4) + ") for " + std::to_string(n) +
+                     " grains, more than the " + NumberText(allowed, 4) + " allowed: the grains spread over " +
+                     NumberText(y_hi - y_lo, 4) + " m across the layer, so the state blew up (a smaller time.dt, a "
+                     "slower servo) or the box is far larger than the grains");
+    return false;
+  }
+  grid_error_.clear();
+  g.ncx = std::max(1, static_cast<int>(count_x));
+  g.ncz = std::max(1, static_cast<int>(count_z));
   if (g.ncx < 3 || g.ncz < 3) return false;
-  g.ncy = std::max(1, static_cast<int>(std::ceil((y_hi - y_lo) / g.cutoff)) + 1);
+  g.ncy = std::max(1, static_cast<int>(count_y));
   g.csx = box.lx / g.ncx;
   g.csz = box.lz / g.ncz;
   g.y_lo = y_lo;
@@ -499,8 +529,11 @@ void NeighborList::Restore(std::vector<int> offsets, std::vector<int> partners, 
       history.size() != partners.size() * static_cast<std::size_t>(history_size) || !(skin >= 0.0) || builds < 0) {
     throw std::invalid_argument("neighbour list of inconsistent sizes");
   }
+  // every offset first: rising from 0 to partners.size(), each row's slots lie in partners
   for (std::size_t i = 0; i < n; ++i) {
     if (offsets[i + 1] < offsets[i]) throw std::invalid_argument("neighbour list offsets not increasing");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     for (int k = offsets[i]; k < offsets[i + 1]; ++k) {
       const int j = partners[static_cast<std::size_t>(k)];
       if (j <= static_cast<int>(i) || static_cast<std::size_t>(j) >= n) {
