@@ -280,7 +280,7 @@ def fmt(mean, se, n, steady=True):
 
 def table(args, layer):
     lines = ["| mu_r, eta_r | step | quantity | gouge | LIGGGHTS | verdict |", "|---|---|---|---|---|---|"]
-    disagreements = 0
+    disagreements = compared = 0
     for point in layer["runs"]["points"]:
         for step in layer["runs"]["step_fractions"]:
             per = {}
@@ -310,10 +310,12 @@ def table(args, layer):
                     diff, comb = abs(stats[0][0] - stats[1][0]), math.hypot(stats[0][1], stats[1][1])
                     verdict = "agree" if diff <= 2 * comb else f"DIFFER ({diff / comb:.1f} sigma)"
                     disagreements += verdict != "agree"
+                    compared += 1
                 lines.append(f"| {point[0]:g}, {point[1]:g} | {step:.3g} | {name} | {cells[0]} | {cells[1]} | {verdict} |")
     text = "\n".join(lines)
     print(text)
-    print(f"\n{disagreements} quantities differ by more than two combined seed errors")
+    print(f"\n{compared} quantities compared (both codes with seed errors, every seed steady), "
+          f"{disagreements} of them differ by more than two combined seed errors")
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(text + "\n")
