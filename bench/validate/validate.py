@@ -314,7 +314,7 @@ def table(args, layer):
                 lines.append(f"| {point[0]:g}, {point[1]:g} | {step:.3g} | {name} | {cells[0]} | {cells[1]} | {verdict} |")
     text = "\n".join(lines)
     print(text)
-    print(f"\n{compared} quantities compared (both codes with seed errors, every seed steady), "
+    print(f"\n{compared} quantities compared (both codes with seed errors; mu only where every seed is steady), "
           f"{disagreements} of them differ by more than two combined seed errors")
     if args.markdown:
         with open(args.markdown, "w") as f:
